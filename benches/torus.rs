@@ -1,0 +1,61 @@
+//! Benches mirroring src/: torus samplers (points per second) and the
+//! periodogram (point·frequency terms per second), fast kernel beside the
+//! naive sum. Run: `cargo bench --bench torus`; single-core figures:
+//! `RAYON_NUM_THREADS=1 cargo bench --bench torus`.
+
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use mcvar::rng::stream;
+use mcvar::sampler::torus_sampler;
+use mcvar::spectrum::naive::periodogram_naive;
+use mcvar::spectrum::periodogram::Periodogram;
+use std::hint::black_box;
+
+fn samplers(c: &mut Criterion) {
+    let mut g = c.benchmark_group("sampler/torus");
+    for name in ["white", "regular", "jittered", "latin-hypercube"] {
+        let s = torus_sampler(name, 2).unwrap();
+        for n in [1024usize, 16384] {
+            g.throughput(Throughput::Elements(n as u64));
+            g.bench_with_input(BenchmarkId::new(name, n), &n, |b, &n| {
+                let mut r = 0u64;
+                b.iter(|| {
+                    r += 1;
+                    black_box(s.sample(n, &mut stream(1, "bench", n as u64, r)).unwrap())
+                })
+            });
+        }
+    }
+    g.finish();
+}
+
+fn periodogram(c: &mut Criterion) {
+    let white = torus_sampler("white", 2).unwrap();
+    let mut g = c.benchmark_group("spectrum/periodogram");
+    g.sample_size(10);
+    // Throughput counts delivered point·frequency terms, N·(2K+1)², for both
+    // kernels (the fast one computes half of them and mirrors the rest).
+    for (n, k) in [(1024usize, 32u64), (4096, 64), (16384, 128)] {
+        let pts = white
+            .sample(n, &mut stream(1, "bench", n as u64, 0))
+            .unwrap();
+        let terms = n as u64 * (2 * k + 1).pow(2);
+        g.throughput(Throughput::Elements(terms));
+        let mut plan = Periodogram::new(2, k);
+        g.bench_with_input(
+            BenchmarkId::new("fast", format!("N{n}-K{k}")),
+            &pts,
+            |b, p| b.iter(|| black_box(plan.compute(p))),
+        );
+        if n <= 4096 {
+            g.bench_with_input(
+                BenchmarkId::new("naive", format!("N{n}-K{k}")),
+                &pts,
+                |b, p| b.iter(|| black_box(periodogram_naive(p, k))),
+            );
+        }
+    }
+    g.finish();
+}
+
+criterion_group!(benches, samplers, periodogram);
+criterion_main!(benches);

@@ -1,0 +1,49 @@
+//! `mcvar list`.
+
+use super::output::{emit, json};
+use clap::ValueEnum;
+use mcvar::Result;
+use mcvar::integrand::TORUS_INTEGRANDS;
+use mcvar::sampler::TORUS_SAMPLERS;
+use serde_json::json;
+use std::fmt::Write as _;
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum Format {
+    Txt,
+    Json,
+}
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// Output format.
+    #[arg(long, value_enum, default_value = "txt")]
+    format: Format,
+}
+
+pub fn run(args: Args) -> Result<()> {
+    let text = match args.format {
+        Format::Json => json(&json!({
+            "torus": {
+                "samplers": TORUS_SAMPLERS.iter().map(|s| json!({"name": s.name, "summary": s.summary, "valid_n": s.valid_n})).collect::<Vec<_>>(),
+                "integrands": TORUS_INTEGRANDS.iter().map(|f| json!({"name": f.name, "summary": f.summary, "keys": f.keys})).collect::<Vec<_>>(),
+            }
+        })),
+        Format::Txt => {
+            let mut out = String::from("torus samplers (--sampler NAME, --dim D):\n");
+            for s in TORUS_SAMPLERS {
+                let _ = writeln!(out, "  {:<16} {} [{}]", s.name, s.summary, s.valid_n);
+            }
+            out.push_str("torus integrands on T^2 (--integrand NAME:key=value,...):\n");
+            for f in TORUS_INTEGRANDS {
+                let _ = writeln!(
+                    out,
+                    "  {:<16} {}\n  {:<16} keys: {}",
+                    f.name, f.summary, "", f.keys
+                );
+            }
+            out
+        }
+    };
+    emit(None, &text)
+}

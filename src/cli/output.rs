@@ -1,0 +1,39 @@
+//! Writing results to a file or to stdout.
+
+use mcvar::{Error, Result};
+use std::io::Write;
+use std::path::Path;
+
+/// Writes `text` to `out`, or to stdout when `out` is None.
+pub fn emit(out: Option<&Path>, text: &str) -> Result<()> {
+    match out {
+        Some(path) => std::fs::write(path, text).map_err(|e| Error::Output {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        }),
+        None => {
+            let mut stdout = std::io::stdout().lock();
+            stdout
+                .write_all(text.as_bytes())
+                .and_then(|_| stdout.flush())
+                .map_err(|e| Error::Output {
+                    path: "stdout".into(),
+                    message: e.to_string(),
+                })
+        }
+    }
+}
+
+/// Pretty JSON with a trailing newline.
+pub fn json<T: serde::Serialize>(value: &T) -> String {
+    let mut s = serde_json::to_string_pretty(value).expect("mcvar's types serialize");
+    s.push('\n');
+    s
+}
+
+/// Compact JSON on one line, for large arrays.
+pub fn json_compact<T: serde::Serialize>(value: &T) -> String {
+    let mut s = serde_json::to_string(value).expect("mcvar's types serialize");
+    s.push('\n');
+    s
+}

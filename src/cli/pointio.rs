@@ -1,0 +1,81 @@
+//! The txt point format shared with utk and psa: one point per line,
+//! coordinates separated by spaces, a line `#` between realizations.
+//! Reading also accepts blank lines and `#` comment lines (any line starting
+//! with `#` ends the current realization). Coordinates are taken modulo 1.
+
+use mcvar::domain::PointSet;
+use mcvar::domain::torus::wrap;
+use mcvar::{Error, Result};
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// Formats realizations in the txt format (shortest round-trip decimals).
+pub fn write_txt(sets: &[PointSet]) -> String {
+    let mut out = String::new();
+    for (i, set) in sets.iter().enumerate() {
+        if i > 0 {
+            out.push_str("#\n");
+        }
+        for p in set.points() {
+            let line: Vec<String> = p.iter().map(|x| format!("{x}")).collect();
+            let _ = writeln!(out, "{}", line.join(" "));
+        }
+    }
+    out
+}
+
+/// Reads realizations from a txt file; all must have the same dimension and N.
+pub fn read_txt(path: &Path) -> Result<Vec<PointSet>> {
+    let name = path.display().to_string();
+    let bad = |message: String| Error::Input {
+        path: name.clone(),
+        message,
+    };
+    let text = std::fs::read_to_string(path).map_err(|e| bad(e.to_string()))?;
+    let mut sets: Vec<PointSet> = Vec::new();
+    let mut current: Option<PointSet> = None;
+    let mut dim = None;
+    for (lineno, line) in text.lines().enumerate() {
+        let line = line.trim();
+        if line.is_empty() {
+            continue;
+        }
+        if line.starts_with('#') {
+            sets.extend(current.take());
+            continue;
+        }
+        let coords: Vec<f64> = line
+            .split_whitespace()
+            .map(|t| t.parse::<f64>().ok().filter(|x| x.is_finite()))
+            .collect::<Option<_>>()
+            .ok_or_else(|| {
+                bad(format!(
+                    "line {}: `{line}` is not a list of finite numbers",
+                    lineno + 1
+                ))
+            })?;
+        let d = *dim.get_or_insert(coords.len());
+        if coords.len() != d {
+            return Err(bad(format!(
+                "line {}: {} coordinates, but earlier points have {d}",
+                lineno + 1,
+                coords.len()
+            )));
+        }
+        let set = current.get_or_insert_with(|| PointSet::with_capacity(d, 0));
+        set.coords.extend(coords.into_iter().map(wrap));
+    }
+    sets.extend(current.take());
+    let Some(first) = sets.first() else {
+        return Err(bad("no points".into()));
+    };
+    let n = first.len();
+    if let Some((i, s)) = sets.iter().enumerate().find(|(_, s)| s.len() != n) {
+        return Err(bad(format!(
+            "realization {} has {} points, the first has {n}",
+            i + 1,
+            s.len()
+        )));
+    }
+    Ok(sets)
+}

@@ -1,0 +1,117 @@
+//! `mcvar spectrum`.
+
+use super::Domain;
+use super::output::{emit, json_compact};
+use super::pointio::read_txt;
+use clap::ValueEnum;
+use mcvar::experiment::study::build_sampler;
+use mcvar::spectrum::mean::mean_periodogram_of;
+use mcvar::spectrum::radial::radial_mean;
+use mcvar::spectrum::{SpectrumGrid, mean_periodogram};
+use mcvar::{Error, Result};
+use serde_json::{Value, json};
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum Format {
+    Json,
+    Csv,
+}
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// The domain.
+    #[arg(long, value_enum, default_value = "torus")]
+    domain: Domain,
+    /// The sampler, NAME[:key=value,...]; see `mcvar list`.
+    #[arg(long, conflicts_with = "input", required_unless_present = "input")]
+    sampler: Option<String>,
+    /// Points per realization (with --sampler).
+    #[arg(long, requires = "sampler")]
+    n: Option<usize>,
+    /// Realizations to average (with --sampler).
+    #[arg(long, default_value_t = 1)]
+    realizations: usize,
+    /// The seed (with --sampler).
+    #[arg(long, default_value_t = 2015)]
+    seed: u64,
+    /// The dimension d (with --sampler).
+    #[arg(long, default_value_t = 2)]
+    dim: usize,
+    /// Read point sets in the txt format instead (one point per line, `#` between realizations).
+    #[arg(long)]
+    input: Option<PathBuf>,
+    /// The largest frequency K: the grid is ‖ω‖∞ ≤ K.
+    #[arg(long)]
+    max_freq: u64,
+    /// json: the grid and the radial mean; csv: the radial mean.
+    #[arg(long, value_enum, default_value = "json")]
+    format: Format,
+    /// Output file (default: stdout).
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+/// The grid as nested arrays, depth d, indexed [ω_1 + K][ω_2 + K]…
+fn nested(grid: &SpectrumGrid, level: usize, offset: usize) -> Value {
+    let side = grid.side();
+    if level + 1 == grid.dim {
+        return Value::from(grid.power[offset..offset + side].to_vec());
+    }
+    let stride = side.pow((grid.dim - level - 1) as u32);
+    Value::Array(
+        (0..side)
+            .map(|i| nested(grid, level + 1, offset + i * stride))
+            .collect(),
+    )
+}
+
+pub fn run(a: Args) -> Result<()> {
+    let Domain::Torus = a.domain;
+    let (source, grid) = match (&a.sampler, &a.input) {
+        (Some(spec), _) => {
+            let sampler = build_sampler(spec, a.dim, false)?;
+            let n =
+                a.n.ok_or_else(|| Error::param("--n", "(missing)", "--sampler needs --n"))?;
+            (
+                sampler.spec(),
+                mean_periodogram(sampler.as_ref(), n, a.realizations, a.seed, a.max_freq)?,
+            )
+        }
+        (None, Some(path)) => (
+            path.display().to_string(),
+            mean_periodogram_of(&read_txt(path)?, a.max_freq)?,
+        ),
+        (None, None) => {
+            return Err(Error::param(
+                "--sampler",
+                "(missing)",
+                "give --sampler NAME --n N or --input FILE",
+            ));
+        }
+    };
+    let radial = radial_mean(&grid);
+    let text = match a.format {
+        Format::Json => json_compact(&json!({
+            "domain": "torus",
+            "source": source,
+            "seed": a.sampler.as_ref().map(|_| a.seed),
+            "n": grid.n,
+            "dim": grid.dim,
+            "realizations": grid.realizations,
+            "max_freq": grid.k,
+            "dc": grid.n,
+            "power": nested(&grid, 0, 0),
+            "radial": radial,
+        })),
+        Format::Csv => {
+            let mut out = String::from("frequency,power,count\n");
+            for b in &radial {
+                let _ = writeln!(out, "{},{:e},{}", b.frequency, b.power, b.count);
+            }
+            out
+        }
+    };
+    emit(a.out.as_deref(), &text)
+}

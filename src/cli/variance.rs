@@ -1,0 +1,165 @@
+//! `mcvar variance`.
+
+use super::Domain;
+use super::output::{emit, json};
+use clap::ValueEnum;
+use mcvar::experiment::{PredictMode, Progress, Recipe, Study, run_study};
+use mcvar::variance::PredictionOptions;
+use mcvar::{Error, Result};
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum Format {
+    Json,
+    Table,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum Predict {
+    /// The sampler's closed-form mean spectrum.
+    ClosedForm,
+    /// A mean periodogram measured from the sampler.
+    Measured,
+    /// No prediction.
+    None,
+}
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// The domain.
+    #[arg(long, value_enum, default_value = "torus")]
+    domain: Domain,
+    /// The sampler, NAME[:key=value,...]; see `mcvar list`.
+    #[arg(long)]
+    sampler: String,
+    /// The integrand, NAME[:key=value,...], e.g. disk:r=0.3.
+    #[arg(long)]
+    integrand: String,
+    /// The N values, comma-separated.
+    #[arg(long)]
+    n: String,
+    /// Trials per N.
+    #[arg(long, default_value_t = 1000)]
+    trials: usize,
+    /// The seed.
+    #[arg(long, default_value_t = 2015)]
+    seed: u64,
+    /// Do not homogenize: run the sampler as it is, without the random toroidal shift.
+    #[arg(long)]
+    no_shift: bool,
+    /// Where the predicted variance's spectrum comes from.
+    #[arg(long, value_enum, default_value = "closed-form")]
+    predict: Predict,
+    /// Realizations of the measured spectrum (--predict measured).
+    #[arg(long, default_value_t = 100)]
+    spectrum_realizations: usize,
+    /// Largest frequency K of the measured spectrum (--predict measured).
+    #[arg(long, default_value_t = 64)]
+    max_freq: u64,
+    /// Truncate E-10 once its bound is below this fraction of the prediction.
+    #[arg(long, default_value_t = 1e-3)]
+    target_fraction: f64,
+    /// Output format.
+    #[arg(long, value_enum, default_value = "table")]
+    format: Format,
+    /// Output file (default: stdout).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// No progress lines on stderr.
+    #[arg(long)]
+    quiet: bool,
+}
+
+/// Parses `16,64,256`.
+pub fn parse_n_list(text: &str) -> Result<Vec<usize>> {
+    text.split(',')
+        .map(|t| {
+            t.trim().parse::<usize>().map_err(|_| {
+                Error::param("--n", text, "a comma-separated list of positive integers")
+            })
+        })
+        .collect()
+}
+
+fn table(s: &Study) -> String {
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "# {} on {} (exact integral {})",
+        s.sampler, s.integrand, s.exact_integral
+    );
+    if !s.homogeneous {
+        out.push_str("# not homogeneous: E-10 does not apply (drop --no-shift)\n");
+    }
+    let _ = writeln!(
+        out,
+        "{:>8} {:>14} {:>12} {:>12} {:>10} {:>12} {:>8} {:>6}",
+        "n", "mean", "variance", "var_se", "flag", "predicted", "ratio", "z"
+    );
+    for r in &s.rows {
+        let m = &r.measured;
+        let opt = |x: Option<f64>, p: usize| x.map_or("-".to_string(), |v| format!("{v:.p$e}"));
+        let _ = writeln!(
+            out,
+            "{:>8} {:>14.10} {:>12.4e} {:>12.2e} {:>10} {:>12} {:>8} {:>6}",
+            m.n,
+            m.mean,
+            m.variance,
+            m.variance_se,
+            if m.resolution_limited { "fp-limit" } else { "" },
+            opt(r.predicted_variance, 4),
+            r.ratio.map_or("-".into(), |x| format!("{x:.3}")),
+            r.z.map_or("-".into(), |x| format!("{x:.1}")),
+        );
+    }
+    match s.slope {
+        Some(sl) => {
+            let _ = writeln!(
+                out,
+                "slope {:.3} (se {}, measurement se {:.3})",
+                sl.value,
+                sl.se.map_or("-".into(), |e| format!("{e:.3}")),
+                sl.se_measurement
+            );
+        }
+        None => out.push_str("slope: not enough rows with a resolvable variance\n"),
+    }
+    out
+}
+
+pub fn run(a: Args) -> Result<()> {
+    let Domain::Torus = a.domain;
+    if !(a.target_fraction > 0.0 && a.target_fraction < 1.0) {
+        return Err(Error::param(
+            "--target-fraction",
+            a.target_fraction,
+            "a fraction in (0, 1)",
+        ));
+    }
+    let recipe = Recipe {
+        seed: a.seed,
+        n: parse_n_list(&a.n)?,
+        trials: a.trials,
+        shift: !a.no_shift,
+        dim: 2,
+        predict: match a.predict {
+            Predict::ClosedForm => PredictMode::ClosedForm,
+            Predict::Measured => PredictMode::Measured,
+            Predict::None => PredictMode::None,
+        },
+        prediction: PredictionOptions {
+            target_fraction: a.target_fraction,
+            ..PredictionOptions::default()
+        },
+        spectrum_realizations: a.spectrum_realizations,
+        spectrum_max_freq: a.max_freq,
+        ..Recipe::default()
+    };
+    let study = run_study(&a.sampler, &a.integrand, &recipe, &Progress::new(!a.quiet))?;
+    let text = match a.format {
+        Format::Json => json(&study),
+        Format::Table => table(&study),
+    };
+    emit(a.out.as_deref(), &text)
+}

@@ -1,0 +1,9 @@
+//! Experiments: a recipe is plain data; running it is separate; the recipe is
+//! written next to its results.
+
+pub mod progress;
+pub mod reproduce;
+pub mod study;
+
+pub use progress::Progress;
+pub use study::{PredictMode, Recipe, Row, Study, run_study};

@@ -1,0 +1,185 @@
+//! `mcvar reproduce`: the convergence study of every sampler on every integrand.
+
+use super::{Progress, Recipe, Study, run_study};
+use crate::error::{Error, Result};
+use crate::integrand::TORUS_INTEGRANDS;
+use crate::sampler::TORUS_SAMPLERS;
+use crate::theory::Rate;
+use std::fmt::Write as _;
+use std::io::Write as _;
+use std::path::Path;
+
+/// The quick recipe: N = 16..4096 in powers of 4, 1000 trials, seed 2015.
+/// The golden snapshot (tests/golden.rs) pins its results.
+pub fn quick_recipe() -> Recipe {
+    Recipe {
+        n: vec![16, 64, 256, 1024, 4096],
+        trials: 1000,
+        ..Recipe::default()
+    }
+}
+
+/// The full recipe: N = 16..65536 in powers of 4, 4000 trials.
+pub fn full_recipe() -> Recipe {
+    Recipe {
+        n: vec![16, 64, 256, 1024, 4096, 16384, 65536],
+        trials: 4000,
+        ..Recipe::default()
+    }
+}
+
+/// Runs every torus sampler on every torus integrand (default parameters).
+/// `each` is called with every finished study, so callers can save it at once.
+pub fn run_all(
+    recipe: &Recipe,
+    progress: &Progress,
+    mut each: impl FnMut(&Study) -> Result<()>,
+) -> Result<Vec<Study>> {
+    let mut studies = Vec::new();
+    for s in TORUS_SAMPLERS {
+        for f in TORUS_INTEGRANDS {
+            let study = run_study(s.name, f.name, recipe, progress)?;
+            each(&study)?;
+            studies.push(study);
+        }
+    }
+    Ok(studies)
+}
+
+fn rate_text(rate: Option<Rate>) -> String {
+    match rate {
+        Some(Rate::Power(e)) => format!("{e:.2}"),
+        Some(Rate::FasterThanAnyPower) => "< any".to_string(),
+        Some(Rate::ZeroBeyondFiniteN) => "0 (N>N0)".to_string(),
+        None => "-".to_string(),
+    }
+}
+
+/// The table `reproduce` prints: per study the slope, its error, the theory's
+/// slope, and predicted/measured at the largest N.
+pub fn table(studies: &[Study]) -> String {
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "{:<28} {:<34} {:>8} {:>7} {:>8} {:>10} {:>6}",
+        "sampler", "integrand", "slope", "se", "theory", "pred/meas", "z"
+    );
+    for s in studies {
+        let last = s.rows.last();
+        let (slope, se) = match s.slope {
+            Some(sl) => (
+                format!("{:.3}", sl.value),
+                sl.se.map_or("-".into(), |e| format!("{e:.3}")),
+            ),
+            None => ("-".into(), "-".into()),
+        };
+        let limited = last.is_some_and(|r| r.measured.resolution_limited);
+        let ratio = match (last.and_then(|r| r.ratio), limited) {
+            (_, true) => "fp-limit".to_string(),
+            (Some(r), _) => format!("{r:.3}"),
+            (None, _) => "-".to_string(),
+        };
+        let z = match (last.and_then(|r| r.z), limited) {
+            (Some(z), false) => format!("{z:.1}"),
+            _ => "-".to_string(),
+        };
+        let _ = writeln!(
+            out,
+            "{:<28} {:<34} {:>8} {:>7} {:>8} {:>10} {:>6}",
+            s.sampler,
+            s.integrand,
+            slope,
+            se,
+            rate_text(s.theory),
+            ratio,
+            z
+        );
+    }
+    out
+}
+
+/// The golden summary: the recipe, then per study the slope and every row's
+/// predicted/measured ratio, rounded to 3 decimals so that last-bit
+/// differences between platforms do not show.
+pub fn golden_summary(recipe: &Recipe, studies: &[Study]) -> String {
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "recipe: seed={} n={:?} trials={} shift={} dim={} predict={:?} target_fraction={}",
+        recipe.seed,
+        recipe.n,
+        recipe.trials,
+        recipe.shift,
+        recipe.dim,
+        recipe.predict,
+        recipe.prediction.target_fraction
+    );
+    for s in studies {
+        let slope = s
+            .slope
+            .map_or("-".to_string(), |sl| format!("{:.3}", sl.value));
+        let ratios: Vec<String> = s
+            .rows
+            .iter()
+            .map(|r| {
+                if r.measured.resolution_limited {
+                    "fp-limit".to_string()
+                } else {
+                    r.ratio.map_or("-".to_string(), |x| format!("{x:.3}"))
+                }
+            })
+            .collect();
+        let _ = writeln!(
+            out,
+            "{} | {} | slope {} | pred/meas {}",
+            s.sampler,
+            s.integrand,
+            slope,
+            ratios.join(" ")
+        );
+    }
+    out
+}
+
+/// Appends one study's rows to the CSV file (header first when the file is new).
+pub fn append_csv(path: &Path, study: &Study) -> Result<()> {
+    let new = !path.exists();
+    let mut file = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(path)
+        .map_err(|e| Error::Output {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })?;
+    let mut text = String::new();
+    if new {
+        text.push_str("sampler,integrand,n,trials,mean,bias,bias_se,variance,variance_se,resolution_limited,predicted_variance,truncation_bound,ratio,z\n");
+    }
+    for r in &study.rows {
+        let m = &r.measured;
+        let opt = |x: Option<f64>| x.map_or(String::new(), |v| format!("{v:e}"));
+        let _ = writeln!(
+            text,
+            "{},{},{},{},{:e},{:e},{:e},{:e},{:e},{},{},{},{},{}",
+            study.sampler,
+            study.integrand.replace(',', ";"),
+            m.n,
+            m.trials,
+            m.mean,
+            m.bias,
+            m.bias_se,
+            m.variance,
+            m.variance_se,
+            m.resolution_limited,
+            opt(r.predicted_variance),
+            opt(r.prediction.as_ref().map(|p| p.truncation_bound)),
+            opt(r.ratio),
+            opt(r.z)
+        );
+    }
+    file.write_all(text.as_bytes()).map_err(|e| Error::Output {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    })
+}

@@ -1,0 +1,93 @@
+//! The indicator of a disk on T²: the worst-case integrand of §6.
+
+use crate::domain::torus::torus_delta;
+use crate::error::{Error, Result};
+use crate::integrand::{Complex, Envelope, TorusIntegrand};
+use crate::special::bessel::{j1, j1_squared_envelope};
+use crate::theory::IntegrandClass;
+use std::f64::consts::{PI, TAU};
+
+/// F(x) = 1 when the toroidal distance from x to c is below r, else 0; 0 < r ≤ 1/2
+/// (a larger disk would overlap its own periodic copies).
+///
+/// F̂(0) = πr², F̂(ω) = e^{−2πiω·c}·r·J1(2πr|ω|)/|ω| (the Fourier transform of a
+/// disk, e.g. Bracewell, *The Fourier Transform and its Applications*, "jinc"),
+/// ∫|F|² = πr². |F̂|² decays as ρ^{−3} (E–26 with d = 2).
+#[derive(Debug, Clone, Copy)]
+pub struct Disk {
+    r: f64,
+    c: [f64; 2],
+}
+
+impl Disk {
+    /// A disk of radius `r` centred at `c`.
+    pub fn new(r: f64, c: [f64; 2]) -> Result<Self> {
+        if !(r > 0.0 && r <= 0.5) {
+            return Err(Error::param(
+                "integrand key disk:r",
+                r,
+                "a radius with 0 < r <= 0.5",
+            ));
+        }
+        Ok(Disk { r, c })
+    }
+}
+
+impl TorusIntegrand for Disk {
+    fn spec(&self) -> String {
+        format!("disk:r={},cx={},cy={}", self.r, self.c[0], self.c[1])
+    }
+    fn dim(&self) -> usize {
+        2
+    }
+    fn value(&self, x: &[f64]) -> f64 {
+        let dx = torus_delta(x[0], self.c[0]);
+        let dy = torus_delta(x[1], self.c[1]);
+        if dx * dx + dy * dy < self.r * self.r {
+            1.0
+        } else {
+            0.0
+        }
+    }
+    fn integral(&self) -> f64 {
+        PI * self.r * self.r
+    }
+    fn l2_norm_sq(&self) -> f64 {
+        PI * self.r * self.r
+    }
+    fn fourier(&self, omega: &[i64]) -> Complex {
+        let rho2 = (omega[0] * omega[0] + omega[1] * omega[1]) as f64;
+        if rho2 == 0.0 {
+            return Complex {
+                re: self.integral(),
+                im: 0.0,
+            };
+        }
+        let rho = rho2.sqrt();
+        let amp = self.r * j1(TAU * self.r * rho) / rho;
+        Complex::polar(
+            amp,
+            -TAU * (omega[0] as f64 * self.c[0] + omega[1] as f64 * self.c[1]),
+        )
+    }
+    fn power(&self, omega: &[i64]) -> f64 {
+        let rho2 = (omega[0] * omega[0] + omega[1] * omega[1]) as f64;
+        if rho2 == 0.0 {
+            return self.integral().powi(2);
+        }
+        let j = j1(TAU * self.r * rho2.sqrt());
+        self.r * self.r * j * j / rho2
+    }
+    fn envelope(&self, rho_min: f64) -> Envelope {
+        // J1(x)² ≤ C/x for x ≥ x0 = 2πr·ρ_min (Nicholson), so
+        // |F̂|² = r²J1(2πrρ)²/ρ² ≤ r²C/(2πrρ·ρ²) = (rC/2π)·ρ^{−3}.
+        let x0 = TAU * self.r * rho_min.max(1e-300);
+        Envelope::PowerLaw {
+            a: self.r * j1_squared_envelope(x0) / TAU,
+            p: 3.0,
+        }
+    }
+    fn class(&self) -> IntegrandClass {
+        IntegrandClass::WorstCase
+    }
+}

@@ -1,0 +1,140 @@
+//! Parameter specs written `NAME:key=value,key=value`, e.g. `disk:r=0.3,cx=0.5`.
+
+use crate::error::{Error, Result};
+
+/// A parsed `NAME:key=value,...` spec. Keys are checked by whoever consumes it:
+/// [`Spec::finish`] rejects any key that was not read.
+#[derive(Debug, Clone)]
+pub struct Spec {
+    /// What kind of spec this is, for error messages (`sampler`, `integrand`).
+    pub kind: String,
+    /// The name before the colon.
+    pub name: String,
+    entries: Vec<(String, String, bool)>,
+}
+
+impl Spec {
+    /// Parses `text`; `kind` names the CLI parameter for error messages.
+    pub fn parse(kind: &str, text: &str) -> Result<Spec> {
+        let (name, rest) = match text.split_once(':') {
+            Some((n, r)) => (n.trim(), Some(r)),
+            None => (text.trim(), None),
+        };
+        if name.is_empty() {
+            return Err(Error::param(
+                kind,
+                text,
+                "a name, optionally followed by :key=value,...",
+            ));
+        }
+        let mut entries = Vec::new();
+        if let Some(rest) = rest {
+            for item in rest.split(',').filter(|s| !s.trim().is_empty()) {
+                let Some((k, v)) = item.split_once('=') else {
+                    return Err(Error::param(
+                        kind,
+                        text,
+                        format!("`{item}` is not key=value"),
+                    ));
+                };
+                let k = k.trim().to_string();
+                if entries
+                    .iter()
+                    .any(|(e, _, _): &(String, String, bool)| *e == k)
+                {
+                    return Err(Error::param(
+                        kind,
+                        text,
+                        format!("key `{k}` is given twice"),
+                    ));
+                }
+                entries.push((k, v.trim().to_string(), false));
+            }
+        }
+        Ok(Spec {
+            kind: kind.to_string(),
+            name: name.to_string(),
+            entries,
+        })
+    }
+
+    /// A spec with a name and no keys.
+    pub fn named(kind: &str, name: &str) -> Spec {
+        Spec {
+            kind: kind.to_string(),
+            name: name.to_string(),
+            entries: Vec::new(),
+        }
+    }
+
+    /// The value of `key` as a finite f64, or `default`.
+    pub fn f64(&mut self, key: &str, default: f64) -> Result<f64> {
+        let label = format!("{} key {}:{key}", self.kind, self.name);
+        match self.take(key) {
+            None => Ok(default),
+            Some(v) => match v.parse::<f64>() {
+                Ok(x) if x.is_finite() => Ok(x),
+                _ => Err(Error::param(label, v, "a finite number")),
+            },
+        }
+    }
+
+    fn take(&mut self, key: &str) -> Option<String> {
+        self.entries
+            .iter_mut()
+            .find(|(k, _, _)| k == key)
+            .map(|(_, v, used)| {
+                *used = true;
+                v.clone()
+            })
+    }
+
+    /// Fails if a key was given that the consumer did not read. `allowed` lists
+    /// the keys the consumer knows.
+    pub fn finish(&self, allowed: &[&str]) -> Result<()> {
+        if let Some((k, v, _)) = self.entries.iter().find(|(_, _, used)| !used) {
+            let allowed = if allowed.is_empty() {
+                format!("`{}` takes no keys", self.name)
+            } else {
+                format!(
+                    "unknown key `{k}`; `{}` takes {}",
+                    self.name,
+                    allowed.join(", ")
+                )
+            };
+            return Err(Error::param(
+                format!("{} key {}:{k}", self.kind, self.name),
+                v,
+                allowed,
+            ));
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_names_and_keys() {
+        let mut s = Spec::parse("integrand", "disk:r=0.3, cx=0.4").unwrap();
+        assert_eq!(s.name, "disk");
+        assert_eq!(s.f64("r", 0.25).unwrap(), 0.3);
+        assert_eq!(s.f64("cy", 0.5).unwrap(), 0.5);
+        assert!(s.finish(&["r", "cx", "cy"]).is_err(), "cx was not read");
+        assert_eq!(s.f64("cx", 0.5).unwrap(), 0.4);
+        assert!(s.finish(&["r", "cx", "cy"]).is_ok());
+    }
+
+    #[test]
+    fn rejects_malformed_specs() {
+        assert!(Spec::parse("sampler", "").is_err());
+        assert!(Spec::parse("integrand", "disk:r").is_err());
+        assert!(Spec::parse("integrand", "disk:r=1,r=2").is_err());
+        let mut s = Spec::parse("integrand", "disk:r=abc").unwrap();
+        assert!(s.f64("r", 0.25).is_err());
+        let mut s = Spec::parse("integrand", "disk:r=inf").unwrap();
+        assert!(s.f64("r", 0.25).is_err());
+    }
+}

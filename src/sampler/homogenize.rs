@@ -1,0 +1,78 @@
+//! Homogenization by a uniform random toroidal shift of each realization (§3.1).
+//!
+//! Any pattern becomes homogeneous when each realization is translated by an
+//! independent uniform τ ∈ T^d; Appendix A shows the estimator is then
+//! unbiased, and §4.2 (E–6 to E–10) that its variance is the spectral product.
+//! The shift multiplies the Fourier coefficients by a phase e^{−2πiω·τ}, so
+//! the periodogram, and hence the spectrum model, is the inner pattern's.
+
+use super::TorusSampler;
+use crate::domain::PointSet;
+use crate::error::Result;
+use crate::rng::{Stream, uniform};
+use crate::spectrum::SpectrumModel;
+use crate::theory::Profile;
+
+/// `inner`, each realization shifted by a uniform random τ ∈ T^d, drawn from
+/// the realization's stream after the inner points.
+pub struct Shifted<S> {
+    /// The pattern being homogenized.
+    pub inner: S,
+}
+
+impl<S: TorusSampler> TorusSampler for Shifted<S> {
+    fn spec(&self) -> String {
+        format!("{}+shift", self.inner.spec())
+    }
+    fn dim(&self) -> usize {
+        self.inner.dim()
+    }
+    fn check_n(&self, n: usize) -> Result<()> {
+        self.inner.check_n(n)
+    }
+    fn sample(&self, n: usize, rng: &mut Stream) -> Result<PointSet> {
+        let mut points = self.inner.sample(n, rng)?;
+        let tau: Vec<f64> = (0..self.dim()).map(|_| uniform(rng)).collect();
+        points.shift(&tau);
+        Ok(points)
+    }
+    fn spectrum_model(&self, n: usize) -> Option<Box<dyn SpectrumModel>> {
+        self.inner.spectrum_model(n)
+    }
+    fn homogeneous(&self) -> bool {
+        true
+    }
+    fn profile(&self) -> Option<Profile> {
+        self.inner.profile()
+    }
+    fn stream_tag(&self) -> String {
+        self.inner.stream_tag()
+    }
+}
+
+impl TorusSampler for Box<dyn TorusSampler> {
+    fn spec(&self) -> String {
+        (**self).spec()
+    }
+    fn dim(&self) -> usize {
+        (**self).dim()
+    }
+    fn check_n(&self, n: usize) -> Result<()> {
+        (**self).check_n(n)
+    }
+    fn sample(&self, n: usize, rng: &mut Stream) -> Result<PointSet> {
+        (**self).sample(n, rng)
+    }
+    fn spectrum_model(&self, n: usize) -> Option<Box<dyn SpectrumModel>> {
+        (**self).spectrum_model(n)
+    }
+    fn homogeneous(&self) -> bool {
+        (**self).homogeneous()
+    }
+    fn profile(&self) -> Option<Profile> {
+        (**self).profile()
+    }
+    fn stream_tag(&self) -> String {
+        (**self).stream_tag()
+    }
+}

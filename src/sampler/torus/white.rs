@@ -1,0 +1,42 @@
+//! White noise: N independent uniform points on T^d.
+
+use crate::domain::PointSet;
+use crate::error::Result;
+use crate::rng::{Stream, uniform};
+use crate::sampler::{TorusSampler, check_positive};
+use crate::spectrum::{SpectrumModel, WhiteSpectrum};
+use crate::theory::Profile;
+
+/// White noise. ⟨P_S(ω)⟩ = 1 for ω ≠ 0 (§7.3): a constant profile, γ = 1.
+#[derive(Debug, Clone, Copy)]
+pub struct White {
+    /// The dimension d.
+    pub dim: usize,
+}
+
+impl TorusSampler for White {
+    fn spec(&self) -> String {
+        format!("white:dim={}", self.dim)
+    }
+    fn dim(&self) -> usize {
+        self.dim
+    }
+    fn check_n(&self, n: usize) -> Result<()> {
+        check_positive(n)
+    }
+    fn sample(&self, n: usize, rng: &mut Stream) -> Result<PointSet> {
+        self.check_n(n)?;
+        let mut p = PointSet::with_capacity(self.dim, n);
+        p.coords.extend((0..n * self.dim).map(|_| uniform(rng)));
+        Ok(p)
+    }
+    fn spectrum_model(&self, _n: usize) -> Option<Box<dyn SpectrumModel>> {
+        Some(Box::new(WhiteSpectrum { dim: self.dim }))
+    }
+    fn homogeneous(&self) -> bool {
+        true
+    }
+    fn profile(&self) -> Option<Profile> {
+        Some(Profile::Constant)
+    }
+}

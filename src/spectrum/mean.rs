@@ -1,0 +1,100 @@
+//! The mean periodogram of a sampler over M realizations, in parallel and deterministic.
+
+use super::SpectrumGrid;
+use super::periodogram::Periodogram;
+use crate::domain::PointSet;
+use crate::error::{Error, Result};
+use crate::rng::stream;
+use crate::sampler::TorusSampler;
+use rayon::prelude::*;
+
+/// Realizations per parallel task. Tasks are summed in index order, so the
+/// result does not depend on the thread count.
+const BLOCK: usize = 8;
+/// Tasks per wave: bounds memory at WAVE grids.
+const WAVE: usize = 32;
+
+/// The largest grid mcvar allocates: (2K+1)^d ≤ 2^26 values (512 MiB).
+pub const MAX_GRID: usize = 1 << 26;
+
+/// Checks that a grid of side 2K+1 in dimension d is allowed.
+pub fn check_grid(dim: usize, k: u64) -> Result<()> {
+    if k == 0 {
+        return Err(Error::param("--max-freq", 0, "K must be at least 1"));
+    }
+    let side = 2 * k as u128 + 1;
+    if side
+        .checked_pow(dim as u32)
+        .is_none_or(|s| s > MAX_GRID as u128)
+    {
+        return Err(Error::param(
+            "--max-freq",
+            k,
+            format!("(2K+1)^{dim} must be at most {MAX_GRID}"),
+        ));
+    }
+    Ok(())
+}
+
+/// The mean periodogram ⟨P_S(ω)⟩ on ‖ω‖∞ ≤ k over realizations 0..m of `sampler`
+/// at N = n, realization r drawn from `stream(seed, sampler.stream_tag(), n, r)`.
+pub fn mean_periodogram(
+    sampler: &dyn TorusSampler,
+    n: usize,
+    m: usize,
+    seed: u64,
+    k: u64,
+) -> Result<SpectrumGrid> {
+    sampler.check_n(n)?;
+    if m == 0 {
+        return Err(Error::param("--realizations", 0, "at least 1"));
+    }
+    check_grid(sampler.dim(), k)?;
+    let tag = sampler.stream_tag();
+    mean_over(sampler.dim(), k, n, m, |r| {
+        sampler.sample(n, &mut stream(seed, &tag, n as u64, r as u64))
+    })
+}
+
+/// The mean periodogram of given point sets (e.g. read from a file).
+pub fn mean_periodogram_of(sets: &[PointSet], k: u64) -> Result<SpectrumGrid> {
+    let Some(first) = sets.first() else {
+        return Err(Error::param(
+            "--input",
+            "(empty)",
+            "at least one realization",
+        ));
+    };
+    check_grid(first.dim, k)?;
+    mean_over(first.dim, k, first.len(), sets.len(), |r| {
+        Ok(sets[r].clone())
+    })
+}
+
+fn mean_over(
+    dim: usize,
+    k: u64,
+    n: usize,
+    m: usize,
+    realization: impl Fn(usize) -> Result<PointSet> + Sync,
+) -> Result<SpectrumGrid> {
+    let mut total = SpectrumGrid::zeros(dim, k, n);
+    let blocks = m.div_ceil(BLOCK);
+    for wave in (0..blocks).step_by(WAVE) {
+        let sums: Vec<SpectrumGrid> = (wave..(wave + WAVE).min(blocks))
+            .into_par_iter()
+            .map(|b| {
+                let mut plan = Periodogram::new(dim, k);
+                let mut acc = SpectrumGrid::zeros(dim, k, n);
+                for r in b * BLOCK..((b + 1) * BLOCK).min(m) {
+                    plan.accumulate(&realization(r)?, &mut acc);
+                }
+                Ok(acc)
+            })
+            .collect::<Result<_>>()?;
+        for s in &sums {
+            total.accumulate(s);
+        }
+    }
+    Ok(total.into_mean())
+}

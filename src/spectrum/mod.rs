@@ -1,0 +1,30 @@
+//! Power spectra of point sets on the torus.
+//!
+//! - [`periodogram`]: the exact periodogram P_S(ω) = |Σ_k e^{−2πiω·s_k}|²/N on
+//!   the integer grid ‖ω‖∞ ≤ K, by a separable matrix-product formulation;
+//! - [`naive`]: the direct sum, one sin/cos per point and frequency: the oracle;
+//! - [`mean`]: the mean periodogram of a sampler over M realizations;
+//! - [`radial`]: its radial mean;
+//! - [`SpectrumModel`]: exact mean spectra ⟨P_S(ω)⟩ of samplers (white noise,
+//!   E–40 for jittered, the regular grid, Latin hypercube) and of measured grids.
+
+pub mod grid;
+pub mod jittered;
+pub mod latin_hypercube;
+pub mod mean;
+pub mod measured;
+pub mod model;
+pub mod naive;
+pub mod periodogram;
+pub mod radial;
+pub mod regular;
+pub mod white;
+
+pub use grid::SpectrumGrid;
+pub use jittered::JitteredSpectrum;
+pub use latin_hypercube::LatinHypercubeSpectrum;
+pub use mean::mean_periodogram;
+pub use measured::MeasuredSpectrum;
+pub use model::{Form, SpectrumModel};
+pub use regular::RegularSpectrum;
+pub use white::WhiteSpectrum;

@@ -1,0 +1,48 @@
+//! The [`SpectrumModel`] trait: an exact (or measured) mean spectrum ⟨P_S(ω)⟩.
+
+/// How a model writes ⟨P_S(ω)⟩, so that the E–10 sum is taken in the form
+/// that converges fastest.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Form {
+    /// `term(ω)` is ⟨P_S(ω)⟩ itself, and vanishes off the lattice sZ^d, s = `lattice_spacing()`.
+    Direct,
+    /// `term(ω)` is G(ω) = 1 − ⟨P_S(ω)⟩. E–10 is then
+    /// (1/N)[Σ_{ω≠0}|F̂(ω)|² − Σ_{ω≠0} G(ω)|F̂(ω)|²], whose first sum is
+    /// ∫|F|² − (∫F)² exactly (Parseval), and whose second converges fast
+    /// when G decays (white noise: G = 0; jittered: G = Π sinc²).
+    OneMinus,
+}
+
+/// A mean periodogram ⟨P_S(ω)⟩ on Z^d, at one N.
+pub trait SpectrumModel: Send + Sync {
+    /// What it is, e.g. `jittered (E-40), k = 8`.
+    fn describe(&self) -> String;
+    /// The dimension d.
+    fn dim(&self) -> usize;
+    /// The form of [`term`](Self::term).
+    fn form(&self) -> Form;
+    /// ⟨P_S(ω)⟩ (Direct) or 1 − ⟨P_S(ω)⟩ (OneMinus), for ω ≠ 0.
+    fn term(&self, omega: &[i64]) -> f64;
+    /// ⟨P_S(ω)⟩ for ω ≠ 0, computed without cancellation.
+    fn mean_power(&self, omega: &[i64]) -> f64 {
+        match self.form() {
+            Form::Direct => self.term(omega),
+            Form::OneMinus => 1.0 - self.term(omega),
+        }
+    }
+    /// An upper bound on |term(ω)| over all ω with ‖ω‖∞ > k.
+    fn term_bound_beyond(&self, k: u64) -> f64;
+    /// For Direct models: term vanishes off sZ^d.
+    fn lattice_spacing(&self) -> u64 {
+        1
+    }
+    /// The largest ‖ω‖∞ at which the model is known (measured grids); None: all.
+    fn max_freq(&self) -> Option<u64> {
+        None
+    }
+    /// False when [`term_bound_beyond`](Self::term_bound_beyond) is an
+    /// assumption rather than a proof (measured spectra).
+    fn bound_is_rigorous(&self) -> bool {
+        true
+    }
+}

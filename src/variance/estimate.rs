@@ -1,0 +1,90 @@
+//! Measured variance of the estimator I_N = (µ(T^d)/N)·Σ_k F(s_k) (eq. 1) over T trials.
+
+use super::Moments;
+use crate::error::{Error, Result};
+use crate::integrand::TorusIntegrand;
+use crate::rng::stream;
+use crate::sampler::TorusSampler;
+use rayon::prelude::*;
+use serde::Serialize;
+
+/// Trials per parallel block; blocks are merged in index order.
+const BLOCK: usize = 64;
+
+/// The measured statistics of I_N over T trials.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Measurement {
+    /// N.
+    pub n: usize,
+    /// T.
+    pub trials: usize,
+    /// The mean of I_N over the trials.
+    pub mean: f64,
+    /// mean − ∫F: the error of the mean estimate against the exact integral.
+    pub bias: f64,
+    /// The standard error of the mean, s/√T.
+    pub bias_se: f64,
+    /// The sample variance s² of I_N.
+    pub variance: f64,
+    /// The standard error of s² (from the fourth central moment).
+    pub variance_se: f64,
+    /// True when s is within a few rounding errors of f64 summation, so the
+    /// variance measures floating-point noise rather than the sampler.
+    pub resolution_limited: bool,
+}
+
+/// Runs T trials of I_N. Trial t uses the stream `(seed, sampler.stream_tag(), N, t)`,
+/// so trial t sees exactly the points that `mcvar sample` writes as realization t.
+/// Errors `I_N − ∫F` are accumulated (not I_N), which keeps their digits.
+pub fn measure(
+    sampler: &dyn TorusSampler,
+    f: &dyn TorusIntegrand,
+    n: usize,
+    trials: usize,
+    seed: u64,
+) -> Result<Measurement> {
+    sampler.check_n(n)?;
+    if trials < 4 {
+        return Err(Error::param(
+            "--trials",
+            trials,
+            "at least 4 (the variance's standard error needs 4)",
+        ));
+    }
+    if sampler.dim() != f.dim() {
+        return Err(Error::param(
+            "--dim",
+            sampler.dim(),
+            format!("the integrand {} lives in d = {}", f.spec(), f.dim()),
+        ));
+    }
+    let exact = f.integral();
+    let tag = sampler.stream_tag();
+    let blocks: Vec<Moments> = (0..trials.div_ceil(BLOCK))
+        .into_par_iter()
+        .map(|b| {
+            let mut m = Moments::default();
+            for t in b * BLOCK..((b + 1) * BLOCK).min(trials) {
+                let points = sampler.sample(n, &mut stream(seed, &tag, n as u64, t as u64))?;
+                let sum: f64 = points.points().map(|p| f.value(p)).sum();
+                m.push(sum / n as f64 - exact);
+            }
+            Ok(m)
+        })
+        .collect::<Result<_>>()?;
+    let mut total = Moments::default();
+    blocks.iter().for_each(|b| total.merge(b));
+    let variance = total.variance();
+    // Rounding of a sum of N terms of size ≤ |∫F|-ish: a few ε·|∫F|·√N in I_N.
+    let floor = 64.0 * f64::EPSILON * exact.abs().max(f64::MIN_POSITIVE) * (n as f64).sqrt();
+    Ok(Measurement {
+        n,
+        trials,
+        mean: exact + total.mean,
+        bias: total.mean,
+        bias_se: total.mean_se(),
+        variance,
+        variance_se: total.variance_se(),
+        resolution_limited: variance.sqrt() <= floor,
+    })
+}

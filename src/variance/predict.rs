@@ -1,0 +1,175 @@
+//! Predicted variance from spectra, E–10:
+//! Var(I_N) = (µ(T^d)²/N) Σ_{ω ∈ Z^d \ {0}} ⟨P_S(ω)⟩ |F̂(ω)|², µ(T^d) = 1.
+//!
+//! The sum is truncated to ‖ω‖∞ ≤ K. K starts small and doubles until a
+//! rigorous bound on the omitted part, sup_{‖ω‖∞>K}|term| × (lattice tail of
+//! the integrand's envelope, [`Envelope::lattice_tail`]) / N, is at most
+//! `target_fraction` of the prediction, or the term budget is spent; the
+//! bound reached is reported either way. Models in [`Form::OneMinus`] are
+//! summed as (1/N)[∫|F|² − (∫F)² − Σ G|F̂|²], whose truncated part decays with
+//! G; [`Form::Direct`] models on a lattice sZ^d are summed on the lattice only.
+//!
+//! [`Envelope::lattice_tail`]: crate::integrand::Envelope::lattice_tail
+
+use crate::error::{Error, Result};
+use crate::integrand::TorusIntegrand;
+use crate::integrand::envelope::tail_rho_min;
+use crate::spectrum::{Form, SpectrumModel};
+use rayon::prelude::*;
+use serde::Serialize;
+
+/// How far to sum.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PredictionOptions {
+    /// Stop when the truncation bound is at most this fraction of the prediction.
+    pub target_fraction: f64,
+    /// The most lattice frequencies to sum before giving up on the target.
+    pub max_terms: u64,
+}
+
+impl Default for PredictionOptions {
+    fn default() -> Self {
+        PredictionOptions {
+            target_fraction: 1e-3,
+            max_terms: 16_000_000,
+        }
+    }
+}
+
+/// A predicted variance with its truncation.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Prediction {
+    /// The predicted Var(I_N).
+    pub variance: f64,
+    /// The truncation ‖ω‖∞ ≤ K used.
+    pub max_freq: u64,
+    /// An upper bound on |true − predicted| from truncation.
+    pub truncation_bound: f64,
+    /// True when the bound is proven; false when it rests on an assumption
+    /// about a measured spectrum beyond its grid.
+    pub bound_rigorous: bool,
+    /// True when truncation_bound ≤ target_fraction × variance.
+    pub target_met: bool,
+    /// The spectrum model used.
+    pub model: String,
+}
+
+/// Neumaier-compensated sum.
+#[derive(Default, Clone, Copy)]
+struct Sum {
+    s: f64,
+    c: f64,
+}
+
+impl Sum {
+    fn add(&mut self, x: f64) {
+        let t = self.s + x;
+        if self.s.abs() >= x.abs() {
+            self.c += (self.s - t) + x;
+        } else {
+            self.c += (x - t) + self.s;
+        }
+        self.s = t;
+    }
+    fn value(&self) -> f64 {
+        self.s + self.c
+    }
+}
+
+/// Σ term(s·m)·|F̂(s·m)|² over m with m_prev < ‖m‖∞ ≤ m_max, rows in parallel, summed in order.
+fn shell_sum(
+    model: &dyn SpectrumModel,
+    f: &dyn TorusIntegrand,
+    s: i64,
+    m_prev: i64,
+    m_max: i64,
+) -> Sum {
+    let rows: Vec<Sum> = (-m_max..=m_max)
+        .into_par_iter()
+        .map(|mx| {
+            let mut acc = Sum::default();
+            let mut add = |my: i64| {
+                let w = [s * mx, s * my];
+                let t = model.term(&w);
+                if t != 0.0 {
+                    acc.add(t * f.power(&w));
+                }
+            };
+            if mx.abs() > m_prev {
+                (-m_max..=m_max).for_each(&mut add);
+            } else {
+                (m_prev + 1..=m_max).for_each(&mut add);
+                (-m_max..=-(m_prev + 1)).for_each(&mut add);
+            }
+            acc
+        })
+        .collect();
+    let mut total = Sum::default();
+    for r in &rows {
+        total.add(r.s);
+        total.add(r.c);
+    }
+    total
+}
+
+/// Predicts Var(I_N) by E–10 for the mean spectrum `model` at N = `n`.
+pub fn predict(
+    model: &dyn SpectrumModel,
+    f: &dyn TorusIntegrand,
+    n: usize,
+    opts: PredictionOptions,
+) -> Result<Prediction> {
+    if model.dim() != 2 || f.dim() != 2 {
+        return Err(Error::param(
+            "--dim",
+            model.dim(),
+            "predictions are implemented on T^2 (d = 2)",
+        ));
+    }
+    if n == 0 {
+        return Err(Error::param("--n", 0, "N must be at least 1"));
+    }
+    let inv_n = 1.0 / n as f64;
+    let s = match model.form() {
+        Form::Direct => model.lattice_spacing().max(1),
+        Form::OneMinus => 1,
+    };
+    let base = match model.form() {
+        Form::Direct => 0.0,
+        Form::OneMinus => f.l2_norm_sq() - f.integral().powi(2),
+    };
+    let k_cap = model.max_freq().unwrap_or(u64::MAX);
+    let mut k = (8 * s).min(k_cap);
+    let mut m_prev = 0i64;
+    let mut sum = Sum::default();
+    loop {
+        let m_max = (k / s) as i64;
+        let shell = shell_sum(model, f, s as i64, m_prev, m_max);
+        sum.add(shell.s);
+        sum.add(shell.c);
+        m_prev = m_max;
+        let variance = match model.form() {
+            Form::Direct => sum.value() * inv_n,
+            Form::OneMinus => (base - sum.value()) * inv_n,
+        };
+        let term_bound = model.term_bound_beyond(k);
+        let bound = if term_bound == 0.0 {
+            0.0
+        } else {
+            term_bound * f.envelope(tail_rho_min(s, k)).lattice_tail(s, k) * inv_n
+        };
+        let met = bound <= opts.target_fraction * variance.abs();
+        let next_terms = (2 * (2 * k / s) + 1).pow(2);
+        if met || k >= k_cap || next_terms > opts.max_terms {
+            return Ok(Prediction {
+                variance,
+                max_freq: k,
+                truncation_bound: bound,
+                bound_rigorous: model.bound_is_rigorous(),
+                target_met: met,
+                model: model.describe(),
+            });
+        }
+        k = (2 * k).min(k_cap);
+    }
+}

@@ -1,0 +1,300 @@
+//! The `mcvar` binary: bad input gets one line naming the parameter and exit
+//! code 2, never a panic; good input gets the documented output.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn mcvar(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_mcvar"))
+        .args(args)
+        .output()
+        .expect("runs")
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("mcvar-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+/// Exit code 2, one line on stderr that mentions `needle`, no panic.
+fn assert_bad(args: &[&str], needle: &str) {
+    let out = mcvar(args);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+    assert!(err.contains(needle), "{args:?}: `{err}` lacks `{needle}`");
+    assert!(!err.contains("panicked"), "{args:?}: {err}");
+    assert!(out.stdout.is_empty(), "{args:?} wrote to stdout");
+}
+
+#[test]
+fn bad_input_is_a_one_line_error_with_exit_code_2() {
+    let cases: &[(&[&str], &str)] = &[
+        (&["sample", "--sampler", "white", "--n", "0"], "--n"),
+        (
+            &["sample", "--sampler", "jittered", "--n", "10"],
+            "9 and 16",
+        ),
+        (
+            &["sample", "--sampler", "blue-noise", "--n", "16"],
+            "one of white, regular, jittered, latin-hypercube",
+        ),
+        (&["sample", "--sampler", "white:foo=1", "--n", "16"], "foo"),
+        (
+            &["sample", "--sampler", "white", "--n", "16", "--dim", "0"],
+            "--dim",
+        ),
+        (
+            &[
+                "variance",
+                "--sampler",
+                "white",
+                "--integrand",
+                "cube",
+                "--n",
+                "16",
+            ],
+            "one of disk, gaussian",
+        ),
+        (
+            &[
+                "variance",
+                "--sampler",
+                "white",
+                "--integrand",
+                "disk:radius=0.2",
+                "--n",
+                "16",
+            ],
+            "radius",
+        ),
+        (
+            &[
+                "variance",
+                "--sampler",
+                "white",
+                "--integrand",
+                "disk:r=-0.1",
+                "--n",
+                "16",
+            ],
+            "disk:r",
+        ),
+        (
+            &[
+                "variance",
+                "--sampler",
+                "white",
+                "--integrand",
+                "disk",
+                "--n",
+                "16,0",
+            ],
+            "--n",
+        ),
+        (
+            &[
+                "variance",
+                "--sampler",
+                "white",
+                "--integrand",
+                "disk",
+                "--n",
+                "16,x",
+            ],
+            "--n",
+        ),
+        (
+            &[
+                "variance",
+                "--sampler",
+                "jittered",
+                "--integrand",
+                "disk",
+                "--n",
+                "16,20",
+            ],
+            "16 and 25",
+        ),
+        (
+            &[
+                "variance",
+                "--sampler",
+                "white",
+                "--integrand",
+                "disk",
+                "--n",
+                "16",
+                "--trials",
+                "2",
+            ],
+            "--trials",
+        ),
+        (
+            &[
+                "spectrum",
+                "--sampler",
+                "white",
+                "--n",
+                "16",
+                "--max-freq",
+                "0",
+            ],
+            "--max-freq",
+        ),
+        (
+            &[
+                "spectrum",
+                "--input",
+                "/nonexistent/points.txt",
+                "--max-freq",
+                "4",
+            ],
+            "/nonexistent/points.txt",
+        ),
+        (
+            &[
+                "spectrum",
+                "--sampler",
+                "white",
+                "--n",
+                "16",
+                "--max-freq",
+                "4",
+                "--realizations",
+                "0",
+            ],
+            "--realizations",
+        ),
+    ];
+    for (args, needle) in cases {
+        assert_bad(args, needle);
+    }
+}
+
+#[test]
+fn malformed_point_files_are_errors() {
+    let cases = [
+        ("letters.txt", "0.1 0.2\n0.3 abc\n", "line 2"),
+        ("ragged.txt", "0.1 0.2\n0.3\n", "line 2"),
+        ("nan.txt", "0.1 NaN\n", "line 1"),
+        ("empty.txt", "# nothing\n", "no points"),
+        (
+            "uneven.txt",
+            "0.1 0.2\n0.3 0.4\n#\n0.5 0.6\n",
+            "realization 2",
+        ),
+    ];
+    for (name, text, needle) in cases {
+        let path = tmp(name);
+        std::fs::write(&path, text).unwrap();
+        assert_bad(
+            &[
+                "spectrum",
+                "--input",
+                path.to_str().unwrap(),
+                "--max-freq",
+                "3",
+            ],
+            needle,
+        );
+    }
+}
+
+#[test]
+fn sample_then_spectrum_of_the_file_equals_spectrum_of_the_sampler() {
+    let path = tmp("jit.txt");
+    let out = mcvar(&[
+        "sample",
+        "--sampler",
+        "jittered",
+        "--n",
+        "16",
+        "--realizations",
+        "3",
+        "--seed",
+        "4",
+        "--out",
+        path.to_str().unwrap(),
+    ]);
+    assert!(out.status.success());
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert_eq!(text.lines().filter(|l| *l == "#").count(), 2);
+    assert_eq!(text.lines().filter(|l| *l != "#").count(), 48);
+    let from_file = mcvar(&[
+        "spectrum",
+        "--input",
+        path.to_str().unwrap(),
+        "--max-freq",
+        "5",
+    ]);
+    let direct = mcvar(&[
+        "spectrum",
+        "--sampler",
+        "jittered",
+        "--n",
+        "16",
+        "--realizations",
+        "3",
+        "--seed",
+        "4",
+        "--max-freq",
+        "5",
+    ]);
+    let a: serde_json::Value = serde_json::from_slice(&from_file.stdout).unwrap();
+    let b: serde_json::Value = serde_json::from_slice(&direct.stdout).unwrap();
+    assert_eq!(a["power"], b["power"], "txt round trip must be exact");
+    assert_eq!(a["radial"], b["radial"]);
+    assert_eq!(b["power"].as_array().unwrap().len(), 11);
+    assert_eq!(b["power"][5][5], 16.0, "DC at [K][K] is N");
+    assert_eq!(b["radial"][0]["count"], 8);
+}
+
+#[test]
+fn variance_json_has_the_documented_fields() {
+    let out = mcvar(&[
+        "variance",
+        "--sampler",
+        "jittered",
+        "--integrand",
+        "disk:r=0.3",
+        "--n",
+        "16,64",
+        "--trials",
+        "200",
+        "--format",
+        "json",
+        "--quiet",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!((v["exact_integral"].as_f64().unwrap() - std::f64::consts::PI * 0.09).abs() < 1e-15);
+    let rows = v["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 2);
+    for key in ["n", "mean", "variance", "variance_se", "predicted_variance"] {
+        assert!(rows[0][key].is_number(), "rows[0].{key}");
+    }
+    assert!(v["slope"]["value"].is_number());
+    assert_eq!(v["recipe"]["trials"], 200);
+    assert_eq!(v["recipe"]["seed"], 2015);
+}
+
+#[test]
+fn list_names_every_sampler_and_integrand() {
+    let out = mcvar(&["list"]);
+    let text = String::from_utf8(out.stdout).unwrap();
+    for name in [
+        "white",
+        "regular",
+        "jittered",
+        "latin-hypercube",
+        "disk",
+        "gaussian",
+    ] {
+        assert!(text.contains(name), "{name}");
+    }
+}

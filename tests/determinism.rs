@@ -1,0 +1,39 @@
+//! Results depend only on (seed, parameters): bitwise identical with 1 and 2
+//! threads, as RAYON_NUM_THREADS=1 and 2 would give.
+
+use mcvar::experiment::study::build_sampler;
+use mcvar::integrand::torus_integrand;
+use mcvar::spectrum::mean_periodogram;
+use mcvar::variance::{PredictionOptions, measure, predict};
+
+fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
+        .install(f)
+}
+
+#[test]
+fn measurement_spectrum_and_prediction_ignore_thread_count() {
+    let s = build_sampler("jittered", 2, true).unwrap();
+    let f = torus_integrand("disk").unwrap();
+    let run = || {
+        let m = measure(s.as_ref(), f.as_ref(), 256, 700, 9).unwrap();
+        let g = mean_periodogram(s.as_ref(), 256, 77, 9, 20).unwrap();
+        let p = predict(
+            s.spectrum_model(256).unwrap().as_ref(),
+            f.as_ref(),
+            256,
+            PredictionOptions::default(),
+        )
+        .unwrap();
+        (m, g, p)
+    };
+    let one = in_pool(1, run);
+    let two = in_pool(2, run);
+    let four = in_pool(4, run);
+    assert_eq!(one, two);
+    assert_eq!(one, four);
+    assert_eq!(one.0.variance.to_bits(), two.0.variance.to_bits());
+}

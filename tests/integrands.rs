@@ -1,0 +1,191 @@
+//! Integrands against independent oracles: quadrature of their values,
+//! the real-space (Poisson-dual) form of the Gaussian, and Parseval.
+
+use mcvar::integrand::torus_integrand;
+use std::f64::consts::{PI, TAU};
+
+/// Composite Simpson on [a, b] with 2m panels.
+fn simpson(f: impl Fn(f64) -> f64, a: f64, b: f64, m: usize) -> f64 {
+    let h = (b - a) / (2 * m) as f64;
+    let mut s = f(a) + f(b);
+    for i in 1..2 * m {
+        s += f(a + i as f64 * h) * if i % 2 == 1 { 4.0 } else { 2.0 };
+    }
+    s * h / 3.0
+}
+
+/// F̂(ω) of the disk by quadrature in polar coordinates about its centre:
+/// ∫_0^r s ∫_0^{2π} e^{−2πi|ω|s cos φ} dφ ds (the imaginary part vanishes by
+/// symmetry), trapezoid in φ (exponentially convergent for periodic
+/// integrands) and Simpson in s. No Bessel function involved.
+fn disk_hat_by_quadrature(r: f64, rho: f64) -> f64 {
+    let nphi = 256;
+    let inner = |s: f64| {
+        let sum: f64 = (0..nphi)
+            .map(|j| (TAU * rho * s * (TAU * j as f64 / nphi as f64).cos()).cos())
+            .sum();
+        s * sum * TAU / nphi as f64
+    };
+    simpson(inner, 0.0, r, 2000)
+}
+
+#[test]
+fn disk_fourier_coefficients_match_quadrature() {
+    let f = torus_integrand("disk:r=0.3,cx=0.5,cy=0.5").unwrap();
+    for w in [[1i64, 0], [0, 3], [2, 5], [7, 7], [13, 2]] {
+        let rho = ((w[0] * w[0] + w[1] * w[1]) as f64).sqrt();
+        let amp = disk_hat_by_quadrature(0.3, rho);
+        // The centre (1/2, 1/2) contributes the phase e^{−iπ(ω_x+ω_y)} = ±1.
+        let sign = if (w[0] + w[1]) % 2 == 0 { 1.0 } else { -1.0 };
+        let c = f.fourier(&w);
+        assert!(
+            (c.re - sign * amp).abs() < 1e-10 && c.im.abs() < 1e-12,
+            "{w:?}: {c:?} vs {}",
+            sign * amp
+        );
+        assert!((f.power(&w) - amp * amp).abs() < 1e-12);
+    }
+    assert_eq!(f.fourier(&[0, 0]).re, PI * 0.09);
+}
+
+#[test]
+fn gaussian_values_integrate_to_its_coefficients() {
+    // F̂(ω) = ∫F e^{−2πiω·x}: the trapezoid rule on a 256² grid is exact up to
+    // aliasing, e^{−2π²σ²·256²}, nil here; this checks value() against fourier().
+    for spec in [
+        "gaussian",
+        "gaussian:sigma=0.1,cx=0.3,cy=0.8",
+        "gaussian:sigma=0.6",
+    ] {
+        let f = torus_integrand(spec).unwrap();
+        let m = 256;
+        for w in [[0i64, 0], [1, 0], [2, -3]] {
+            let (mut re, mut im) = (0.0, 0.0);
+            for i in 0..m {
+                for j in 0..m {
+                    let x = [i as f64 / m as f64, j as f64 / m as f64];
+                    let v = f.value(&x);
+                    let ph = -TAU * (w[0] as f64 * x[0] + w[1] as f64 * x[1]);
+                    re += v * ph.cos();
+                    im += v * ph.sin();
+                }
+            }
+            let n2 = (m * m) as f64;
+            let c = f.fourier(&w);
+            assert!(
+                (re / n2 - c.re).abs() < 1e-12 && (im / n2 - c.im).abs() < 1e-12,
+                "{spec} {w:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn gaussian_parseval_against_real_space_sum() {
+    // ∫|F|² = (∫ g₁²)², and by Poisson summation in real space
+    // ∫_0^1 g₁² = Σ_n (g ⋆ g)(n) = Σ_n e^{−n²/(4σ²)}/(2σ√π): no Fourier series.
+    for sigma in [0.05, 0.25, 0.6] {
+        let f = torus_integrand(&format!("gaussian:sigma={sigma}")).unwrap();
+        let g1sq: f64 = (-20..=20i32)
+            .map(|n| (-(n * n) as f64 / (4.0 * sigma * sigma)).exp())
+            .sum::<f64>()
+            / (2.0 * sigma * PI.sqrt());
+        let oracle = g1sq * g1sq;
+        let k = 60i64;
+        let mut parseval = 0.0;
+        for wx in -k..=k {
+            for wy in -k..=k {
+                parseval += f.power(&[wx, wy]);
+            }
+        }
+        assert!(
+            (parseval / oracle - 1.0).abs() < 1e-13,
+            "sigma {sigma}: {parseval} vs {oracle}"
+        );
+        assert!((f.l2_norm_sq() / oracle - 1.0).abs() < 1e-13);
+    }
+}
+
+#[test]
+fn disk_parseval_with_asymptotic_tail() {
+    // Σ_{|ω| ≤ R}|F̂|² + r/(πR) → πr²: the tail uses J1(x)² ≈ 1/(πx) on average
+    // (A&S 9.2.1), Σ_{|ω|>R} ≈ ∫_R^∞ 2πρ · r/(2π²ρ³) dρ = r/(πR). What remains
+    // is the lattice-point and oscillation error; at R = 600 it measured
+    // 3.4e-7 of πr², and the test allows 5e-6 (a wrong radius, a missing
+    // factor or a wrong Bessel order shifts the sum by far more).
+    let r = 0.25;
+    let f = torus_integrand("disk").unwrap();
+    let big_r = 600i64;
+    let mut sum = 0.0;
+    for wx in -big_r..=big_r {
+        for wy in -big_r..=big_r {
+            if wx * wx + wy * wy <= big_r * big_r {
+                sum += f.power(&[wx, wy]);
+            }
+        }
+    }
+    let total = sum + r / (PI * big_r as f64);
+    let exact = PI * r * r;
+    assert!((total / exact - 1.0).abs() < 5e-6, "{total} vs {exact}");
+    assert_eq!(f.l2_norm_sq(), exact);
+}
+
+#[test]
+fn envelopes_bound_the_spectra() {
+    for spec in [
+        "disk",
+        "disk:r=0.5",
+        "disk:r=0.01",
+        "gaussian",
+        "gaussian:sigma=0.02",
+    ] {
+        let f = torus_integrand(spec).unwrap();
+        let env = f.envelope(1.0);
+        for wx in 0..200i64 {
+            for wy in 0..40i64 {
+                let rho = ((wx * wx + wy * wy) as f64).sqrt();
+                if rho >= 1.0 {
+                    assert!(
+                        f.power(&[wx, wy]) <= env.at(rho) * (1.0 + 1e-12),
+                        "{spec} at {wx},{wy}"
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn disk_values_integrate_to_pi_r_squared() {
+    // Midpoint rule on a 2000² grid: the boundary error is O(r/m^{3/2}).
+    let f = torus_integrand("disk:r=0.3,cx=0.05,cy=0.9").unwrap();
+    let m = 2000;
+    let mut s = 0.0;
+    for i in 0..m {
+        for j in 0..m {
+            s += f.value(&[(i as f64 + 0.5) / m as f64, (j as f64 + 0.5) / m as f64]);
+        }
+    }
+    let area = s / (m * m) as f64;
+    assert!(
+        (area - f.integral()).abs() < 2e-5,
+        "{area} vs {}",
+        f.integral()
+    );
+}
+
+#[test]
+fn bad_parameters_are_errors() {
+    for spec in [
+        "disk:r=-0.1",
+        "disk:r=0",
+        "disk:r=0.6",
+        "gaussian:sigma=0",
+        "gaussian:sigma=-1",
+        "disk:radius=1",
+        "torus",
+        "disk:r=nan",
+    ] {
+        assert!(torus_integrand(spec).is_err(), "{spec}");
+    }
+}

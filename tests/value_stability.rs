@@ -1,0 +1,97 @@
+//! Value stability: the first points of each sampler for seed 2015, N = 4,
+//! d = 2, realization 0. These numbers define mcvar's streams; a change here is
+//! a value-breaking change (every golden snapshot moves with it) and must be
+//! recorded in the commit message, as rand's book asks of its own.
+//!
+//! The pinned values were printed by `mcvar sample --seed 2015 --n 4` when the
+//! streams were defined. They are not checked against themselves only: the
+//! structural tests below tie them to the raw ChaCha8 words of the stream.
+
+use mcvar::rng::{Stream, stream, uniform};
+use mcvar::sampler::{Shifted, TorusSampler, torus_sampler};
+use rand::Rng;
+
+fn first_two(name: &str, shift: bool) -> Vec<f64> {
+    let s = torus_sampler(name, 2).unwrap();
+    let tag = s.stream_tag();
+    let p = if shift {
+        Shifted { inner: s }
+            .sample(4, &mut stream(2015, &tag, 4, 0))
+            .unwrap()
+    } else {
+        s.sample(4, &mut stream(2015, &tag, 4, 0)).unwrap()
+    };
+    p.coords[..4].to_vec()
+}
+
+#[test]
+fn pinned_first_points() {
+    let cases: [(&str, bool, [f64; 4]); 4] = [
+        (
+            "white",
+            false,
+            [
+                0.7476154996928522,
+                0.33919847944215165,
+                0.982430517191407,
+                0.8434896634605096,
+            ],
+        ),
+        (
+            "jittered",
+            false,
+            [
+                0.09593160783525734,
+                0.36749204764730725,
+                0.37334204827246736,
+                0.5174751767182967,
+            ],
+        ),
+        (
+            "latin-hypercube",
+            false,
+            [
+                0.39678846039961907,
+                0.8103630632236838,
+                0.6871836444703666,
+                0.44126458497742693,
+            ],
+        ),
+        (
+            "jittered",
+            true,
+            [
+                0.34427660868825727,
+                0.09804034256003868,
+                0.6216870491254674,
+                0.2480234716310279,
+            ],
+        ),
+    ];
+    for (name, shift, expected) in cases {
+        assert_eq!(first_two(name, shift), expected, "{name} shift={shift}");
+    }
+}
+
+#[test]
+fn white_noise_is_the_raw_stream() {
+    // uniform() is the top 53 bits of each 64-bit word times 2^-53.
+    let mut rng: Stream = stream(2015, "torus/white:dim=2", 4, 0);
+    let words: Vec<u64> = (0..4).map(|_| rng.next_u64()).collect();
+    let expected: Vec<f64> = words
+        .iter()
+        .map(|w| (w >> 11) as f64 / (1u64 << 53) as f64)
+        .collect();
+    assert_eq!(first_two("white", false), expected);
+}
+
+#[test]
+fn jittered_is_cell_plus_stream() {
+    // Cell (0, 0) then (0, 1) of a 2×2 grid, each coordinate (c + u)/2.
+    let mut rng = stream(2015, "torus/jittered:dim=2", 4, 0);
+    let u: Vec<f64> = (0..4).map(|_| uniform(&mut rng)).collect();
+    assert_eq!(
+        first_two("jittered", false),
+        vec![u[0] / 2.0, u[1] / 2.0, u[2] / 2.0, (1.0 + u[3]) / 2.0]
+    );
+}
