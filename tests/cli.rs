@@ -251,6 +251,35 @@ fn sample_then_spectrum_of_the_file_equals_spectrum_of_the_sampler() {
 }
 
 #[test]
+fn closed_form_spectrum_is_e40() {
+    // Jittered N = 16 (k = 4): ⟨P⟩(1, 0) = 1 − sinc²(π/4), no cancellation at this ω.
+    let out = mcvar(&[
+        "spectrum",
+        "--sampler",
+        "jittered",
+        "--n",
+        "16",
+        "--max-freq",
+        "4",
+        "--closed-form",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let x = std::f64::consts::FRAC_PI_4;
+    let expected = 1.0 - (x.sin() / x).powi(2);
+    assert!((v["power"][5][4].as_f64().unwrap() - expected).abs() < 1e-15);
+    assert_eq!(
+        v["power"][8][4], 1.0,
+        "ω = (4, 0) is on the dual lattice, where E-40 is 1"
+    );
+    assert_eq!(v["realizations"], 0);
+}
+
+#[test]
 fn variance_json_has_the_documented_fields() {
     let out = mcvar(&[
         "variance",

@@ -44,12 +44,13 @@ fn z_of(
 
 #[test]
 fn prediction_equals_measurement_for_homogeneous_samplers() {
-    // T = 3000 per point, 4 samplers × 2 integrands × 2 N = 16 comparisons.
+    // T = 3000 per point, 4 samplers × 2 integrands × 3 N = 24 comparisons
+    // (|z| < 4: family-wise false-alarm rate 1.5e-3).
     for s in ["white", "jittered", "regular", "latin-hypercube"] {
         let sampler = build_sampler(s, 2, true).unwrap();
         for fs in ["disk", "gaussian:sigma=0.1"] {
             let f = torus_integrand(fs).unwrap();
-            for n in [16usize, 256] {
+            for n in [16usize, 256, 1024] {
                 let (z, meas, pred, fp_limited) = z_of(sampler.as_ref(), f.as_ref(), n, 3000, 42);
                 if fp_limited {
                     // The grid on the Gaussian at k = 16: E–10 gives ~1e-43, far

@@ -4,8 +4,10 @@ use super::Domain;
 use super::output::{emit, json_compact};
 use super::pointio::read_txt;
 use clap::ValueEnum;
+use mcvar::experiment::Progress;
 use mcvar::experiment::study::build_sampler;
-use mcvar::spectrum::mean::mean_periodogram_of;
+use mcvar::spectrum::mean::{check_grid, mean_periodogram_of};
+use mcvar::spectrum::model::tabulate;
 use mcvar::spectrum::radial::radial_mean;
 use mcvar::spectrum::{SpectrumGrid, mean_periodogram};
 use mcvar::{Error, Result};
@@ -39,6 +41,10 @@ pub struct Args {
     /// The dimension d (with --sampler).
     #[arg(long, default_value_t = 2)]
     dim: usize,
+    /// Tabulate the sampler's closed-form mean spectrum ⟨P_S⟩ (white, E-40 for
+    /// jittered, the grid, Latin hypercube) instead of measuring periodograms.
+    #[arg(long, requires = "sampler")]
+    closed_form: bool,
     /// Read point sets in the txt format instead (one point per line, `#` between realizations).
     #[arg(long)]
     input: Option<PathBuf>,
@@ -51,6 +57,9 @@ pub struct Args {
     /// Output file (default: stdout).
     #[arg(long)]
     out: Option<PathBuf>,
+    /// No progress lines on stderr.
+    #[arg(long)]
+    quiet: bool,
 }
 
 /// The grid as nested arrays, depth d, indexed [ω_1 + K][ω_2 + K]…
@@ -74,10 +83,33 @@ pub fn run(a: Args) -> Result<()> {
             let sampler = build_sampler(spec, a.dim, false)?;
             let n =
                 a.n.ok_or_else(|| Error::param("--n", "(missing)", "--sampler needs --n"))?;
-            (
-                sampler.spec(),
-                mean_periodogram(sampler.as_ref(), n, a.realizations, a.seed, a.max_freq)?,
-            )
+            if a.closed_form {
+                check_grid(a.dim, a.max_freq)?;
+                sampler.check_n(n)?;
+                let model = sampler.spectrum_model(n).ok_or_else(|| {
+                    Error::param(
+                        "--closed-form",
+                        sampler.spec(),
+                        "a sampler with a closed-form spectrum",
+                    )
+                })?;
+                (
+                    format!("{} (closed form: {})", sampler.spec(), model.describe()),
+                    tabulate(model.as_ref(), n, a.max_freq),
+                )
+            } else {
+                let progress = Progress::new(!a.quiet);
+                progress.note(&format!(
+                    "{}: mean periodogram of {} realizations, N = {n}, K = {}",
+                    sampler.spec(),
+                    a.realizations,
+                    a.max_freq
+                ));
+                let grid =
+                    mean_periodogram(sampler.as_ref(), n, a.realizations, a.seed, a.max_freq)?;
+                progress.note("done");
+                (sampler.spec(), grid)
+            }
         }
         (None, Some(path)) => (
             path.display().to_string(),

@@ -46,3 +46,19 @@ pub trait SpectrumModel: Send + Sync {
         true
     }
 }
+
+/// The model's ⟨P_S(ω)⟩ on the grid ‖ω‖∞ ≤ k, with N at DC as a periodogram
+/// has it; `realizations` is 0, marking an exact spectrum.
+pub fn tabulate(model: &dyn SpectrumModel, n: usize, k: u64) -> super::SpectrumGrid {
+    let mut grid = super::SpectrumGrid::zeros(model.dim(), k, n);
+    let mut omega = vec![0i64; model.dim()];
+    for idx in 0..grid.power.len() {
+        grid.omega(idx, &mut omega);
+        grid.power[idx] = if omega.iter().all(|&w| w == 0) {
+            n as f64
+        } else {
+            model.mean_power(&omega)
+        };
+    }
+    grid
+}
