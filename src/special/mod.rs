@@ -1,5 +1,8 @@
 //! Special functions: thin, tested wrappers of well-tested crates, plus the
-//! cancellation-free forms mcvar needs.
+//! cancellation-free and scaled forms mcvar needs.
 
 pub mod bessel;
+pub mod legendre;
+pub mod quadrature;
 pub mod sinc;
+pub mod sph_harm;
