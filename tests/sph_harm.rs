@@ -143,3 +143,30 @@ fn addition_theorem_against_bonnet_recurrence() {
     assert!((legendre_p(2, 0.3) - (3.0 * 0.09 - 1.0) / 2.0).abs() < 1e-16);
     assert!((legendre_p(3, 0.3) - (5.0 * 0.027 - 0.9) / 2.0).abs() < 1e-16);
 }
+
+#[test]
+fn single_value_evaluator_matches_the_table() {
+    use mcvar::special::legendre::pbar;
+    let lmax = 300;
+    let mut h = Harmonics::new(lmax);
+    for &theta in &[1e-5, 0.3, 1.5, 2.8] {
+        let p = unit(theta, 0.0);
+        h.at(&p);
+        for &(l, m) in &[
+            (0usize, 0usize),
+            (4, 0),
+            (10, 3),
+            (300, 0),
+            (300, 150),
+            (300, 300),
+            (77, 76),
+        ] {
+            let a = pbar(l, m, p[2], theta.sin());
+            let b = h.p(l, m);
+            assert!(
+                (a - b).abs() <= 1e-13 * b.abs().max(1e-300),
+                "θ = {theta}, l = {l}, m = {m}: {a} vs {b}"
+            );
+        }
+    }
+}

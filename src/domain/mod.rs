@@ -1,5 +1,6 @@
-//! Integration domains. Issue by issue: the torus now; the sphere and hemisphere follow.
+//! Integration domains: the torus T^d, the sphere S² and the hemisphere H².
 
+pub mod sphere;
 pub mod torus;
 
 pub use torus::PointSet;

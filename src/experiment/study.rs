@@ -3,12 +3,18 @@
 
 use super::Progress;
 use crate::error::{Error, Result};
+use crate::integrand::sphere::{SphereIntegrand, sphere_integrand};
 use crate::integrand::{TorusIntegrand, torus_integrand};
+use crate::sampler::sphere::{SphereDomain, SphereSampler, sphere_sampler};
 use crate::sampler::{Shifted, TorusSampler, torus_sampler};
+use crate::spectrum::angular::AngularEstimator;
+use crate::spectrum::angular_mean::{MAX_LMAX, mean_angular_spectrum};
+use crate::spectrum::angular_model::{MeasuredAngular, WhiteAngular};
 use crate::spectrum::{MeasuredSpectrum, mean_periodogram};
 use crate::theory::{Rate, variance_rate};
 use crate::variance::{
-    Measurement, Prediction, PredictionOptions, Slope, fit_slope, measure, predict,
+    Measurement, Prediction, PredictionOptions, Slope, fit_slope, measure, measure_sphere, predict,
+    predict_sphere,
 };
 use serde::Serialize;
 
@@ -22,6 +28,8 @@ pub enum PredictMode {
     ClosedForm,
     /// A mean periodogram measured from the sampler.
     Measured,
+    /// The closed form where there is one, measured otherwise.
+    Auto,
 }
 
 /// Everything a study's numbers depend on.
@@ -47,6 +55,10 @@ pub struct Recipe {
     pub spectrum_max_freq: u64,
     /// The seed of those realizations: independent of the trials' streams.
     pub spectrum_seed: u64,
+    /// On S² and H²: homogenize by a random rotation per trial.
+    pub rotate: bool,
+    /// On S² and H²: the largest degree of measured spectra; None: 4⌈√N⌉ + 16.
+    pub spectrum_lmax: Option<usize>,
 }
 
 impl Default for Recipe {
@@ -62,6 +74,8 @@ impl Default for Recipe {
             spectrum_realizations: 100,
             spectrum_max_freq: 64,
             spectrum_seed: 2016,
+            rotate: true,
+            spectrum_lmax: None,
         }
     }
 }
@@ -78,13 +92,33 @@ pub struct Row {
     /// predicted / measured variance.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub ratio: Option<f64>,
-    /// (measured − predicted)/variance_se: the measurement's deviation from the
-    /// prediction in standard errors.
+    /// (measured − predicted)/se, se combining the measurement's variance_se
+    /// and the prediction's own (measured spectra): the deviation in standard errors.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub z: Option<f64>,
     /// The prediction's details.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub prediction: Option<Prediction>,
+}
+
+impl Row {
+    /// A row; z combines the measurement's standard error with the
+    /// prediction's, when the prediction has one.
+    pub fn new(measured: Measurement, prediction: Option<Prediction>) -> Self {
+        let predicted_variance = prediction.as_ref().map(|p| p.variance);
+        let ratio = predicted_variance.map(|p| p / measured.variance);
+        let z = prediction.as_ref().map(|p| {
+            let se2 = measured.variance_se.powi(2) + p.variance_se.unwrap_or(0.0).powi(2);
+            (measured.variance - p.variance) / se2.sqrt()
+        });
+        Row {
+            measured,
+            predicted_variance,
+            ratio,
+            z,
+            prediction,
+        }
+    }
 }
 
 /// A convergence study's results.
@@ -158,7 +192,7 @@ pub fn run_study_with(
         let measured = measure(sampler, f, n, recipe.trials, recipe.seed)?;
         let prediction = match recipe.predict {
             PredictMode::None => None,
-            PredictMode::ClosedForm => match sampler.spectrum_model(n) {
+            PredictMode::ClosedForm | PredictMode::Auto => match sampler.spectrum_model(n) {
                 Some(model) => Some(predict(model.as_ref(), f, n, recipe.prediction)?),
                 None => {
                     return Err(Error::param(
@@ -187,16 +221,7 @@ pub fn run_study_with(
                 )?)
             }
         };
-        let predicted_variance = prediction.as_ref().map(|p| p.variance);
-        let ratio = predicted_variance.map(|p| p / measured.variance);
-        let z = predicted_variance.map(|p| (measured.variance - p) / measured.variance_se);
-        rows.push(Row {
-            measured,
-            predicted_variance,
-            ratio,
-            z,
-            prediction,
-        });
+        rows.push(Row::new(measured, prediction));
     }
     let usable: Vec<&Row> = rows
         .iter()
@@ -229,4 +254,142 @@ pub fn run_study_with(
         theory,
         recipe: recipe.clone(),
     })
+}
+
+/// The measured-spectrum degree for N points: the recipe's, or 4⌈√N⌉ + 16
+/// (several times the ~√N degree where sampling spectra reach their plateau).
+pub fn sphere_lmax(recipe: &Recipe, n: usize) -> usize {
+    recipe
+        .spectrum_lmax
+        .unwrap_or(4 * (n as f64).sqrt().ceil() as usize + 16)
+        .min(MAX_LMAX)
+}
+
+/// Runs one study on S² or H².
+pub fn run_sphere_study(
+    sampler_spec: &str,
+    integrand_spec: &str,
+    domain: SphereDomain,
+    recipe: &Recipe,
+    progress: &Progress,
+) -> Result<Study> {
+    let f = sphere_integrand(integrand_spec, domain)?;
+    let sampler = sphere_sampler(
+        sampler_spec,
+        recipe.rotate,
+        domain == SphereDomain::Hemisphere,
+    )?;
+    run_sphere_study_with(sampler.as_ref(), f.as_ref(), recipe, progress)
+}
+
+/// Runs one study on S² or H² with built sampler and integrand.
+pub fn run_sphere_study_with(
+    sampler: &dyn SphereSampler,
+    f: &dyn SphereIntegrand,
+    recipe: &Recipe,
+    progress: &Progress,
+) -> Result<Study> {
+    if recipe.n.is_empty() {
+        return Err(Error::param(
+            "--n",
+            "(empty)",
+            "a list of N values such as 48,192,768",
+        ));
+    }
+    for &n in &recipe.n {
+        sampler.check_n(n)?;
+    }
+    let mut rows = Vec::new();
+    for &n in &recipe.n {
+        progress.note(&format!(
+            "{} on {}: N = {n}, {} trials",
+            sampler.spec(),
+            f.spec(),
+            recipe.trials
+        ));
+        let measured = measure_sphere(sampler, f, n, recipe.trials, recipe.seed)?;
+        // A band-limited integrand needs the spectrum up to its band limit only.
+        let lmax = f.band_limit().map_or(sphere_lmax(recipe, n), |b| b.max(1));
+        let prediction = match recipe.predict {
+            PredictMode::None => None,
+            PredictMode::ClosedForm | PredictMode::Auto if sampler.is_white() => {
+                Some(predict_sphere(&WhiteAngular, f, n, lmax)?)
+            }
+            PredictMode::ClosedForm => {
+                return Err(Error::param(
+                    "--predict",
+                    "closed-form",
+                    format!(
+                        "{} has no closed-form angular spectrum; use --predict measured or auto",
+                        sampler.spec()
+                    ),
+                ));
+            }
+            _ => {
+                let m = if sampler.deterministic_spectrum() {
+                    1
+                } else {
+                    recipe.spectrum_realizations
+                };
+                let spectrum = mean_angular_spectrum(
+                    sampler,
+                    n,
+                    m,
+                    recipe.spectrum_seed,
+                    lmax,
+                    AngularEstimator::Auto,
+                )?;
+                Some(predict_sphere(&MeasuredAngular::new(spectrum), f, n, lmax)?)
+            }
+        };
+        rows.push(Row::new(measured, prediction));
+    }
+    Ok(finish_study(
+        sampler.spec(),
+        f.spec(),
+        sampler.homogeneous(),
+        f.integral(),
+        rows,
+        sampler.profile().map(|p| variance_rate(p, f.class(), 2)),
+        recipe,
+    ))
+}
+
+fn finish_study(
+    sampler: String,
+    integrand: String,
+    homogeneous: bool,
+    exact_integral: f64,
+    rows: Vec<Row>,
+    theory: Option<Rate>,
+    recipe: &Recipe,
+) -> Study {
+    let usable: Vec<&Row> = rows
+        .iter()
+        .filter(|r| !r.measured.resolution_limited)
+        .collect();
+    let slope = fit_slope(
+        &usable
+            .iter()
+            .map(|r| r.measured.n as f64)
+            .collect::<Vec<_>>(),
+        &usable
+            .iter()
+            .map(|r| r.measured.variance)
+            .collect::<Vec<_>>(),
+        &usable
+            .iter()
+            .map(|r| r.measured.variance_se)
+            .collect::<Vec<_>>(),
+    );
+    Study {
+        sampler,
+        integrand,
+        homogeneous,
+        exact_integral,
+        rows,
+        slope,
+        theory,
+        recipe: recipe.clone(),
+    }
 }

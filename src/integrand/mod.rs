@@ -1,6 +1,7 @@
 //! Integrands with exact integrals and exact Fourier coefficients.
 
 pub mod envelope;
+pub mod sphere;
 pub mod torus;
 
 use crate::error::{Error, Result};

@@ -5,6 +5,7 @@
 //! realization is a pure function of (sampler, N, stream).
 
 pub mod homogenize;
+pub mod sphere;
 pub mod torus;
 
 use crate::domain::PointSet;

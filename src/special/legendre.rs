@@ -143,3 +143,35 @@ impl LegendreTable {
 pub fn column_offset(lmax: usize, m: usize) -> usize {
     m * (lmax + 1) - m * m.saturating_sub(1) / 2
 }
+
+/// One value P̄_l^m(cos θ), 0 ≤ m ≤ l, by the same recurrences as
+/// [`LegendreTable::eval`] with coefficients formed on the fly: O(l), no allocation.
+pub fn pbar(l: usize, m: usize, x: f64, s: f64) -> f64 {
+    debug_assert!(m <= l);
+    let u = s * s / (1.0 + x.abs());
+    let sign = if x < 0.0 { -1.0 } else { 1.0 };
+    let mut pmm = SCALE / (4.0 * std::f64::consts::PI).sqrt();
+    for k in 1..=m {
+        let kf = k as f64;
+        pmm *= -((2.0 * kf + 1.0) / (2.0 * kf)).sqrt() * s;
+        if pmm.abs() < f64::MIN_POSITIVE {
+            return 0.0;
+        }
+    }
+    if l == m {
+        return pmm * INV_SCALE;
+    }
+    let mf = m as f64;
+    let mut p2 = pmm;
+    let mut p1 = (2.0 * mf + 3.0).sqrt() * x * pmm;
+    for d in m + 2..=l {
+        let lf = d as f64;
+        let a = ((4.0 * lf * lf - 1.0) / (lf * lf - mf * mf)).sqrt();
+        let l1 = lf - 1.0;
+        let b = ((l1 * l1 - mf * mf) / (4.0 * l1 * l1 - 1.0)).sqrt();
+        let p = a * (sign * (p1 - u * p1) - b * p2);
+        p2 = p1;
+        p1 = p;
+    }
+    p1 * INV_SCALE
+}

@@ -5,7 +5,7 @@
 //! and Y_{l,−m} = √2 (−1)^m P̄_l^m sin(mφ). The (−1)^m cancels the
 //! Condon–Shortley phase, so Y_{1,1} ∝ +x and Y_{1,−1} ∝ +y.
 
-use super::legendre::{LegendreTable, column_offset};
+use super::legendre::{LegendreTable, column_offset, pbar};
 
 /// (cos θ, sin θ, φ) of a unit vector; sin θ from √(x² + y²), accurate at the poles.
 pub fn angles(p: &[f64]) -> (f64, f64, f64) {
@@ -46,10 +46,9 @@ impl Harmonics {
 
 /// Complex Y_l^m(p) = P̄_l^|m| e^{imφ}, with Y_l^{−m} = (−1)^m conj(Y_l^m).
 pub fn ylm(l: usize, m: i64, p: &[f64]) -> (f64, f64) {
-    let mut h = Harmonics::new(l);
-    let phi = h.at(p);
+    let (x, s, phi) = angles(p);
     let ma = m.unsigned_abs() as usize;
-    let v = h.p(l, ma);
+    let v = pbar(l, ma, x, s);
     let (s, c) = (m as f64 * phi).sin_cos();
     let sign = if m < 0 && ma % 2 == 1 { -1.0 } else { 1.0 };
     (sign * v * c, sign * v * s)
@@ -57,10 +56,9 @@ pub fn ylm(l: usize, m: i64, p: &[f64]) -> (f64, f64) {
 
 /// Real Y_{l,m}(p) (see the module doc).
 pub fn ylm_real(l: usize, m: i64, p: &[f64]) -> f64 {
-    let mut h = Harmonics::new(l);
-    let phi = h.at(p);
+    let (x, s, phi) = angles(p);
     let ma = m.unsigned_abs() as usize;
-    let v = h.p(l, ma);
+    let v = pbar(l, ma, x, s);
     let cs = if ma % 2 == 1 { -1.0 } else { 1.0 };
     match m {
         0 => v,

@@ -8,6 +8,9 @@
 //! - [`SpectrumModel`]: exact mean spectra ⟨P_S(ω)⟩ of samplers (white noise,
 //!   E–40 for jittered, the regular grid, Latin hypercube) and of measured grids.
 
+pub mod angular;
+pub mod angular_mean;
+pub mod angular_model;
 pub mod grid;
 pub mod jittered;
 pub mod latin_hypercube;

@@ -1,10 +1,13 @@
 //! Measured variance of the estimator I_N = (µ(T^d)/N)·Σ_k F(s_k) (eq. 1) over T trials.
 
 use super::Moments;
+use crate::domain::sphere::{HEMISPHERE_MEASURE, SPHERE_MEASURE};
 use crate::error::{Error, Result};
 use crate::integrand::TorusIntegrand;
+use crate::integrand::sphere::SphereIntegrand;
 use crate::rng::stream;
 use crate::sampler::TorusSampler;
+use crate::sampler::sphere::{SphereDomain, SphereSampler};
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -44,13 +47,6 @@ pub fn measure(
     seed: u64,
 ) -> Result<Measurement> {
     sampler.check_n(n)?;
-    if trials < 4 {
-        return Err(Error::param(
-            "--trials",
-            trials,
-            "at least 4 (the variance's standard error needs 4)",
-        ));
-    }
     if sampler.dim() != f.dim() {
         return Err(Error::param(
             "--dim",
@@ -58,16 +54,63 @@ pub fn measure(
             format!("the integrand {} lives in d = {}", f.spec(), f.dim()),
         ));
     }
-    let exact = f.integral();
     let tag = sampler.stream_tag();
+    measure_with(n, trials, f.integral(), 1.0, |t| {
+        let points = sampler.sample(n, &mut stream(seed, &tag, n as u64, t))?;
+        Ok(points.points().map(|p| f.value(p)).sum())
+    })
+}
+
+/// Runs T trials of I_N = (µ/N)Σ F(s_k) on S² (µ = 4π) or H² (µ = 2π).
+pub fn measure_sphere(
+    sampler: &dyn SphereSampler,
+    f: &dyn SphereIntegrand,
+    n: usize,
+    trials: usize,
+    seed: u64,
+) -> Result<Measurement> {
+    sampler.check_n(n)?;
+    if sampler.domain() != f.domain() {
+        return Err(Error::param(
+            "--domain",
+            format!("{:?}", sampler.domain()).to_lowercase(),
+            format!("the integrand {} lives on the {:?}", f.spec(), f.domain()).to_lowercase(),
+        ));
+    }
+    let mu = match f.domain() {
+        SphereDomain::Sphere => SPHERE_MEASURE,
+        SphereDomain::Hemisphere => HEMISPHERE_MEASURE,
+    };
+    let tag = sampler.stream_tag();
+    measure_with(n, trials, f.integral(), mu, |t| {
+        let points = sampler.sample(n, &mut stream(seed, &tag, n as u64, t))?;
+        Ok(points.points().map(|p| f.value(p)).sum())
+    })
+}
+
+/// The shared trial loop: `sum_of_trial(t)` returns Σ_k F(s_k) for trial t;
+/// I_N = µ·sum/N. Blocks of trials run in parallel and merge in index order.
+pub fn measure_with(
+    n: usize,
+    trials: usize,
+    exact: f64,
+    mu: f64,
+    sum_of_trial: impl Fn(u64) -> Result<f64> + Sync,
+) -> Result<Measurement> {
+    if trials < 4 {
+        return Err(Error::param(
+            "--trials",
+            trials,
+            "at least 4 (the variance's standard error needs 4)",
+        ));
+    }
     let blocks: Vec<Moments> = (0..trials.div_ceil(BLOCK))
         .into_par_iter()
         .map(|b| {
             let mut m = Moments::default();
             for t in b * BLOCK..((b + 1) * BLOCK).min(trials) {
-                let points = sampler.sample(n, &mut stream(seed, &tag, n as u64, t as u64))?;
-                let sum: f64 = points.points().map(|p| f.value(p)).sum();
-                m.push(sum / n as f64 - exact);
+                let sum = sum_of_trial(t as u64)?;
+                m.push(mu * sum / n as f64 - exact);
             }
             Ok(m)
         })
@@ -76,7 +119,8 @@ pub fn measure(
     blocks.iter().for_each(|b| total.merge(b));
     let variance = total.variance();
     // Rounding of a sum of N terms of size ≤ |∫F|-ish: a few ε·|∫F|·√N in I_N.
-    let floor = 64.0 * f64::EPSILON * exact.abs().max(f64::MIN_POSITIVE) * (n as f64).sqrt();
+    let scale = exact.abs().max(mu * 1e-3);
+    let floor = 64.0 * f64::EPSILON * scale * (n as f64).sqrt();
     Ok(Measurement {
         n,
         trials,

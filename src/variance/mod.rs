@@ -3,9 +3,11 @@
 pub mod estimate;
 pub mod moments;
 pub mod predict;
+pub mod predict_sphere;
 pub mod slope;
 
-pub use estimate::{Measurement, measure};
+pub use estimate::{Measurement, measure, measure_sphere};
 pub use moments::Moments;
 pub use predict::{Prediction, PredictionOptions, predict};
+pub use predict_sphere::predict_sphere;
 pub use slope::{Slope, fit_slope};

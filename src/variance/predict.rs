@@ -52,6 +52,10 @@ pub struct Prediction {
     pub target_met: bool,
     /// The spectrum model used.
     pub model: String,
+    /// The standard error of the prediction itself, when it rests on a
+    /// spectrum measured from random realizations (S² and H²); None when exact.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub variance_se: Option<f64>,
 }
 
 /// Neumaier-compensated sum.
@@ -168,6 +172,7 @@ pub fn predict(
                 bound_rigorous: model.bound_is_rigorous(),
                 target_met: met,
                 model: model.describe(),
+                variance_se: None,
             });
         }
         k = (2 * k).min(k_cap);

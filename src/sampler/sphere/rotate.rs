@@ -1,0 +1,48 @@
+//! Homogenization on S²: a uniform random rotation (Haar measure on SO(3)) of
+//! each realization (§3.1), drawn from the realization's stream after the
+//! inner points. The angular spectrum is rotation-invariant, so the wrapper
+//! leaves it unchanged.
+
+use super::{SphereDomain, SphereSampler};
+use crate::domain::PointSet;
+use crate::domain::sphere::Rotation;
+use crate::error::Result;
+use crate::rng::Stream;
+
+/// `inner`, each realization rotated uniformly at random.
+pub struct Rotated<S> {
+    /// The pattern being homogenized.
+    pub inner: S,
+}
+
+impl<S: SphereSampler> SphereSampler for Rotated<S> {
+    fn spec(&self) -> String {
+        format!("{}+rotate", self.inner.spec())
+    }
+    fn check_n(&self, n: usize) -> Result<()> {
+        self.inner.check_n(n)
+    }
+    fn sample(&self, n: usize, rng: &mut Stream) -> Result<PointSet> {
+        let mut p = self.inner.sample(n, rng)?;
+        Rotation::uniform(rng).rotate(&mut p);
+        Ok(p)
+    }
+    fn homogeneous(&self) -> bool {
+        true
+    }
+    fn deterministic_spectrum(&self) -> bool {
+        self.inner.deterministic_spectrum()
+    }
+    fn is_white(&self) -> bool {
+        self.inner.is_white()
+    }
+    fn domain(&self) -> SphereDomain {
+        self.inner.domain()
+    }
+    fn profile(&self) -> Option<crate::theory::Profile> {
+        self.inner.profile()
+    }
+    fn stream_tag(&self) -> String {
+        self.inner.stream_tag()
+    }
+}

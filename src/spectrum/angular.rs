@@ -1,0 +1,286 @@
+//! The angular power spectrum of a point set on S²:
+//! P_S(l) = (4π/(N(2l+1))) Σ_m |Σ_k Y_l^m(s_k)|² = (1/N) Σ_{j,k} P_l(s_j·s_k),
+//! normalized so that white noise has mean 1 at every l ≥ 1 (P_S(0) = N).
+//!
+//! Two independent estimators:
+//! - [`direct`]: the SH sum, O(N·L²/2): for each order m the column
+//!   recurrence of P̄_l^m (see [`legendre`](crate::special::legendre)) runs
+//!   over a block of points at once, eight lanes wide, so the compiler
+//!   vectorizes it; e^{imφ} comes from a recurrence re-anchored every 32 orders.
+//!   Since the points are real, |S_l,−m| = |S_lm| and only m ≥ 0 is summed.
+//! - [`addition`]: the addition theorem, O(N²·L/2): Bonnet's recurrence for
+//!   P_l(s_j·s_k) over all pairs j < k.
+//!
+//! [`angular_spectrum`] picks the cheaper. On H² the spectrum is that of the
+//! symmetrized set {±s_k}, halved so that white noise on H² is again 1: it
+//! equals P_S(l) of the folded points at even l and vanishes at odd l
+//! (paper/hemisphere.md).
+
+// The kernels loop over structure-of-arrays lanes by index: clearer than zips
+// of six arrays, and the form LLVM vectorizes.
+#![allow(clippy::needless_range_loop)]
+
+use crate::domain::PointSet;
+use crate::special::legendre::{INV_SCALE, LegendreTable, SCALE, column_offset};
+use std::f64::consts::PI;
+
+/// Points per block of the direct kernel (a multiple of the 8 lanes).
+const BLOCK: usize = 64;
+const LANES: usize = 8;
+
+/// Which estimator to use.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum AngularEstimator {
+    /// The direct SH sum.
+    Direct,
+    /// The addition theorem.
+    Addition,
+    /// The cheaper of the two for (N, L).
+    Auto,
+}
+
+/// Operation counts: N·(L+1)(L+2)/2 (point, l, m) terms against N(N−1)/2·L (pair, l) terms.
+pub fn choose(n: usize, lmax: usize) -> AngularEstimator {
+    let direct = n as f64 * ((lmax + 1) * (lmax + 2)) as f64 / 2.0;
+    let addition = (n as f64) * (n as f64 - 1.0) / 2.0 * lmax as f64;
+    if addition < direct {
+        AngularEstimator::Addition
+    } else {
+        AngularEstimator::Direct
+    }
+}
+
+/// P_S(l), l = 0..=lmax, by the chosen estimator.
+pub fn angular_spectrum(points: &PointSet, lmax: usize, estimator: AngularEstimator) -> Vec<f64> {
+    match estimator {
+        AngularEstimator::Direct => direct(points, lmax),
+        AngularEstimator::Addition => addition(points, lmax),
+        AngularEstimator::Auto => angular_spectrum(points, lmax, choose(points.len(), lmax)),
+    }
+}
+
+/// Zeroes the odd degrees: the hemisphere spectrum of folded points (see the module doc).
+pub fn hemisphere_from_folded(mut p: Vec<f64>) -> Vec<f64> {
+    for (l, v) in p.iter_mut().enumerate() {
+        if l % 2 == 1 {
+            *v = 0.0;
+        }
+    }
+    p
+}
+
+/// The direct SH estimator.
+pub fn direct(points: &PointSet, lmax: usize) -> Vec<f64> {
+    let n = points.len();
+    let table = LegendreTable::new(lmax);
+    let size = (lmax + 1) * (lmax + 2) / 2;
+    let (mut s_re, mut s_im) = (vec![0.0; size], vec![0.0; size]);
+    let mut block = Block::new();
+    for chunk in points.coords.chunks(3 * BLOCK) {
+        block.load(chunk);
+        block.accumulate(&table, &mut s_re, &mut s_im);
+    }
+    let mut out = vec![0.0; lmax + 1];
+    for (l, o) in out.iter_mut().enumerate() {
+        let mut sum = 0.0;
+        for m in 0..=l {
+            let i = column_offset(lmax, m) + l - m;
+            let w = if m == 0 { 1.0 } else { 2.0 };
+            sum += w * (s_re[i] * s_re[i] + s_im[i] * s_im[i]);
+        }
+        *o = 4.0 * PI * sum / (n as f64 * (2 * l + 1) as f64);
+    }
+    out
+}
+
+/// A block of up to BLOCK points in structure-of-arrays form; padding lanes
+/// carry weight 0.
+struct Block {
+    x: [f64; BLOCK],
+    u: [f64; BLOCK],
+    sg: [f64; BLOCK],
+    s: [f64; BLOCK],
+    c1: [f64; BLOCK],
+    s1: [f64; BLOCK],
+    phi: [f64; BLOCK],
+    live: [f64; BLOCK],
+}
+
+impl Block {
+    fn new() -> Self {
+        Block {
+            x: [1.0; BLOCK],
+            u: [0.0; BLOCK],
+            sg: [1.0; BLOCK],
+            s: [0.0; BLOCK],
+            c1: [1.0; BLOCK],
+            s1: [0.0; BLOCK],
+            phi: [0.0; BLOCK],
+            live: [0.0; BLOCK],
+        }
+    }
+
+    fn load(&mut self, chunk: &[f64]) {
+        *self = Block::new();
+        for (i, p) in chunk.chunks_exact(3).enumerate() {
+            let s = (p[0] * p[0] + p[1] * p[1]).sqrt();
+            self.x[i] = p[2];
+            self.s[i] = s;
+            self.u[i] = s * s / (1.0 + p[2].abs());
+            self.sg[i] = if p[2] < 0.0 { -1.0 } else { 1.0 };
+            if s > 0.0 {
+                self.c1[i] = p[0] / s;
+                self.s1[i] = p[1] / s;
+                self.phi[i] = p[1].atan2(p[0]);
+            }
+            self.live[i] = 1.0;
+        }
+    }
+
+    /// Adds Σ_k P̄_l^m(x_k) e^{−imφ_k} to (s_re, s_im) for all 0 ≤ m ≤ l ≤ L.
+    fn accumulate(&self, t: &LegendreTable, s_re: &mut [f64], s_im: &mut [f64]) {
+        let lmax = t.lmax;
+        let mut pmm = [SCALE / (4.0 * PI).sqrt(); BLOCK];
+        let (mut cm, mut sm) = ([1.0; BLOCK], [0.0; BLOCK]);
+        let (mut wr, mut wi) = ([0.0; BLOCK], [0.0; BLOCK]);
+        let (mut p1, mut p2) = ([0.0; BLOCK], [0.0; BLOCK]);
+        for m in 0..=lmax {
+            if m > 0 {
+                let f = t.sectoral[m];
+                for i in 0..BLOCK {
+                    let v = pmm[i] * f * self.s[i];
+                    pmm[i] = if v.abs() < f64::MIN_POSITIVE { 0.0 } else { v };
+                }
+                if m % 32 == 0 {
+                    for i in 0..BLOCK {
+                        let (sn, cs) = (m as f64 * self.phi[i]).sin_cos();
+                        cm[i] = cs;
+                        sm[i] = sn;
+                    }
+                } else {
+                    for i in 0..BLOCK {
+                        let c = cm[i] * self.c1[i] - sm[i] * self.s1[i];
+                        sm[i] = sm[i] * self.c1[i] + cm[i] * self.s1[i];
+                        cm[i] = c;
+                    }
+                }
+            }
+            for i in 0..BLOCK {
+                wr[i] = self.live[i] * cm[i] * INV_SCALE;
+                wi[i] = -self.live[i] * sm[i] * INV_SCALE;
+            }
+            let off = column_offset(lmax, m);
+            let (r, im) = dot2(&pmm, &wr, &wi);
+            s_re[off] += r;
+            s_im[off] += im;
+            if m == lmax {
+                break;
+            }
+            let a1 = t.a[off + 1];
+            for i in 0..BLOCK {
+                p2[i] = pmm[i];
+                p1[i] = a1 * self.x[i] * pmm[i];
+            }
+            let (r, im) = dot2(&p1, &wr, &wi);
+            s_re[off + 1] += r;
+            s_im[off + 1] += im;
+            for l in m + 2..=lmax {
+                let idx = off + l - m;
+                let (a, b) = (t.a[idx], t.b[idx]);
+                let (mut ar, mut ai) = ([0.0; LANES], [0.0; LANES]);
+                for c in 0..BLOCK / LANES {
+                    for j in 0..LANES {
+                        let i = c * LANES + j;
+                        let xp = self.sg[i] * (p1[i] - self.u[i] * p1[i]);
+                        let p = a * (xp - b * p2[i]);
+                        p2[i] = p1[i];
+                        p1[i] = p;
+                        ar[j] += p * wr[i];
+                        ai[j] += p * wi[i];
+                    }
+                }
+                s_re[idx] += lane_sum(&ar);
+                s_im[idx] += lane_sum(&ai);
+            }
+        }
+    }
+}
+
+/// (Σ p·wr, Σ p·wi) in lanes, summed in a fixed order.
+#[inline]
+fn dot2(p: &[f64; BLOCK], wr: &[f64; BLOCK], wi: &[f64; BLOCK]) -> (f64, f64) {
+    let (mut ar, mut ai) = ([0.0; LANES], [0.0; LANES]);
+    for c in 0..BLOCK / LANES {
+        for j in 0..LANES {
+            let i = c * LANES + j;
+            ar[j] += p[i] * wr[i];
+            ai[j] += p[i] * wi[i];
+        }
+    }
+    (lane_sum(&ar), lane_sum(&ai))
+}
+
+#[inline]
+fn lane_sum(a: &[f64; LANES]) -> f64 {
+    ((a[0] + a[1]) + (a[2] + a[3])) + ((a[4] + a[5]) + (a[6] + a[7]))
+}
+
+/// The addition-theorem estimator: 1 + (2/N) Σ_{j<k} P_l(s_j·s_k).
+pub fn addition(points: &PointSet, lmax: usize) -> Vec<f64> {
+    let n = points.len();
+    let pts: Vec<&[f64]> = points.points().collect();
+    // Bonnet: P_{l+1} = c1_l·t·P_l − c2_l·P_{l−1}.
+    let c1: Vec<f64> = (0..lmax)
+        .map(|l| (2 * l + 1) as f64 / (l + 1) as f64)
+        .collect();
+    let c2: Vec<f64> = (0..lmax).map(|l| l as f64 / (l + 1) as f64).collect();
+    let mut acc = vec![0.0; lmax + 1];
+    for j in 0..n {
+        let a = pts[j];
+        for start in (j + 1..n).step_by(BLOCK) {
+            let end = (start + BLOCK).min(n);
+            let mut t = [0.0; BLOCK];
+            let mut live = [0.0; BLOCK];
+            for (i, k) in (start..end).enumerate() {
+                let b = pts[k];
+                t[i] = (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]).clamp(-1.0, 1.0);
+                live[i] = 1.0;
+            }
+            let mut p0 = live;
+            let mut p1 = [0.0; BLOCK];
+            for i in 0..BLOCK {
+                p1[i] = live[i] * t[i];
+            }
+            acc[0] += lane_sum_block(&p0);
+            if lmax >= 1 {
+                acc[1] += lane_sum_block(&p1);
+            }
+            for l in 1..lmax {
+                let (k1, k2) = (c1[l], c2[l]);
+                let mut s = [0.0; LANES];
+                for c in 0..BLOCK / LANES {
+                    for jj in 0..LANES {
+                        let i = c * LANES + jj;
+                        let p = k1 * t[i] * p1[i] - k2 * p0[i];
+                        p0[i] = p1[i];
+                        p1[i] = p;
+                        s[jj] += p;
+                    }
+                }
+                acc[l + 1] += lane_sum(&s);
+            }
+        }
+    }
+    acc.iter().map(|a| 1.0 + 2.0 * a / n as f64).collect()
+}
+
+#[inline]
+fn lane_sum_block(p: &[f64; BLOCK]) -> f64 {
+    let mut s = [0.0; LANES];
+    for c in 0..BLOCK / LANES {
+        for j in 0..LANES {
+            s[j] += p[c * LANES + j];
+        }
+    }
+    lane_sum(&s)
+}

@@ -1,0 +1,133 @@
+//! The mean angular spectrum of a sphere or hemisphere sampler over M
+//! realizations, in parallel and deterministic: each realization's spectrum
+//! is computed on its own (any thread) and they are summed in index order.
+
+use super::angular::{AngularEstimator, angular_spectrum, hemisphere_from_folded};
+use crate::domain::PointSet;
+use crate::error::{Error, Result};
+use crate::rng::stream;
+use crate::sampler::sphere::{SphereDomain, SphereSampler};
+use rayon::prelude::*;
+use serde::Serialize;
+
+/// The largest lmax mcvar computes.
+pub const MAX_LMAX: usize = 4096;
+
+/// A mean angular spectrum P̆_S(l), l = 0..=lmax.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct AngularSpectrum {
+    /// The largest degree L.
+    pub lmax: usize,
+    /// Points per realization.
+    pub n: usize,
+    /// Realizations averaged (0 for a closed form).
+    pub realizations: usize,
+    /// The domain: spectra on H² have only even degrees.
+    pub hemisphere: bool,
+    /// P̆_S(l) for l = 0..=L; P̆_S(0) = N.
+    pub power: Vec<f64>,
+    /// Each realization's P_S(l), kept so that quantities linear in the
+    /// spectrum (S–24) get a standard error. Not serialized.
+    #[serde(skip)]
+    pub each: Vec<Vec<f64>>,
+}
+
+/// Checks 1 ≤ lmax ≤ MAX_LMAX.
+pub fn check_lmax(lmax: usize) -> Result<()> {
+    if lmax == 0 || lmax > MAX_LMAX {
+        return Err(Error::param(
+            "--lmax",
+            lmax,
+            format!("an integer from 1 to {MAX_LMAX}"),
+        ));
+    }
+    Ok(())
+}
+
+/// The spectrum of one set on `domain` (see [`super::angular`]).
+pub fn spectrum_of(
+    points: &PointSet,
+    lmax: usize,
+    hemisphere: bool,
+    est: AngularEstimator,
+) -> Vec<f64> {
+    let p = angular_spectrum(points, lmax, est);
+    if hemisphere {
+        hemisphere_from_folded(p)
+    } else {
+        p
+    }
+}
+
+fn mean_over(
+    n: usize,
+    m: usize,
+    lmax: usize,
+    hemisphere: bool,
+    est: AngularEstimator,
+    realization: impl Fn(usize) -> Result<PointSet> + Sync,
+) -> Result<AngularSpectrum> {
+    // Memory: M·(L+1) values, at most a few MB for the recipes here.
+    let each: Vec<Vec<f64>> = (0..m)
+        .into_par_iter()
+        .map(|r| Ok(spectrum_of(&realization(r)?, lmax, hemisphere, est)))
+        .collect::<Result<_>>()?;
+    let mut total = vec![0.0; lmax + 1];
+    for s in &each {
+        total.iter_mut().zip(s).for_each(|(a, v)| *a += v);
+    }
+    total.iter_mut().for_each(|v| *v /= m as f64);
+    Ok(AngularSpectrum {
+        lmax,
+        n,
+        realizations: m,
+        hemisphere,
+        power: total,
+        each,
+    })
+}
+
+/// The mean angular spectrum over realizations 0..m of `sampler` at N = n.
+pub fn mean_angular_spectrum(
+    sampler: &dyn SphereSampler,
+    n: usize,
+    m: usize,
+    seed: u64,
+    lmax: usize,
+    est: AngularEstimator,
+) -> Result<AngularSpectrum> {
+    sampler.check_n(n)?;
+    check_lmax(lmax)?;
+    if m == 0 {
+        return Err(Error::param("--realizations", 0, "at least 1"));
+    }
+    let tag = sampler.stream_tag();
+    let hemi = sampler.domain() == SphereDomain::Hemisphere;
+    mean_over(n, m, lmax, hemi, est, |r| {
+        sampler.sample(n, &mut stream(seed, &tag, n as u64, r as u64))
+    })
+}
+
+/// The mean angular spectrum of given sets of unit vectors.
+pub fn mean_angular_spectrum_of(
+    sets: &[PointSet],
+    lmax: usize,
+    hemisphere: bool,
+) -> Result<AngularSpectrum> {
+    check_lmax(lmax)?;
+    let Some(first) = sets.first() else {
+        return Err(Error::param(
+            "--input",
+            "(empty)",
+            "at least one realization",
+        ));
+    };
+    mean_over(
+        first.len(),
+        sets.len(),
+        lmax,
+        hemisphere,
+        AngularEstimator::Auto,
+        |r| Ok(sets[r].clone()),
+    )
+}
