@@ -1,27 +1,30 @@
-//! Golden snapshot of the quick recipe (`mcvar reproduce --quick`): slopes and
-//! predicted/measured ratios of every torus sampler on every integrand,
+//! Golden snapshots of the quick recipes (`mcvar reproduce --quick`): slopes
+//! and predicted/measured ratios of every torus sampler on every torus
+//! integrand, and of every sphere sampler on Y_4^0 and the cap on S² and H²,
 //! rounded to 3 decimals, with the recipe written into the snapshot.
 //!
-//! The snapshot lives in golden/. It changes only on purpose: regenerate with
+//! The snapshots live in golden/. They change only on purpose: regenerate with
 //! `INSTA_UPDATE=always cargo test --test golden` (or `cargo insta review`),
 //! and say in the commit message why the new numbers are right.
 //!
-//! What makes the numbers right is checked elsewhere (tests/variance.rs and
-//! tests/spectra_statistics.rs); here the test also checks the snapshot's
-//! content against theory, so a snapshot can never pin nonsense: every slope
-//! is within 0.1 of §7's rate, and every ratio within 4 standard errors of 1.
+//! What makes the numbers right is checked elsewhere (tests/variance.rs,
+//! tests/sphere.rs, tests/spectra_statistics.rs); here the test also checks
+//! the snapshot's content against theory, so a snapshot can never pin
+//! nonsense: every slope is within 0.1 (torus) or 0.15 (sphere) of §7's rate
+//! where §7 gives one, and
+//! every ratio within 4 standard errors of 1 unless the prediction's own
+//! truncation bound (over 10% of it) says it is not to be trusted.
 
-use mcvar::experiment::Progress;
-use mcvar::experiment::reproduce::{golden_summary, quick_recipe, run_all};
+use mcvar::experiment::reproduce::{
+    golden_summary, quick_recipe, quick_sphere_recipe, run_all, run_all_spherical,
+};
+use mcvar::experiment::{Progress, Study};
 
-#[test]
-fn quick_recipe_slopes_and_ratios() {
-    let recipe = quick_recipe();
-    let studies = run_all(&recipe, &Progress::new(false), |_| Ok(())).unwrap();
-    for s in &studies {
+fn check_against_theory(studies: &[Study], slope_tolerance: f64) {
+    for s in studies {
         if let (Some(slope), Some(rate)) = (s.slope, s.theory.and_then(|t| t.exponent())) {
             assert!(
-                (slope.value - rate).abs() < 0.1,
+                (slope.value - rate).abs() < slope_tolerance,
                 "{} on {}: slope {} vs theory {rate}",
                 s.sampler,
                 s.integrand,
@@ -29,6 +32,10 @@ fn quick_recipe_slopes_and_ratios() {
             );
         }
         for r in s.rows.iter().filter(|r| !r.measured.resolution_limited) {
+            let p = r.prediction.as_ref().unwrap();
+            if p.truncation_bound > 0.1 * p.variance {
+                continue;
+            }
             let z = r.z.unwrap();
             assert!(
                 z.abs() < 4.0,
@@ -39,8 +46,29 @@ fn quick_recipe_slopes_and_ratios() {
             );
         }
     }
+}
+
+fn snapshot(name: &str, text: String) {
     let mut settings = insta::Settings::clone_current();
     settings.set_snapshot_path("../golden");
     settings.set_prepend_module_to_snapshot(false);
-    settings.bind(|| insta::assert_snapshot!("quick_recipe", golden_summary(&recipe, &studies)));
+    settings.bind(|| insta::assert_snapshot!(name, text));
+}
+
+#[test]
+fn quick_recipe_slopes_and_ratios() {
+    let recipe = quick_recipe();
+    let studies = run_all(&recipe, &Progress::new(false), |_| Ok(())).unwrap();
+    check_against_theory(&studies, 0.1);
+    snapshot("quick_recipe", golden_summary(&recipe, &studies));
+}
+
+#[test]
+fn quick_sphere_recipe_slopes_and_ratios() {
+    let recipe = quick_sphere_recipe();
+    let studies = run_all_spherical(&recipe, &Progress::new(false), |_| Ok(())).unwrap();
+    // N = 12..3072 is a short range on the sphere: jittered on Y_4^0 fits
+    // −1.88 against the asymptotic −2.
+    check_against_theory(&studies, 0.15);
+    snapshot("quick_recipe_sphere", golden_summary(&recipe, &studies));
 }

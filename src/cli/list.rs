@@ -4,7 +4,9 @@ use super::output::{emit, json};
 use clap::ValueEnum;
 use mcvar::Result;
 use mcvar::integrand::TORUS_INTEGRANDS;
+use mcvar::integrand::sphere::SPHERE_INTEGRANDS;
 use mcvar::sampler::TORUS_SAMPLERS;
+use mcvar::sampler::sphere::SPHERE_SAMPLERS;
 use serde_json::json;
 use std::fmt::Write as _;
 
@@ -27,6 +29,11 @@ pub fn run(args: Args) -> Result<()> {
             "torus": {
                 "samplers": TORUS_SAMPLERS.iter().map(|s| json!({"name": s.name, "summary": s.summary, "valid_n": s.valid_n})).collect::<Vec<_>>(),
                 "integrands": TORUS_INTEGRANDS.iter().map(|f| json!({"name": f.name, "summary": f.summary, "keys": f.keys})).collect::<Vec<_>>(),
+            },
+            "sphere": {
+                "samplers": SPHERE_SAMPLERS.iter().map(|s| json!({"name": s.name, "summary": s.summary, "valid_n": s.valid_n})).collect::<Vec<_>>(),
+                "integrands": SPHERE_INTEGRANDS.iter().map(|f| json!({"name": f.name, "summary": f.summary, "keys": f.keys})).collect::<Vec<_>>(),
+                "hemisphere": "the same samplers, folded onto z >= 0, and integrands (cap theta <= 90, sh with even l)",
             }
         })),
         Format::Txt => {
@@ -36,6 +43,18 @@ pub fn run(args: Args) -> Result<()> {
             }
             out.push_str("torus integrands on T^2 (--integrand NAME:key=value,...):\n");
             for f in TORUS_INTEGRANDS {
+                let _ = writeln!(
+                    out,
+                    "  {:<16} {}\n  {:<16} keys: {}",
+                    f.name, f.summary, "", f.keys
+                );
+            }
+            out.push_str("sphere and hemisphere samplers (--domain sphere|hemisphere; the hemisphere folds them onto z >= 0):\n");
+            for s in SPHERE_SAMPLERS {
+                let _ = writeln!(out, "  {:<16} {} [{}]", s.name, s.summary, s.valid_n);
+            }
+            out.push_str("sphere and hemisphere integrands:\n");
+            for f in SPHERE_INTEGRANDS {
                 let _ = writeln!(
                     out,
                     "  {:<16} {}\n  {:<16} keys: {}",

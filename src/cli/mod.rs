@@ -19,10 +19,26 @@ struct Cli {
 }
 
 /// The integration domain.
-#[derive(Clone, Copy, Debug, ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum Domain {
     /// The toroidal unit cube T^d.
     Torus,
+    /// The unit sphere S².
+    Sphere,
+    /// The upper unit hemisphere H² (z ≥ 0).
+    Hemisphere,
+}
+
+impl Domain {
+    /// The spherical domain, for sphere and hemisphere.
+    pub fn spherical(self) -> Option<mcvar::sampler::sphere::SphereDomain> {
+        use mcvar::sampler::sphere::SphereDomain;
+        match self {
+            Domain::Torus => None,
+            Domain::Sphere => Some(SphereDomain::Sphere),
+            Domain::Hemisphere => Some(SphereDomain::Hemisphere),
+        }
+    }
 }
 
 #[derive(Subcommand)]

@@ -1,7 +1,8 @@
 //! The txt point format shared with utk and psa: one point per line,
 //! coordinates separated by spaces, a line `#` between realizations.
 //! Reading also accepts blank lines and `#` comment lines (any line starting
-//! with `#` ends the current realization). Coordinates are taken modulo 1.
+//! with `#` ends the current realization). Torus coordinates are taken modulo 1;
+//! sphere points must be unit vectors (x y z).
 
 use mcvar::domain::PointSet;
 use mcvar::domain::torus::wrap;
@@ -25,7 +26,8 @@ pub fn write_txt(sets: &[PointSet]) -> String {
 }
 
 /// Reads realizations from a txt file; all must have the same dimension and N.
-pub fn read_txt(path: &Path) -> Result<Vec<PointSet>> {
+/// `torus`: coordinates are reduced modulo 1.
+pub fn read_txt(path: &Path, torus: bool) -> Result<Vec<PointSet>> {
     let name = path.display().to_string();
     let bad = |message: String| Error::Input {
         path: name.clone(),
@@ -63,7 +65,8 @@ pub fn read_txt(path: &Path) -> Result<Vec<PointSet>> {
             )));
         }
         let set = current.get_or_insert_with(|| PointSet::with_capacity(d, 0));
-        set.coords.extend(coords.into_iter().map(wrap));
+        set.coords
+            .extend(coords.into_iter().map(|x| if torus { wrap(x) } else { x }));
     }
     sets.extend(current.take());
     let Some(first) = sets.first() else {

@@ -1,15 +1,19 @@
 //! `mcvar reproduce`.
 
 use super::output::{emit, json};
-use mcvar::experiment::reproduce::{append_csv, full_recipe, quick_recipe, run_all, table};
+use mcvar::experiment::reproduce::{
+    append_csv, full_recipe, full_sphere_recipe, quick_recipe, quick_sphere_recipe, run_all,
+    run_all_spherical, table,
+};
 use mcvar::experiment::{Progress, Study};
 use mcvar::{Error, Result};
 use std::io::Write as _;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// The quick recipe (N = 16..4096, 1000 trials); without it, the full one (N = 16..65536, 4000 trials).
+    /// The quick recipes (torus N = 16..4096, sphere N = 12..3072, 1000 trials);
+    /// without it, the full ones (N up to 65536 and 49152, 4000 trials).
     #[arg(long)]
     quick: bool,
     /// Output folder (default out/reproduce-quick or out/reproduce-full).
@@ -20,54 +24,61 @@ pub struct Args {
     quiet: bool,
 }
 
-fn out_err(path: &std::path::Path, e: std::io::Error) -> Error {
+fn out_err(path: &Path, e: std::io::Error) -> Error {
     Error::Output {
         path: path.display().to_string(),
         message: e.to_string(),
     }
 }
 
+/// Appends one study to the CSV and the JSON-lines file, at once, so that an
+/// interrupted run keeps every finished study.
+fn save(csv: &Path, jsonl: &Path, s: &Study) -> Result<()> {
+    append_csv(csv, s)?;
+    let mut f = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(jsonl)
+        .map_err(|e| out_err(jsonl, e))?;
+    writeln!(
+        f,
+        "{}",
+        serde_json::to_string(s).expect("studies serialize")
+    )
+    .map_err(|e| out_err(jsonl, e))
+}
+
 pub fn run(a: Args) -> Result<()> {
-    let recipe = if a.quick {
-        quick_recipe()
+    let (recipe, sphere_recipe) = if a.quick {
+        (quick_recipe(), quick_sphere_recipe())
     } else {
-        full_recipe()
+        (full_recipe(), full_sphere_recipe())
     };
-    let dir = a.out_dir.unwrap_or_else(|| {
-        PathBuf::from(if a.quick {
-            "out/reproduce-quick"
-        } else {
-            "out/reproduce-full"
-        })
-    });
+    let default_dir = if a.quick {
+        "out/reproduce-quick"
+    } else {
+        "out/reproduce-full"
+    };
+    let dir = a.out_dir.unwrap_or_else(|| PathBuf::from(default_dir));
     std::fs::create_dir_all(&dir).map_err(|e| out_err(&dir, e))?;
     let csv = dir.join("results.csv");
     let jsonl = dir.join("studies.jsonl");
-    // Each finished study is appended at once, so an interrupted run keeps its work.
     for p in [&csv, &jsonl] {
         if p.exists() {
             std::fs::remove_file(p).map_err(|e| out_err(p, e))?;
         }
     }
     let progress = Progress::new(!a.quiet);
-    let studies: Vec<Study> = run_all(&recipe, &progress, |s| {
-        append_csv(&csv, s)?;
-        let mut f = std::fs::OpenOptions::new()
-            .create(true)
-            .append(true)
-            .open(&jsonl)
-            .map_err(|e| out_err(&jsonl, e))?;
-        writeln!(
-            f,
-            "{}",
-            serde_json::to_string(s).expect("studies serialize")
-        )
-        .map_err(|e| out_err(&jsonl, e))
-    })?;
+    let mut studies = run_all(&recipe, &progress, |s| save(&csv, &jsonl, s))?;
+    studies.extend(run_all_spherical(&sphere_recipe, &progress, |s| {
+        save(&csv, &jsonl, s)
+    })?);
     let summary = dir.join("summary.json");
     emit(
         Some(&summary),
-        &json(&serde_json::json!({ "recipe": recipe, "studies": studies })),
+        &json(
+            &serde_json::json!({ "recipe": recipe, "sphere_recipe": sphere_recipe, "studies": studies }),
+        ),
     )?;
     let text = table(&studies);
     emit(Some(&dir.join("table.txt")), &text)?;

@@ -6,6 +6,9 @@ use super::pointio::read_txt;
 use clap::ValueEnum;
 use mcvar::experiment::Progress;
 use mcvar::experiment::study::build_sampler;
+use mcvar::sampler::sphere::{SphereDomain, sphere_sampler};
+use mcvar::spectrum::angular::AngularEstimator;
+use mcvar::spectrum::angular_mean::{check_lmax, mean_angular_spectrum, mean_angular_spectrum_of};
 use mcvar::spectrum::mean::{check_grid, mean_periodogram_of};
 use mcvar::spectrum::model::tabulate;
 use mcvar::spectrum::radial::radial_mean;
@@ -48,9 +51,12 @@ pub struct Args {
     /// Read point sets in the txt format instead (one point per line, `#` between realizations).
     #[arg(long)]
     input: Option<PathBuf>,
-    /// The largest frequency K: the grid is ‖ω‖∞ ≤ K.
+    /// The largest frequency K on the torus: the grid is ‖ω‖∞ ≤ K.
     #[arg(long)]
-    max_freq: u64,
+    max_freq: Option<u64>,
+    /// The largest degree L on the sphere or hemisphere.
+    #[arg(long)]
+    lmax: Option<usize>,
     /// json: the grid and the radial mean; csv: the radial mean.
     #[arg(long, value_enum, default_value = "json")]
     format: Format,
@@ -77,14 +83,26 @@ fn nested(grid: &SpectrumGrid, level: usize, offset: usize) -> Value {
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let Domain::Torus = a.domain;
+    if let Some(domain) = a.domain.spherical() {
+        return run_spherical(a, domain);
+    }
+    if a.lmax.is_some() {
+        return Err(Error::param(
+            "--lmax",
+            "set",
+            "--lmax is for --domain sphere|hemisphere; use --max-freq on the torus",
+        ));
+    }
+    let max_freq = a
+        .max_freq
+        .ok_or_else(|| Error::param("--max-freq", "(missing)", "the torus needs --max-freq K"))?;
     let (source, grid) = match (&a.sampler, &a.input) {
         (Some(spec), _) => {
             let sampler = build_sampler(spec, a.dim, false)?;
             let n =
                 a.n.ok_or_else(|| Error::param("--n", "(missing)", "--sampler needs --n"))?;
             if a.closed_form {
-                check_grid(a.dim, a.max_freq)?;
+                check_grid(a.dim, max_freq)?;
                 sampler.check_n(n)?;
                 let model = sampler.spectrum_model(n).ok_or_else(|| {
                     Error::param(
@@ -95,7 +113,7 @@ pub fn run(a: Args) -> Result<()> {
                 })?;
                 (
                     format!("{} (closed form: {})", sampler.spec(), model.describe()),
-                    tabulate(model.as_ref(), n, a.max_freq),
+                    tabulate(model.as_ref(), n, max_freq),
                 )
             } else {
                 let progress = Progress::new(!a.quiet);
@@ -103,17 +121,16 @@ pub fn run(a: Args) -> Result<()> {
                     "{}: mean periodogram of {} realizations, N = {n}, K = {}",
                     sampler.spec(),
                     a.realizations,
-                    a.max_freq
+                    max_freq
                 ));
-                let grid =
-                    mean_periodogram(sampler.as_ref(), n, a.realizations, a.seed, a.max_freq)?;
+                let grid = mean_periodogram(sampler.as_ref(), n, a.realizations, a.seed, max_freq)?;
                 progress.note("done");
                 (sampler.spec(), grid)
             }
         }
         (None, Some(path)) => (
             path.display().to_string(),
-            mean_periodogram_of(&read_txt(path)?, a.max_freq)?,
+            mean_periodogram_of(&read_txt(path, true)?, max_freq)?,
         ),
         (None, None) => {
             return Err(Error::param(
@@ -146,4 +163,126 @@ pub fn run(a: Args) -> Result<()> {
         }
     };
     emit(a.out.as_deref(), &text)
+}
+
+/// `spectrum` on S² or H²: the mean angular spectrum.
+fn run_spherical(a: Args, domain: SphereDomain) -> Result<()> {
+    if a.max_freq.is_some() {
+        return Err(Error::param(
+            "--max-freq",
+            "set",
+            "--max-freq is for the torus; use --lmax L on the sphere",
+        ));
+    }
+    if a.closed_form {
+        return Err(Error::param(
+            "--closed-form",
+            "set",
+            "closed-form spectra are tabulated on the torus only",
+        ));
+    }
+    let lmax = a
+        .lmax
+        .ok_or_else(|| Error::param("--lmax", "(missing)", "the sphere needs --lmax L"))?;
+    check_lmax(lmax)?;
+    let hemi = domain == SphereDomain::Hemisphere;
+    let (source, spectrum) = match (&a.sampler, &a.input) {
+        (Some(spec), _) => {
+            let sampler = sphere_sampler(spec, false, hemi)?;
+            let n =
+                a.n.ok_or_else(|| Error::param("--n", "(missing)", "--sampler needs --n"))?;
+            let progress = Progress::new(!a.quiet);
+            progress.note(&format!(
+                "{}: angular spectrum of {} realizations, N = {n}, L = {lmax}",
+                sampler.spec(),
+                a.realizations
+            ));
+            let s = mean_angular_spectrum(
+                sampler.as_ref(),
+                n,
+                a.realizations,
+                a.seed,
+                lmax,
+                AngularEstimator::Auto,
+            )?;
+            progress.note("done");
+            (sampler.spec(), s)
+        }
+        (None, Some(path)) => {
+            let sets = read_txt(path, false)?;
+            check_unit_vectors(&sets, path, hemi)?;
+            (
+                path.display().to_string(),
+                mean_angular_spectrum_of(&sets, lmax, hemi)?,
+            )
+        }
+        (None, None) => {
+            return Err(Error::param(
+                "--sampler",
+                "(missing)",
+                "give --sampler NAME --n N or --input FILE",
+            ));
+        }
+    };
+    let text = match a.format {
+        Format::Json => json_compact(&json!({
+            "domain": if hemi { "hemisphere" } else { "sphere" },
+            "source": source,
+            "seed": a.sampler.as_ref().map(|_| a.seed),
+            "n": spectrum.n,
+            "realizations": spectrum.realizations,
+            "lmax": spectrum.lmax,
+            "angular": spectrum.power,
+        })),
+        Format::Csv => {
+            let mut out = String::from("l,power\n");
+            for (l, p) in spectrum.power.iter().enumerate() {
+                let _ = writeln!(out, "{l},{p:e}");
+            }
+            out
+        }
+    };
+    emit(a.out.as_deref(), &text)
+}
+
+/// Points read for the sphere must be unit vectors (to 1e-6), and on the
+/// hemisphere have z ≥ 0.
+fn check_unit_vectors(
+    sets: &[mcvar::domain::PointSet],
+    path: &std::path::Path,
+    hemi: bool,
+) -> Result<()> {
+    let name = path.display().to_string();
+    for (r, set) in sets.iter().enumerate() {
+        if set.dim != 3 {
+            return Err(Error::Input {
+                path: name,
+                message: format!("{} coordinates per point; the sphere needs x y z", set.dim),
+            });
+        }
+        for (k, p) in set.points().enumerate() {
+            let norm = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
+            if (norm - 1.0).abs() > 1e-6 {
+                return Err(Error::Input {
+                    path: name,
+                    message: format!(
+                        "point {} of realization {} has |p| = {norm}: not on the unit sphere",
+                        k + 1,
+                        r + 1
+                    ),
+                });
+            }
+            if hemi && p[2] < 0.0 {
+                return Err(Error::Input {
+                    path: name,
+                    message: format!(
+                        "point {} of realization {} has z < 0: not on the upper hemisphere",
+                        k + 1,
+                        r + 1
+                    ),
+                });
+            }
+        }
+    }
+    Ok(())
 }

@@ -3,7 +3,9 @@
 use super::Domain;
 use super::output::{emit, json};
 use clap::ValueEnum;
+use mcvar::experiment::study::run_sphere_study;
 use mcvar::experiment::{PredictMode, Progress, Recipe, Study, run_study};
+use mcvar::spectrum::angular_mean::check_lmax;
 use mcvar::variance::PredictionOptions;
 use mcvar::{Error, Result};
 use std::fmt::Write as _;
@@ -17,6 +19,8 @@ pub enum Format {
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
 pub enum Predict {
+    /// The closed form where there is one (torus samplers, white noise on the sphere), measured otherwise.
+    Auto,
     /// The sampler's closed-form mean spectrum.
     ClosedForm,
     /// A mean periodogram measured from the sampler.
@@ -45,11 +49,17 @@ pub struct Args {
     /// The seed.
     #[arg(long, default_value_t = 2015)]
     seed: u64,
-    /// Do not homogenize: run the sampler as it is, without the random toroidal shift.
+    /// Do not homogenize on the torus: run the sampler without the random toroidal shift.
     #[arg(long)]
     no_shift: bool,
+    /// Do not homogenize on the sphere or hemisphere: run the sampler without the random rotation.
+    #[arg(long)]
+    no_rotate: bool,
+    /// Largest degree of measured angular spectra (sphere, hemisphere); default 4*ceil(sqrt(N)) + 16.
+    #[arg(long)]
+    lmax: Option<usize>,
     /// Where the predicted variance's spectrum comes from.
-    #[arg(long, value_enum, default_value = "closed-form")]
+    #[arg(long, value_enum, default_value = "auto")]
     predict: Predict,
     /// Realizations of the measured spectrum (--predict measured).
     #[arg(long, default_value_t = 100)]
@@ -90,7 +100,7 @@ fn table(s: &Study) -> String {
         s.sampler, s.integrand, s.exact_integral
     );
     if !s.homogeneous {
-        out.push_str("# not homogeneous: E-10 does not apply (drop --no-shift)\n");
+        out.push_str("# not homogeneous: the spectral prediction does not apply (drop --no-shift / --no-rotate)\n");
     }
     let _ = writeln!(
         out,
@@ -129,7 +139,23 @@ fn table(s: &Study) -> String {
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let Domain::Torus = a.domain;
+    if a.domain == Domain::Torus && (a.no_rotate || a.lmax.is_some()) {
+        return Err(Error::param(
+            "--no-rotate/--lmax",
+            "set",
+            "these are for --domain sphere|hemisphere",
+        ));
+    }
+    if a.domain != Domain::Torus && a.no_shift {
+        return Err(Error::param(
+            "--no-shift",
+            "set",
+            "--no-shift is for the torus; use --no-rotate",
+        ));
+    }
+    if let Some(l) = a.lmax {
+        check_lmax(l)?;
+    }
     if !(a.target_fraction > 0.0 && a.target_fraction < 1.0) {
         return Err(Error::param(
             "--target-fraction",
@@ -144,6 +170,7 @@ pub fn run(a: Args) -> Result<()> {
         shift: !a.no_shift,
         dim: 2,
         predict: match a.predict {
+            Predict::Auto => PredictMode::Auto,
             Predict::ClosedForm => PredictMode::ClosedForm,
             Predict::Measured => PredictMode::Measured,
             Predict::None => PredictMode::None,
@@ -154,9 +181,15 @@ pub fn run(a: Args) -> Result<()> {
         },
         spectrum_realizations: a.spectrum_realizations,
         spectrum_max_freq: a.max_freq,
+        rotate: !a.no_rotate,
+        spectrum_lmax: a.lmax,
         ..Recipe::default()
     };
-    let study = run_study(&a.sampler, &a.integrand, &recipe, &Progress::new(!a.quiet))?;
+    let progress = Progress::new(!a.quiet);
+    let study = match a.domain.spherical() {
+        None => run_study(&a.sampler, &a.integrand, &recipe, &progress)?,
+        Some(d) => run_sphere_study(&a.sampler, &a.integrand, d, &recipe, &progress)?,
+    };
     let text = match a.format {
         Format::Json => json(&study),
         Format::Table => table(&study),

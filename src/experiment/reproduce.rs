@@ -1,9 +1,12 @@
 //! `mcvar reproduce`: the convergence study of every sampler on every integrand.
 
-use super::{Progress, Recipe, Study, run_study};
+use super::study::run_sphere_study;
+use super::{PredictMode, Progress, Recipe, Study, run_study};
 use crate::error::{Error, Result};
 use crate::integrand::TORUS_INTEGRANDS;
+use crate::integrand::sphere::SPHERE_INTEGRANDS;
 use crate::sampler::TORUS_SAMPLERS;
+use crate::sampler::sphere::{SPHERE_SAMPLERS, SphereDomain};
 use crate::theory::Rate;
 use std::fmt::Write as _;
 use std::io::Write as _;
@@ -26,6 +29,49 @@ pub fn full_recipe() -> Recipe {
         trials: 4000,
         ..Recipe::default()
     }
+}
+
+/// The quick recipe on S² and H²: N = 12·4^d for d = 0..4, 1000 trials,
+/// measured spectra from 50 realizations where there is no closed form.
+pub fn quick_sphere_recipe() -> Recipe {
+    Recipe {
+        n: vec![12, 48, 192, 768, 3072],
+        trials: 1000,
+        predict: PredictMode::Auto,
+        spectrum_realizations: 50,
+        ..Recipe::default()
+    }
+}
+
+/// The full recipe on S² and H²: N up to 12·4^6 = 49152, 4000 trials.
+pub fn full_sphere_recipe() -> Recipe {
+    Recipe {
+        n: vec![12, 48, 192, 768, 3072, 12288, 49152],
+        trials: 4000,
+        predict: PredictMode::Auto,
+        spectrum_realizations: 100,
+        ..Recipe::default()
+    }
+}
+
+/// Runs every sphere sampler on every sphere integrand (default parameters),
+/// on S² and then on H².
+pub fn run_all_spherical(
+    recipe: &Recipe,
+    progress: &Progress,
+    mut each: impl FnMut(&Study) -> Result<()>,
+) -> Result<Vec<Study>> {
+    let mut studies = Vec::new();
+    for domain in [SphereDomain::Sphere, SphereDomain::Hemisphere] {
+        for s in SPHERE_SAMPLERS {
+            for f in SPHERE_INTEGRANDS {
+                let study = run_sphere_study(s.name, f.name, domain, recipe, progress)?;
+                each(&study)?;
+                studies.push(study);
+            }
+        }
+    }
+    Ok(studies)
 }
 
 /// Runs every torus sampler on every torus integrand (default parameters).
@@ -61,8 +107,8 @@ pub fn table(studies: &[Study]) -> String {
     let mut out = String::new();
     let _ = writeln!(
         out,
-        "{:<28} {:<34} {:>8} {:>7} {:>8} {:>10} {:>6}",
-        "sampler", "integrand", "slope", "se", "theory", "pred/meas", "z"
+        "{:<10} {:<28} {:<34} {:>8} {:>7} {:>8} {:>10} {:>6}",
+        "domain", "sampler", "integrand", "slope", "se", "theory", "pred/meas", "z"
     );
     for s in studies {
         let last = s.rows.last();
@@ -74,9 +120,13 @@ pub fn table(studies: &[Study]) -> String {
             None => ("-".into(), "-".into()),
         };
         let limited = last.is_some_and(|r| r.measured.resolution_limited);
+        // `*`: the truncation bound of the prediction exceeds 10% of it.
+        let truncated = last
+            .and_then(|r| r.prediction.as_ref())
+            .is_some_and(|p| p.truncation_bound > 0.1 * p.variance.abs());
         let ratio = match (last.and_then(|r| r.ratio), limited) {
             (_, true) => "fp-limit".to_string(),
-            (Some(r), _) => format!("{r:.3}"),
+            (Some(r), _) => format!("{r:.3}{}", if truncated { "*" } else { "" }),
             (None, _) => "-".to_string(),
         };
         let z = match (last.and_then(|r| r.z), limited) {
@@ -85,7 +135,8 @@ pub fn table(studies: &[Study]) -> String {
         };
         let _ = writeln!(
             out,
-            "{:<28} {:<34} {:>8} {:>7} {:>8} {:>10} {:>6}",
+            "{:<10} {:<28} {:<34} {:>8} {:>7} {:>8} {:>10} {:>6}",
+            s.domain,
             s.sampler,
             s.integrand,
             slope,
@@ -105,14 +156,18 @@ pub fn golden_summary(recipe: &Recipe, studies: &[Study]) -> String {
     let mut out = String::new();
     let _ = writeln!(
         out,
-        "recipe: seed={} n={:?} trials={} shift={} dim={} predict={:?} target_fraction={}",
+        "recipe: seed={} n={:?} trials={} shift={} rotate={} dim={} predict={:?} target_fraction={} \
+         spectrum_realizations={} spectrum_seed={}",
         recipe.seed,
         recipe.n,
         recipe.trials,
         recipe.shift,
+        recipe.rotate,
         recipe.dim,
         recipe.predict,
-        recipe.prediction.target_fraction
+        recipe.prediction.target_fraction,
+        recipe.spectrum_realizations,
+        recipe.spectrum_seed
     );
     for s in studies {
         let slope = s
@@ -131,7 +186,8 @@ pub fn golden_summary(recipe: &Recipe, studies: &[Study]) -> String {
             .collect();
         let _ = writeln!(
             out,
-            "{} | {} | slope {} | pred/meas {}",
+            "{} | {} | {} | slope {} | pred/meas {}",
+            s.domain,
             s.sampler,
             s.integrand,
             slope,
@@ -154,14 +210,15 @@ pub fn append_csv(path: &Path, study: &Study) -> Result<()> {
         })?;
     let mut text = String::new();
     if new {
-        text.push_str("sampler,integrand,n,trials,mean,bias,bias_se,variance,variance_se,resolution_limited,predicted_variance,truncation_bound,ratio,z\n");
+        text.push_str("domain,sampler,integrand,n,trials,mean,bias,bias_se,variance,variance_se,resolution_limited,predicted_variance,truncation_bound,ratio,z\n");
     }
     for r in &study.rows {
         let m = &r.measured;
         let opt = |x: Option<f64>| x.map_or(String::new(), |v| format!("{v:e}"));
         let _ = writeln!(
             text,
-            "{},{},{},{},{:e},{:e},{:e},{:e},{:e},{},{},{},{},{}",
+            "{},{},{},{},{},{:e},{:e},{:e},{:e},{:e},{},{},{},{},{}",
+            study.domain,
             study.sampler,
             study.integrand.replace(',', ";"),
             m.n,

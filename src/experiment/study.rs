@@ -124,6 +124,8 @@ impl Row {
 /// A convergence study's results.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Study {
+    /// `torus`, `sphere` or `hemisphere`.
+    pub domain: String,
     /// The sampler's canonical spec (`+shift` when homogenized).
     pub sampler: String,
     /// The integrand's canonical spec.
@@ -223,45 +225,30 @@ pub fn run_study_with(
         };
         rows.push(Row::new(measured, prediction));
     }
-    let usable: Vec<&Row> = rows
-        .iter()
-        .filter(|r| !r.measured.resolution_limited)
-        .collect();
-    let slope = fit_slope(
-        &usable
-            .iter()
-            .map(|r| r.measured.n as f64)
-            .collect::<Vec<_>>(),
-        &usable
-            .iter()
-            .map(|r| r.measured.variance)
-            .collect::<Vec<_>>(),
-        &usable
-            .iter()
-            .map(|r| r.measured.variance_se)
-            .collect::<Vec<_>>(),
-    );
     let theory = sampler
         .profile()
         .map(|p| variance_rate(p, f.class(), sampler.dim()));
-    Ok(Study {
-        sampler: sampler.spec(),
-        integrand: f.spec(),
-        homogeneous: sampler.homogeneous(),
-        exact_integral: f.integral(),
+    Ok(finish_study(
+        "torus",
+        sampler.spec(),
+        f.spec(),
+        sampler.homogeneous(),
+        f.integral(),
         rows,
-        slope,
         theory,
-        recipe: recipe.clone(),
-    })
+        recipe,
+    ))
 }
 
-/// The measured-spectrum degree for N points: the recipe's, or 4⌈√N⌉ + 16
-/// (several times the ~√N degree where sampling spectra reach their plateau).
-pub fn sphere_lmax(recipe: &Recipe, n: usize) -> usize {
+/// The measured-spectrum degree for N points: the recipe's, or c⌈√N⌉ + 16
+/// with c = 4 (several times the ~√N degree where sampling spectra reach
+/// their plateau), or c = 8 for patterns whose spectrum one realization
+/// gives exactly, for which a higher degree costs little.
+pub fn sphere_lmax(recipe: &Recipe, n: usize, deterministic: bool) -> usize {
+    let c = if deterministic { 8 } else { 4 };
     recipe
         .spectrum_lmax
-        .unwrap_or(4 * (n as f64).sqrt().ceil() as usize + 16)
+        .unwrap_or(c * (n as f64).sqrt().ceil() as usize + 16)
         .min(MAX_LMAX)
 }
 
@@ -309,7 +296,10 @@ pub fn run_sphere_study_with(
         ));
         let measured = measure_sphere(sampler, f, n, recipe.trials, recipe.seed)?;
         // A band-limited integrand needs the spectrum up to its band limit only.
-        let lmax = f.band_limit().map_or(sphere_lmax(recipe, n), |b| b.max(1));
+        let lmax = f.band_limit().map_or(
+            sphere_lmax(recipe, n, sampler.deterministic_spectrum()),
+            |b| b.max(1),
+        );
         let prediction = match recipe.predict {
             PredictMode::None => None,
             PredictMode::ClosedForm | PredictMode::Auto if sampler.is_white() => {
@@ -344,7 +334,12 @@ pub fn run_sphere_study_with(
         };
         rows.push(Row::new(measured, prediction));
     }
+    let domain = match f.domain() {
+        SphereDomain::Sphere => "sphere",
+        SphereDomain::Hemisphere => "hemisphere",
+    };
     Ok(finish_study(
+        domain,
         sampler.spec(),
         f.spec(),
         sampler.homogeneous(),
@@ -355,7 +350,9 @@ pub fn run_sphere_study_with(
     ))
 }
 
+#[allow(clippy::too_many_arguments)]
 fn finish_study(
+    domain: &str,
     sampler: String,
     integrand: String,
     homogeneous: bool,
@@ -383,6 +380,7 @@ fn finish_study(
             .collect::<Vec<_>>(),
     );
     Study {
+        domain: domain.to_string(),
         sampler,
         integrand,
         homogeneous,

@@ -20,6 +20,10 @@ pub trait AngularModel: Send + Sync {
     fn realizations(&self) -> &[Vec<f64>] {
         &[]
     }
+    /// The value assumed for P̆_S(l) beyond max_l: 1 for white noise.
+    fn plateau(&self) -> f64 {
+        1.0
+    }
 }
 
 /// White noise: P̆_S(l) = 1 for l ≥ 1 (on H²: at even l).
@@ -43,12 +47,16 @@ impl AngularModel for WhiteAngular {
     }
 }
 
-/// A measured P̆_S(l) up to its lmax. Beyond it, the prediction *assumes*
-/// |1 − P̆_S(l)| ≤ its largest value over the upper half (L/2, L] of the
-/// measured range, and says so.
+/// A measured P̆_S(l) up to its lmax L. Beyond L the prediction *assumes*
+/// the spectrum flat at its plateau p̄, the mean of the measured values over
+/// the upper half (L/2, L] (1 for white-like patterns, 2 for a folded
+/// antipodally symmetric pattern such as HEALPix, whose points coincide in
+/// pairs), and bounds the error by max |P̆_S − p̄| over that half; it says so
+/// (`bound_is_rigorous` false).
 pub struct MeasuredAngular {
     /// The measured spectrum.
     pub spectrum: AngularSpectrum,
+    plateau: f64,
     tail: f64,
 }
 
@@ -57,11 +65,24 @@ impl MeasuredAngular {
     pub fn new(spectrum: AngularSpectrum) -> Self {
         let l = spectrum.lmax;
         let step = if spectrum.hemisphere { 2 } else { 1 };
-        let tail = (l / 2 + 1..=l)
+        let upper: Vec<f64> = (l / 2 + 1..=l)
             .filter(|d| d % step == 0)
-            .map(|d| (1.0 - spectrum.power[d]).abs())
+            .map(|d| spectrum.power[d])
+            .collect();
+        let plateau = if upper.is_empty() {
+            1.0
+        } else {
+            upper.iter().sum::<f64>() / upper.len() as f64
+        };
+        let tail = upper
+            .iter()
+            .map(|p| (p - plateau).abs())
             .fold(0.0, f64::max);
-        MeasuredAngular { spectrum, tail }
+        MeasuredAngular {
+            spectrum,
+            plateau,
+            tail,
+        }
     }
 }
 
@@ -86,5 +107,8 @@ impl AngularModel for MeasuredAngular {
     }
     fn realizations(&self) -> &[Vec<f64>] {
         &self.spectrum.each
+    }
+    fn plateau(&self) -> f64 {
+        self.plateau
     }
 }

@@ -7,8 +7,10 @@
 //!
 //! Both are summed as (c/N)[E − Σ_{l=1}^{L}(2l+1) G(l) P_F(l)], G = 1 − P̆_S and
 //! E = Σ_{l≥1}(2l+1)P_F(l) exact ([`SphereIntegrand::spectral_energy`]), to L
-//! = the model's lmax (or, for white noise, nothing at all: G = 0). The
-//! truncation bound is (c/N)·sup_{l>L}|G|·tail_F(L).
+//! = the model's lmax (or, for white noise, nothing at all: G = 0). Beyond L
+//! a measured P̆_S is taken flat at its plateau (see
+//! [`MeasuredAngular`](crate::spectrum::angular_model::MeasuredAngular)),
+//! and the truncation bound is (c/N)·sup_{l>L}|P̆_S − plateau|·tail_F(L).
 
 use super::{Moments, Prediction};
 use crate::error::{Error, Result};
@@ -46,6 +48,16 @@ pub fn predict_sphere(
     }
     let c = factor(f.domain()) / n as f64;
     let energy = f.spectral_energy();
+    // Beyond L, P̆_S is taken at its plateau p̄: the rest of the correction is
+    // (1 − p̄)·Σ_{l>L}(2l+1)P_F(l) = (1 − p̄)(E − Σ_{l≤L}(2l+1)P_F(l)).
+    let partial: f64 = pf
+        .iter()
+        .enumerate()
+        .skip(1)
+        .map(|(d, p)| (2 * d + 1) as f64 * p)
+        .sum();
+    let beyond = (1.0 - model.plateau()) * (energy - partial).max(0.0);
+    let correction = correction + beyond;
     let variance = c * (energy - correction);
     // S–24 is linear in P̆_S: the mean of per-realization predictions, whose
     // spread gives the standard error of a measured-spectrum prediction.
@@ -60,7 +72,7 @@ pub fn predict_sphere(
                 .filter(|(_, p)| **p != 0.0)
                 .map(|(d, p)| (2 * d + 1) as f64 * (1.0 - spec[d]) * p)
                 .sum();
-            m.push(c * (energy - corr));
+            m.push(c * (energy - corr - beyond));
         }
         m.mean_se()
     });
