@@ -327,3 +327,306 @@ fn list_names_every_sampler_and_integrand() {
         assert!(text.contains(name), "{name}");
     }
 }
+
+#[test]
+fn sphere_bad_input_is_a_one_line_error_with_exit_code_2() {
+    let cases: &[(&[&str], &str)] = &[
+        (
+            &[
+                "sample",
+                "--domain",
+                "sphere",
+                "--sampler",
+                "healpix-jittered",
+                "--n",
+                "100",
+            ],
+            "48 and 192",
+        ),
+        (
+            &[
+                "sample",
+                "--domain",
+                "sphere",
+                "--sampler",
+                "healpix-regular:depth=2",
+                "--n",
+                "48",
+            ],
+            "depth=2 has N = 192",
+        ),
+        (
+            &[
+                "sample",
+                "--domain",
+                "sphere",
+                "--sampler",
+                "healpix-regular:depth=11",
+                "--n",
+                "48",
+            ],
+            "depth",
+        ),
+        (
+            &[
+                "sample",
+                "--domain",
+                "sphere",
+                "--sampler",
+                "jittered",
+                "--n",
+                "48",
+            ],
+            "one of white, healpix-regular",
+        ),
+        (
+            &[
+                "sample",
+                "--domain",
+                "sphere",
+                "--sampler",
+                "white",
+                "--n",
+                "48",
+                "--shift",
+            ],
+            "--shift",
+        ),
+        (
+            &[
+                "spectrum",
+                "--domain",
+                "sphere",
+                "--sampler",
+                "white",
+                "--n",
+                "48",
+                "--lmax",
+                "0",
+            ],
+            "--lmax",
+        ),
+        (
+            &[
+                "spectrum",
+                "--domain",
+                "sphere",
+                "--sampler",
+                "white",
+                "--n",
+                "48",
+            ],
+            "--lmax",
+        ),
+        (
+            &[
+                "spectrum",
+                "--domain",
+                "sphere",
+                "--sampler",
+                "white",
+                "--n",
+                "48",
+                "--max-freq",
+                "4",
+            ],
+            "--max-freq",
+        ),
+        (
+            &[
+                "variance",
+                "--domain",
+                "sphere",
+                "--sampler",
+                "white",
+                "--integrand",
+                "cap:theta=0",
+                "--n",
+                "48",
+            ],
+            "cap:theta",
+        ),
+        (
+            &[
+                "variance",
+                "--domain",
+                "sphere",
+                "--sampler",
+                "white",
+                "--integrand",
+                "cap:theta=180",
+                "--n",
+                "48",
+            ],
+            "cap:theta",
+        ),
+        (
+            &[
+                "variance",
+                "--domain",
+                "hemisphere",
+                "--sampler",
+                "white",
+                "--integrand",
+                "cap:theta=120",
+                "--n",
+                "48",
+            ],
+            "theta <= 90 on the hemisphere",
+        ),
+        (
+            &[
+                "variance",
+                "--domain",
+                "hemisphere",
+                "--sampler",
+                "white",
+                "--integrand",
+                "sh:l=3",
+                "--n",
+                "48",
+            ],
+            "even",
+        ),
+        (
+            &[
+                "variance",
+                "--domain",
+                "sphere",
+                "--sampler",
+                "white",
+                "--integrand",
+                "disk",
+                "--n",
+                "48",
+            ],
+            "one of sh, cap",
+        ),
+        (
+            &[
+                "variance",
+                "--domain",
+                "sphere",
+                "--sampler",
+                "white",
+                "--integrand",
+                "cap",
+                "--n",
+                "48",
+                "--no-shift",
+            ],
+            "--no-shift",
+        ),
+        (
+            &[
+                "variance",
+                "--domain",
+                "sphere",
+                "--sampler",
+                "healpix-jittered",
+                "--integrand",
+                "cap",
+                "--n",
+                "48",
+                "--predict",
+                "closed-form",
+            ],
+            "closed-form",
+        ),
+    ];
+    for (args, needle) in cases {
+        assert_bad(args, needle);
+    }
+}
+
+#[test]
+fn sphere_input_files_are_checked() {
+    let cases = [
+        ("off.txt", "0.1 0.2 0.3\n", "not on the unit sphere"),
+        ("flat.txt", "0.6 0.8\n", "x y z"),
+    ];
+    for (name, text, needle) in cases {
+        let path = tmp(name);
+        std::fs::write(&path, text).unwrap();
+        assert_bad(
+            &[
+                "spectrum",
+                "--domain",
+                "sphere",
+                "--input",
+                path.to_str().unwrap(),
+                "--lmax",
+                "3",
+            ],
+            needle,
+        );
+    }
+    let path = tmp("south.txt");
+    std::fs::write(&path, "0 0 -1\n").unwrap();
+    assert_bad(
+        &[
+            "spectrum",
+            "--domain",
+            "hemisphere",
+            "--input",
+            path.to_str().unwrap(),
+            "--lmax",
+            "3",
+        ],
+        "z < 0",
+    );
+}
+
+#[test]
+fn sphere_sample_then_spectrum_round_trips() {
+    let path = tmp("hj.txt");
+    let out = mcvar(&[
+        "sample",
+        "--domain",
+        "sphere",
+        "--sampler",
+        "healpix-jittered",
+        "--n",
+        "48",
+        "--realizations",
+        "2",
+        "--out",
+        path.to_str().unwrap(),
+    ]);
+    assert!(out.status.success());
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert!(
+        text.lines()
+            .filter(|l| *l != "#")
+            .all(|l| l.split_whitespace().count() == 3)
+    );
+    let a = mcvar(&[
+        "spectrum",
+        "--domain",
+        "sphere",
+        "--input",
+        path.to_str().unwrap(),
+        "--lmax",
+        "12",
+        "--quiet",
+    ]);
+    let b = mcvar(&[
+        "spectrum",
+        "--domain",
+        "sphere",
+        "--sampler",
+        "healpix-jittered",
+        "--n",
+        "48",
+        "--realizations",
+        "2",
+        "--lmax",
+        "12",
+        "--quiet",
+    ]);
+    let a: serde_json::Value = serde_json::from_slice(&a.stdout).unwrap();
+    let b: serde_json::Value = serde_json::from_slice(&b.stdout).unwrap();
+    assert_eq!(a["angular"], b["angular"]);
+    assert_eq!(b["angular"].as_array().unwrap().len(), 13);
+    assert!((b["angular"][0].as_f64().unwrap() - 48.0).abs() < 1e-9);
+}

@@ -37,3 +37,40 @@ fn measurement_spectrum_and_prediction_ignore_thread_count() {
     assert_eq!(one, four);
     assert_eq!(one.0.variance.to_bits(), two.0.variance.to_bits());
 }
+
+#[test]
+fn sphere_studies_ignore_thread_count() {
+    use mcvar::experiment::study::run_sphere_study;
+    use mcvar::experiment::{PredictMode, Progress, Recipe};
+    use mcvar::sampler::sphere::SphereDomain;
+    let recipe = Recipe {
+        n: vec![48, 192],
+        trials: 300,
+        predict: PredictMode::Auto,
+        spectrum_realizations: 9,
+        ..Recipe::default()
+    };
+    let run = || {
+        (
+            run_sphere_study(
+                "healpix-jittered",
+                "cap",
+                SphereDomain::Sphere,
+                &recipe,
+                &Progress::new(false),
+            )
+            .unwrap(),
+            run_sphere_study(
+                "white",
+                "sh:l=2",
+                SphereDomain::Hemisphere,
+                &recipe,
+                &Progress::new(false),
+            )
+            .unwrap(),
+        )
+    };
+    let one = in_pool(1, run);
+    let two = in_pool(2, run);
+    assert_eq!(one, two);
+}

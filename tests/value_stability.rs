@@ -95,3 +95,32 @@ fn jittered_is_cell_plus_stream() {
         vec![u[0] / 2.0, u[1] / 2.0, u[2] / 2.0, (1.0 + u[3]) / 2.0]
     );
 }
+
+#[test]
+fn pinned_first_sphere_points() {
+    // First point of realization 0, seed 2015, N = 12, rotated (printed by
+    // `mcvar sample --domain sphere --rotate --seed 2015 --n 12` when the
+    // sphere streams were defined).
+    use mcvar::sampler::sphere::sphere_sampler;
+    let cases: [(&str, [f64; 3]); 3] = [
+        (
+            "white",
+            [0.03444985384141294, 0.6745378584288674, -0.7374360210326741],
+        ),
+        (
+            "healpix-jittered",
+            [0.3924865301407481, -0.48222343722287153, 0.7832080695773218],
+        ),
+        (
+            "fibonacci",
+            [0.5480108265517861, -0.7637290709531714, -0.3411774320834158],
+        ),
+    ];
+    for (name, expected) in cases {
+        let s = sphere_sampler(name, true, false).unwrap();
+        let p = s
+            .sample(12, &mut stream(2015, &s.stream_tag(), 12, 0))
+            .unwrap();
+        assert_eq!(p.coords[..3], expected, "{name}");
+    }
+}

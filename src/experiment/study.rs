@@ -173,58 +173,48 @@ pub fn run_study_with(
     recipe: &Recipe,
     progress: &Progress,
 ) -> Result<Study> {
-    if recipe.n.is_empty() {
-        return Err(Error::param(
-            "--n",
-            "(empty)",
-            "a list of N values such as 16,64,256",
-        ));
-    }
-    for &n in &recipe.n {
-        sampler.check_n(n)?;
-    }
-    let mut rows = Vec::new();
-    for &n in &recipe.n {
-        progress.note(&format!(
-            "{} on {}: N = {n}, {} trials",
-            sampler.spec(),
-            f.spec(),
-            recipe.trials
-        ));
-        let measured = measure(sampler, f, n, recipe.trials, recipe.seed)?;
-        let prediction = match recipe.predict {
-            PredictMode::None => None,
-            PredictMode::ClosedForm | PredictMode::Auto => match sampler.spectrum_model(n) {
-                Some(model) => Some(predict(model.as_ref(), f, n, recipe.prediction)?),
-                None => {
-                    return Err(Error::param(
-                        "--predict",
-                        "closed-form",
-                        format!(
-                            "{} has no closed-form spectrum; use --predict measured",
-                            sampler.spec()
-                        ),
-                    ));
+    let label = format!("{} on {}", sampler.spec(), f.spec());
+    let rows = rows_over(
+        recipe,
+        &label,
+        progress,
+        |n| sampler.check_n(n),
+        |n| {
+            let measured = measure(sampler, f, n, recipe.trials, recipe.seed)?;
+            let prediction = match recipe.predict {
+                PredictMode::None => None,
+                PredictMode::ClosedForm | PredictMode::Auto => match sampler.spectrum_model(n) {
+                    Some(model) => Some(predict(model.as_ref(), f, n, recipe.prediction)?),
+                    None => {
+                        return Err(Error::param(
+                            "--predict",
+                            "closed-form",
+                            format!(
+                                "{} has no closed-form spectrum; use --predict measured",
+                                sampler.spec()
+                            ),
+                        ));
+                    }
+                },
+                PredictMode::Measured => {
+                    let grid = mean_periodogram(
+                        sampler,
+                        n,
+                        recipe.spectrum_realizations,
+                        recipe.spectrum_seed,
+                        recipe.spectrum_max_freq,
+                    )?;
+                    Some(predict(
+                        &MeasuredSpectrum::new(grid),
+                        f,
+                        n,
+                        recipe.prediction,
+                    )?)
                 }
-            },
-            PredictMode::Measured => {
-                let grid = mean_periodogram(
-                    sampler,
-                    n,
-                    recipe.spectrum_realizations,
-                    recipe.spectrum_seed,
-                    recipe.spectrum_max_freq,
-                )?;
-                Some(predict(
-                    &MeasuredSpectrum::new(grid),
-                    f,
-                    n,
-                    recipe.prediction,
-                )?)
-            }
-        };
-        rows.push(Row::new(measured, prediction));
-    }
+            };
+            Ok(Row::new(measured, prediction))
+        },
+    )?;
     let theory = sampler
         .profile()
         .map(|p| variance_rate(p, f.class(), sampler.dim()));
@@ -276,64 +266,54 @@ pub fn run_sphere_study_with(
     recipe: &Recipe,
     progress: &Progress,
 ) -> Result<Study> {
-    if recipe.n.is_empty() {
-        return Err(Error::param(
-            "--n",
-            "(empty)",
-            "a list of N values such as 48,192,768",
-        ));
-    }
-    for &n in &recipe.n {
-        sampler.check_n(n)?;
-    }
-    let mut rows = Vec::new();
-    for &n in &recipe.n {
-        progress.note(&format!(
-            "{} on {}: N = {n}, {} trials",
-            sampler.spec(),
-            f.spec(),
-            recipe.trials
-        ));
-        let measured = measure_sphere(sampler, f, n, recipe.trials, recipe.seed)?;
-        // A band-limited integrand needs the spectrum up to its band limit only.
-        let lmax = f.band_limit().map_or(
-            sphere_lmax(recipe, n, sampler.deterministic_spectrum()),
-            |b| b.max(1),
-        );
-        let prediction = match recipe.predict {
-            PredictMode::None => None,
-            PredictMode::ClosedForm | PredictMode::Auto if sampler.is_white() => {
-                Some(predict_sphere(&WhiteAngular, f, n, lmax)?)
-            }
-            PredictMode::ClosedForm => {
-                return Err(Error::param(
-                    "--predict",
-                    "closed-form",
-                    format!(
-                        "{} has no closed-form angular spectrum; use --predict measured or auto",
-                        sampler.spec()
-                    ),
-                ));
-            }
-            _ => {
-                let m = if sampler.deterministic_spectrum() {
-                    1
-                } else {
-                    recipe.spectrum_realizations
-                };
-                let spectrum = mean_angular_spectrum(
-                    sampler,
-                    n,
-                    m,
-                    recipe.spectrum_seed,
-                    lmax,
-                    AngularEstimator::Auto,
-                )?;
-                Some(predict_sphere(&MeasuredAngular::new(spectrum), f, n, lmax)?)
-            }
-        };
-        rows.push(Row::new(measured, prediction));
-    }
+    let label = format!("{} on {}", sampler.spec(), f.spec());
+    let rows = rows_over(
+        recipe,
+        &label,
+        progress,
+        |n| sampler.check_n(n),
+        |n| {
+            let measured = measure_sphere(sampler, f, n, recipe.trials, recipe.seed)?;
+            // A band-limited integrand needs the spectrum up to its band limit only.
+            let lmax = f.band_limit().map_or(
+                sphere_lmax(recipe, n, sampler.deterministic_spectrum()),
+                |b| b.max(1),
+            );
+            let prediction = match recipe.predict {
+                PredictMode::None => None,
+                PredictMode::ClosedForm | PredictMode::Auto if sampler.is_white() => {
+                    Some(predict_sphere(&WhiteAngular, f, n, lmax)?)
+                }
+                PredictMode::ClosedForm => {
+                    return Err(Error::param(
+                        "--predict",
+                        "closed-form",
+                        format!(
+                            "{} has no closed-form angular spectrum; use --predict measured or auto",
+                            sampler.spec()
+                        ),
+                    ));
+                }
+                _ => {
+                    let m = if sampler.deterministic_spectrum() {
+                        1
+                    } else {
+                        recipe.spectrum_realizations
+                    };
+                    let spectrum = mean_angular_spectrum(
+                        sampler,
+                        n,
+                        m,
+                        recipe.spectrum_seed,
+                        lmax,
+                        AngularEstimator::Auto,
+                    )?;
+                    Some(predict_sphere(&MeasuredAngular::new(spectrum), f, n, lmax)?)
+                }
+            };
+            Ok(Row::new(measured, prediction))
+        },
+    )?;
     let domain = match f.domain() {
         SphereDomain::Sphere => "sphere",
         SphereDomain::Hemisphere => "hemisphere",
@@ -390,4 +370,33 @@ fn finish_study(
         theory,
         recipe: recipe.clone(),
     }
+}
+
+/// The rows of a study: checks every N first (so a bad N fails before any
+/// work), then measures and predicts N by N with a progress line each.
+fn rows_over(
+    recipe: &Recipe,
+    label: &str,
+    progress: &Progress,
+    check_n: impl Fn(usize) -> Result<()>,
+    mut row: impl FnMut(usize) -> Result<Row>,
+) -> Result<Vec<Row>> {
+    if recipe.n.is_empty() {
+        return Err(Error::param(
+            "--n",
+            "(empty)",
+            "a list of N values such as 16,64,256",
+        ));
+    }
+    for &n in &recipe.n {
+        check_n(n)?;
+    }
+    recipe
+        .n
+        .iter()
+        .map(|&n| {
+            progress.note(&format!("{label}: N = {n}, {} trials", recipe.trials));
+            row(n)
+        })
+        .collect()
 }

@@ -1,0 +1,55 @@
+//! Benches mirroring src/ on S²: sphere samplers (points per second) and the
+//! angular spectrum, the direct SH sum ((point, l, m) terms per second) beside
+//! the addition theorem ((pair, l) terms per second).
+//! Run: `cargo bench --bench sphere`; single core: `RAYON_NUM_THREADS=1 cargo bench --bench sphere`.
+
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use mcvar::rng::stream;
+use mcvar::sampler::sphere::sphere_sampler;
+use mcvar::spectrum::angular::{addition, direct};
+use std::hint::black_box;
+
+fn samplers(c: &mut Criterion) {
+    let mut g = c.benchmark_group("sampler/sphere");
+    for name in ["white", "healpix-regular", "healpix-jittered", "fibonacci"] {
+        let s = sphere_sampler(name, true, false).unwrap();
+        for n in [768usize, 12288] {
+            g.throughput(Throughput::Elements(n as u64));
+            g.bench_with_input(BenchmarkId::new(name, n), &n, |b, &n| {
+                let mut r = 0u64;
+                b.iter(|| {
+                    r += 1;
+                    black_box(s.sample(n, &mut stream(1, "bench", n as u64, r)).unwrap())
+                })
+            });
+        }
+    }
+    g.finish();
+}
+
+fn angular(c: &mut Criterion) {
+    let white = sphere_sampler("white", false, false).unwrap();
+    let mut g = c.benchmark_group("spectrum/angular");
+    g.sample_size(10);
+    for (n, l) in [(1024usize, 64usize), (4096, 128)] {
+        let pts = white
+            .sample(n, &mut stream(1, "bench", n as u64, 0))
+            .unwrap();
+        g.throughput(Throughput::Elements((n * (l + 1) * (l + 2) / 2) as u64));
+        g.bench_with_input(
+            BenchmarkId::new("direct", format!("N{n}-L{l}")),
+            &pts,
+            |b, p| b.iter(|| black_box(direct(p, l))),
+        );
+        g.throughput(Throughput::Elements((n * (n - 1) / 2 * l) as u64));
+        g.bench_with_input(
+            BenchmarkId::new("addition", format!("N{n}-L{l}")),
+            &pts,
+            |b, p| b.iter(|| black_box(addition(p, l))),
+        );
+    }
+    g.finish();
+}
+
+criterion_group!(benches, samplers, angular);
+criterion_main!(benches);
