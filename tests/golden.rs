@@ -23,13 +23,27 @@ use mcvar::experiment::{Progress, Study};
 fn check_against_theory(studies: &[Study], slope_tolerance: f64) {
     for s in studies {
         if let (Some(slope), Some(rate)) = (s.slope, s.theory.and_then(|t| t.exponent())) {
-            assert!(
-                (slope.value - rate).abs() < slope_tolerance,
-                "{} on {}: slope {} vs theory {rate}",
-                s.sampler,
-                s.integrand,
-                slope.value
-            );
+            if s.sampler.starts_with("poisson-disk") {
+                // Its constant profile is a floor of ~0.08 under a ramp up to
+                // ~√N: until the integrand's spectrum sits in the floor, the
+                // ramp makes the variance fall faster than N^−1 (−1.19 to −1.27
+                // over these N), towards −1 from below.
+                assert!(
+                    slope.value < rate + slope_tolerance && slope.value > rate - 0.35,
+                    "{} on {}: slope {} vs theory {rate}",
+                    s.sampler,
+                    s.integrand,
+                    slope.value
+                );
+            } else {
+                assert!(
+                    (slope.value - rate).abs() < slope_tolerance,
+                    "{} on {}: slope {} vs theory {rate}",
+                    s.sampler,
+                    s.integrand,
+                    slope.value
+                );
+            }
         }
         for r in s.rows.iter().filter(|r| !r.measured.resolution_limited) {
             let p = r.prediction.as_ref().unwrap();

@@ -182,37 +182,47 @@ fn shifted_fourier_coefficients_have_uniform_phase() {
 }
 
 #[test]
-fn measured_spectrum_prediction_of_the_grid_is_the_alias_sum() {
-    // The shifted grid's measured periodogram is exact (N on 4Z², 0 elsewhere),
-    // so the measured-spectrum prediction at K = 64 must equal the direct sum
-    // Σ_{m ≠ 0, ‖4m‖∞ ≤ 64} |F̂(4m)|², computed here by hand.
+fn measured_spectrum_prediction_of_the_grid_extrapolates_its_plateau() {
+    // The shifted grid's measured periodogram is exact (N on 4Z², 0
+    // elsewhere) and averages to 1 over the grid's outer half, so beyond
+    // K = 64 the prediction extrapolates at P = 1. That must land within 1% of
+    // the converged closed-form alias sum Σ_{m≠0}|F̂(4m)|², and closer to it
+    // than the bare sum to K = 64, computed here by hand.
     let f = torus_integrand("disk").unwrap();
     let s = build_sampler("regular", 2, true).unwrap();
     let grid = mean_periodogram(s.as_ref(), 16, 3, 1, 64).unwrap();
-    let p = predict(
+    let measured = predict(
         &MeasuredSpectrum::new(grid),
         f.as_ref(),
         16,
+        PredictionOptions::default(),
+    )
+    .unwrap();
+    let exact = predict(
+        s.spectrum_model(16).unwrap().as_ref(),
+        f.as_ref(),
+        16,
         PredictionOptions {
-            target_fraction: 1e-12,
-            max_terms: u64::MAX,
+            target_fraction: 1e-4,
+            max_terms: 64_000_000,
         },
     )
     .unwrap();
-    let mut direct = 0.0;
+    let mut bare = 0.0;
     for mx in -16i64..=16 {
         for my in -16i64..=16 {
             if (mx, my) != (0, 0) {
-                direct += f.power(&[4 * mx, 4 * my]);
+                bare += f.power(&[4 * mx, 4 * my]);
             }
         }
     }
-    assert_eq!(p.max_freq, 64);
-    assert!(!p.bound_rigorous && !p.target_met);
+    assert_eq!(measured.max_freq, 64);
+    assert!(!measured.bound_rigorous);
+    let (m, e) = (measured.variance, exact.variance);
+    assert!((m / e - 1.0).abs() < 0.01, "measured {m} vs converged {e}");
     assert!(
-        (p.variance / direct - 1.0).abs() < 1e-12,
-        "{} vs {direct}",
-        p.variance
+        (m - e).abs() < (bare - e).abs(),
+        "extrapolated {m}, bare {bare}, converged {e}"
     );
 }
 

@@ -12,12 +12,14 @@ use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::Path;
 
-/// The quick recipe: N = 16..4096 in powers of 4, 1000 trials, seed 2015.
+/// The quick recipe: N = 16..4096 in powers of 4, 1000 trials, seed 2015;
+/// closed-form spectra where there are, measured ones (100 realizations, K = 64) otherwise.
 /// The golden snapshot (tests/golden.rs) pins its results.
 pub fn quick_recipe() -> Recipe {
     Recipe {
         n: vec![16, 64, 256, 1024, 4096],
         trials: 1000,
+        predict: PredictMode::Auto,
         ..Recipe::default()
     }
 }
@@ -27,6 +29,7 @@ pub fn full_recipe() -> Recipe {
     Recipe {
         n: vec![16, 64, 256, 1024, 4096, 16384, 65536],
         trials: 4000,
+        predict: PredictMode::Auto,
         ..Recipe::default()
     }
 }

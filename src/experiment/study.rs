@@ -10,11 +10,12 @@ use crate::sampler::{Shifted, TorusSampler, torus_sampler};
 use crate::spectrum::angular::AngularEstimator;
 use crate::spectrum::angular_mean::{MAX_LMAX, mean_angular_spectrum};
 use crate::spectrum::angular_model::{MeasuredAngular, WhiteAngular};
-use crate::spectrum::{MeasuredSpectrum, mean_periodogram};
+use crate::spectrum::mean::{check_grid, mean_periodogram_with};
+use crate::spectrum::{MeasuredSpectrum, SpectrumGrid};
 use crate::theory::{Rate, variance_rate};
 use crate::variance::{
-    Measurement, Prediction, PredictionOptions, Slope, fit_slope, measure, measure_sphere, predict,
-    predict_sphere,
+    Measurement, Moments, Prediction, PredictionOptions, Slope, fit_slope, measure, measure_sphere,
+    predict, predict_sphere,
 };
 use serde::Serialize;
 
@@ -183,33 +184,24 @@ pub fn run_study_with(
             let measured = measure(sampler, f, n, recipe.trials, recipe.seed)?;
             let prediction = match recipe.predict {
                 PredictMode::None => None,
-                PredictMode::ClosedForm | PredictMode::Auto => match sampler.spectrum_model(n) {
-                    Some(model) => Some(predict(model.as_ref(), f, n, recipe.prediction)?),
-                    None => {
-                        return Err(Error::param(
-                            "--predict",
-                            "closed-form",
-                            format!(
-                                "{} has no closed-form spectrum; use --predict measured",
-                                sampler.spec()
-                            ),
-                        ));
-                    }
-                },
-                PredictMode::Measured => {
-                    let grid = mean_periodogram(
-                        sampler,
-                        n,
-                        recipe.spectrum_realizations,
-                        recipe.spectrum_seed,
-                        recipe.spectrum_max_freq,
-                    )?;
-                    Some(predict(
-                        &MeasuredSpectrum::new(grid),
-                        f,
-                        n,
-                        recipe.prediction,
-                    )?)
+                PredictMode::ClosedForm | PredictMode::Auto
+                    if sampler.spectrum_model(n).is_some() =>
+                {
+                    let model = sampler.spectrum_model(n).expect("checked");
+                    Some(predict(model.as_ref(), f, n, recipe.prediction)?)
+                }
+                PredictMode::ClosedForm => {
+                    return Err(Error::param(
+                        "--predict",
+                        "closed-form",
+                        format!(
+                            "{} has no closed-form spectrum; use --predict measured or auto",
+                            sampler.spec()
+                        ),
+                    ));
+                }
+                PredictMode::Measured | PredictMode::Auto => {
+                    Some(predict_measured(sampler, f, n, recipe)?)
                 }
             };
             Ok(Row::new(measured, prediction))
@@ -399,4 +391,52 @@ fn rows_over(
             row(n)
         })
         .collect()
+}
+
+/// E–10 from a measured mean periodogram, with the prediction's standard
+/// error: the prediction is linear in the spectrum, so the spread over
+/// realizations of Σ_ω P_r(ω)|F̂(ω)|² (over the measured grid, DC excluded)
+/// gives it, divided by N√M.
+fn predict_measured(
+    sampler: &dyn TorusSampler,
+    f: &dyn TorusIntegrand,
+    n: usize,
+    recipe: &Recipe,
+) -> Result<Prediction> {
+    let k = recipe.spectrum_max_freq;
+    check_grid(sampler.dim(), k)?;
+    if sampler.dim() != f.dim() {
+        return Err(Error::param(
+            "--dim",
+            sampler.dim(),
+            format!("the integrand {} lives in d = {}", f.spec(), f.dim()),
+        ));
+    }
+    let probe = SpectrumGrid::zeros(sampler.dim(), k, n);
+    let mut omega = vec![0i64; probe.dim];
+    let weights: Vec<f64> = (0..probe.power.len())
+        .map(|i| {
+            probe.omega(i, &mut omega);
+            if omega.iter().all(|&w| w == 0) {
+                0.0
+            } else {
+                f.power(&omega)
+            }
+        })
+        .collect();
+    let (grid, each) = mean_periodogram_with(
+        sampler,
+        n,
+        recipe.spectrum_realizations,
+        recipe.spectrum_seed,
+        k,
+        |g| g.power.iter().zip(&weights).map(|(p, w)| p * w).sum(),
+    )?;
+    let mut p = predict(&MeasuredSpectrum::new(grid), f, n, recipe.prediction)?;
+    if each.len() >= 2 {
+        let mut m = Moments::default();
+        each.iter().for_each(|&v| m.push(v / n as f64));
+        p.variance_se = Some(m.mean_se());
+    }
+    Ok(p)
 }

@@ -4,6 +4,7 @@
 //! randomness comes in from outside as a [`Stream`](crate::rng::Stream), so a
 //! realization is a pure function of (sampler, N, stream).
 
+pub mod cache;
 pub mod homogenize;
 pub mod sphere;
 pub mod torus;
@@ -79,6 +80,11 @@ pub const TORUS_SAMPLERS: &[SamplerInfo] = &[
         summary: "Latin hypercube (N-rooks): one point in each of N slabs along every axis",
         valid_n: "any N >= 1",
     },
+    SamplerInfo {
+        name: "poisson-disk",
+        summary: "Poisson disk by exact RSA (Gamito & Maddock 2009), d = 2; key rho = r/r_max (default 0.7)",
+        valid_n: "any N >= 1 that fits at rho",
+    },
 ];
 
 /// Builds a torus sampler from a `NAME[:key=value,...]` spec in dimension `dim`.
@@ -86,8 +92,28 @@ pub fn torus_sampler(text: &str, dim: usize) -> Result<Box<dyn TorusSampler>> {
     if dim == 0 || dim > 16 {
         return Err(Error::param("--dim", dim, "an integer from 1 to 16"));
     }
-    let spec = Spec::parse("sampler", text)?;
-    let sampler: Box<dyn TorusSampler> = match spec.name.as_str() {
+    let mut spec = Spec::parse("sampler", text)?;
+    let name = spec.name.clone();
+    if name == "poisson-disk" {
+        let rho = spec.f64("rho", 0.7)?;
+        spec.finish(&["rho"])?;
+        if !(rho > 0.0 && rho < 1.0) {
+            return Err(Error::param(
+                "sampler key poisson-disk:rho",
+                rho,
+                "a relative radius with 0 < rho < 1",
+            ));
+        }
+        if dim != 2 {
+            return Err(Error::param(
+                "--dim",
+                dim,
+                "poisson-disk is implemented in d = 2",
+            ));
+        }
+        return Ok(Box::new(torus::PoissonDisk { rho }));
+    }
+    let sampler: Box<dyn TorusSampler> = match name.as_str() {
         "white" => Box::new(torus::White { dim }),
         "regular" => Box::new(torus::Regular { dim }),
         "jittered" => Box::new(torus::Jittered { dim }),

@@ -78,23 +78,67 @@ fn mean_over(
     m: usize,
     realization: impl Fn(usize) -> Result<PointSet> + Sync,
 ) -> Result<SpectrumGrid> {
+    mean_over_with(dim, k, n, m, realization, |_| 0.0).map(|(g, _)| g)
+}
+
+/// The mean periodogram, and `each(P_r)` for every realization r in order:
+/// a scalar per realization (such as a prediction linear in P_r), from which
+/// a standard error follows.
+fn mean_over_with(
+    dim: usize,
+    k: u64,
+    n: usize,
+    m: usize,
+    realization: impl Fn(usize) -> Result<PointSet> + Sync,
+    each: impl Fn(&SpectrumGrid) -> f64 + Sync,
+) -> Result<(SpectrumGrid, Vec<f64>)> {
     let mut total = SpectrumGrid::zeros(dim, k, n);
+    let mut scalars = Vec::with_capacity(m);
     let blocks = m.div_ceil(BLOCK);
     for wave in (0..blocks).step_by(WAVE) {
-        let sums: Vec<SpectrumGrid> = (wave..(wave + WAVE).min(blocks))
+        let sums: Vec<(SpectrumGrid, Vec<f64>)> = (wave..(wave + WAVE).min(blocks))
             .into_par_iter()
             .map(|b| {
                 let mut plan = Periodogram::new(dim, k);
                 let mut acc = SpectrumGrid::zeros(dim, k, n);
+                let mut vals = Vec::new();
                 for r in b * BLOCK..((b + 1) * BLOCK).min(m) {
-                    plan.accumulate(&realization(r)?, &mut acc);
+                    let g = plan.compute(&realization(r)?);
+                    vals.push(each(&g));
+                    acc.accumulate(&g);
                 }
-                Ok(acc)
+                Ok((acc, vals))
             })
             .collect::<Result<_>>()?;
-        for s in &sums {
+        for (s, v) in &sums {
             total.accumulate(s);
+            scalars.extend_from_slice(v);
         }
     }
-    Ok(total.into_mean())
+    Ok((total.into_mean(), scalars))
+}
+
+/// [`mean_periodogram`], and `each(P_r)` for every realization in order.
+pub fn mean_periodogram_with(
+    sampler: &dyn TorusSampler,
+    n: usize,
+    m: usize,
+    seed: u64,
+    k: u64,
+    each: impl Fn(&SpectrumGrid) -> f64 + Sync,
+) -> Result<(SpectrumGrid, Vec<f64>)> {
+    sampler.check_n(n)?;
+    if m == 0 {
+        return Err(Error::param("--realizations", 0, "at least 1"));
+    }
+    check_grid(sampler.dim(), k)?;
+    let tag = sampler.stream_tag();
+    mean_over_with(
+        sampler.dim(),
+        k,
+        n,
+        m,
+        |r| sampler.sample(n, &mut stream(seed, &tag, n as u64, r as u64)),
+        each,
+    )
 }

@@ -45,6 +45,11 @@ pub trait SpectrumModel: Send + Sync {
     fn bound_is_rigorous(&self) -> bool {
         true
     }
+    /// For OneMinus models known up to [`max_freq`](Self::max_freq): the value
+    /// ⟨P_S⟩ is taken at beyond it. 1 (G = 0) unless the model says otherwise.
+    fn plateau(&self) -> f64 {
+        1.0
+    }
 }
 
 /// The model's ⟨P_S(ω)⟩ on the grid ‖ω‖∞ ≤ k, with N at DC as a periodogram

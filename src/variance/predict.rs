@@ -87,16 +87,20 @@ fn shell_sum(
     s: i64,
     m_prev: i64,
     m_max: i64,
-) -> Sum {
-    let rows: Vec<Sum> = (-m_max..=m_max)
+    track_plain: bool,
+) -> (Sum, Sum) {
+    let rows: Vec<(Sum, Sum)> = (-m_max..=m_max)
         .into_par_iter()
         .map(|mx| {
             let mut acc = Sum::default();
+            let mut plain = Sum::default();
             let mut add = |my: i64| {
                 let w = [s * mx, s * my];
                 let t = model.term(&w);
-                if t != 0.0 {
-                    acc.add(t * f.power(&w));
+                if t != 0.0 || track_plain {
+                    let p = f.power(&w);
+                    acc.add(t * p);
+                    plain.add(p);
                 }
             };
             if mx.abs() > m_prev {
@@ -105,15 +109,17 @@ fn shell_sum(
                 (m_prev + 1..=m_max).for_each(&mut add);
                 (-m_max..=-(m_prev + 1)).for_each(&mut add);
             }
-            acc
+            (acc, plain)
         })
         .collect();
-    let mut total = Sum::default();
-    for r in &rows {
+    let (mut total, mut total_plain) = (Sum::default(), Sum::default());
+    for (r, q) in &rows {
         total.add(r.s);
         total.add(r.c);
+        total_plain.add(q.s);
+        total_plain.add(q.c);
     }
-    total
+    (total, total_plain)
 }
 
 /// Predicts Var(I_N) by E–10 for the mean spectrum `model` at N = `n`.
@@ -146,15 +152,28 @@ pub fn predict(
     let mut k = (8 * s).min(k_cap);
     let mut m_prev = 0i64;
     let mut sum = Sum::default();
+    // Σ|F̂|² over the summed frequencies, for a model with a plateau ≠ 1.
+    let mut plain = Sum::default();
+    let plateau = model.plateau();
+    let track_plain = plateau != 1.0;
     loop {
         let m_max = (k / s) as i64;
-        let shell = shell_sum(model, f, s as i64, m_prev, m_max);
+        let (shell, shell_plain) = shell_sum(model, f, s as i64, m_prev, m_max, track_plain);
         sum.add(shell.s);
         sum.add(shell.c);
+        plain.add(shell_plain.s);
+        plain.add(shell_plain.c);
         m_prev = m_max;
+        // Beyond the summed frequencies ⟨P_S⟩ is taken at the plateau p̄: the
+        // rest of Σ G|F̂|² is (1 − p̄)·(Σ_{ω≠0}|F̂|² − Σ_summed |F̂|²).
+        let beyond = if track_plain {
+            (1.0 - plateau) * (base - plain.value()).max(0.0)
+        } else {
+            0.0
+        };
         let variance = match model.form() {
             Form::Direct => sum.value() * inv_n,
-            Form::OneMinus => (base - sum.value()) * inv_n,
+            Form::OneMinus => (base - sum.value() - beyond) * inv_n,
         };
         let term_bound = model.term_bound_beyond(k);
         let bound = if term_bound == 0.0 {

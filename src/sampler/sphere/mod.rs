@@ -4,12 +4,14 @@
 mod fibonacci;
 mod fold;
 mod healpix;
+mod poisson_disk;
 mod rotate;
 mod white;
 
 pub use fibonacci::Fibonacci;
 pub use fold::Folded;
 pub use healpix::{HealpixJittered, HealpixRegular, healpix_depth};
+pub use poisson_disk::{SpherePoissonDisk, theta_max};
 pub use rotate::Rotated;
 pub use white::SphereWhite;
 
@@ -115,6 +117,11 @@ pub const SPHERE_SAMPLERS: &[SamplerInfo] = &[
         summary: "spherical Fibonacci lattice (Marques et al. 2013)",
         valid_n: "any N >= 1",
     },
+    SamplerInfo {
+        name: "poisson-disk",
+        summary: "Poisson disk: dense uniform candidates, geodesic rejection (paper §8); key rho (default 0.7)",
+        valid_n: "any N >= 1 that fits at rho",
+    },
 ];
 
 /// Builds a sphere sampler from a `NAME[:key=value,...]` spec; `rotate`
@@ -135,6 +142,18 @@ pub fn sphere_sampler(
         "fibonacci" => {
             spec.finish(&[])?;
             Box::new(Fibonacci)
+        }
+        "poisson-disk" => {
+            let rho = spec.f64("rho", 0.7)?;
+            spec.finish(&["rho"])?;
+            if !(rho > 0.0 && rho < 1.0) {
+                return Err(Error::param(
+                    "sampler key poisson-disk:rho",
+                    rho,
+                    "a relative radius with 0 < rho < 1",
+                ));
+            }
+            Box::new(SpherePoissonDisk { rho })
         }
         name @ ("healpix-regular" | "healpix-jittered") => {
             let depth = match spec.f64("depth", -1.0)? {

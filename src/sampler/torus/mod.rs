@@ -2,10 +2,12 @@
 
 mod jittered;
 mod latin_hypercube;
+pub mod poisson_disk;
 mod regular;
 mod white;
 
 pub use jittered::Jittered;
 pub use latin_hypercube::LatinHypercube;
+pub use poisson_disk::PoissonDisk;
 pub use regular::Regular;
 pub use white::White;
