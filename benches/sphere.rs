@@ -5,15 +5,18 @@
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use mcvar::rng::stream;
-use mcvar::sampler::sphere::sphere_sampler;
+use mcvar::sampler::sphere::{SPHERE_SAMPLERS, sphere_sampler};
 use mcvar::spectrum::angular::{addition, direct};
 use std::hint::black_box;
 
 fn samplers(c: &mut Criterion) {
     let mut g = c.benchmark_group("sampler/sphere");
-    for name in ["white", "healpix-regular", "healpix-jittered", "fibonacci"] {
+    g.sample_size(20);
+    for info in SPHERE_SAMPLERS {
+        let name = info.name;
         let s = sphere_sampler(name, true, false).unwrap();
-        for n in [768usize, 12288] {
+        // N = 768 and 3072: HEALPix depths 3 and 4.
+        for n in [768usize, 3072] {
             g.throughput(Throughput::Elements(n as u64));
             g.bench_with_input(BenchmarkId::new(name, n), &n, |b, &n| {
                 let mut r = 0u64;

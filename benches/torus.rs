@@ -5,20 +5,24 @@
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use mcvar::rng::stream;
-use mcvar::sampler::torus_sampler;
+use mcvar::sampler::{TORUS_SAMPLERS, torus_sampler};
 use mcvar::spectrum::naive::periodogram_naive;
 use mcvar::spectrum::periodogram::Periodogram;
 use std::hint::black_box;
 
 fn samplers(c: &mut Criterion) {
     let mut g = c.benchmark_group("sampler/torus");
-    for name in ["white", "regular", "jittered", "latin-hypercube"] {
+    g.sample_size(20);
+    for info in TORUS_SAMPLERS {
+        let name = info.name;
         let s = torus_sampler(name, 2).unwrap();
-        for n in [1024usize, 16384] {
+        // N = 1024 and 4096 = 64²: valid for every sampler.
+        for n in [1024usize, 4096] {
             g.throughput(Throughput::Elements(n as u64));
             g.bench_with_input(BenchmarkId::new(name, n), &n, |b, &n| {
                 let mut r = 0u64;
                 b.iter(|| {
+                    // A fresh stream each iteration: no cache hits.
                     r += 1;
                     black_box(s.sample(n, &mut stream(1, "bench", n as u64, r)).unwrap())
                 })

@@ -630,3 +630,39 @@ fn sphere_sample_then_spectrum_round_trips() {
     assert_eq!(b["angular"].as_array().unwrap().len(), 13);
     assert!((b["angular"][0].as_f64().unwrap() - 48.0).abs() < 1e-9);
 }
+
+#[test]
+fn poisson_disk_that_cannot_reach_n_is_an_error() {
+    assert_bad(
+        &["sample", "--sampler", "poisson-disk:rho=0.95", "--n", "400"],
+        "poisson-disk:rho",
+    );
+    assert_bad(
+        &["sample", "--sampler", "poisson-disk:rho=1.2", "--n", "400"],
+        "0 < rho < 1",
+    );
+    assert_bad(
+        &[
+            "sample",
+            "--domain",
+            "sphere",
+            "--sampler",
+            "poisson-disk:rho=0.99",
+            "--n",
+            "400",
+        ],
+        "of N = 400",
+    );
+    assert_bad(
+        &[
+            "sample",
+            "--sampler",
+            "poisson-disk",
+            "--n",
+            "64",
+            "--dim",
+            "3",
+        ],
+        "d = 2",
+    );
+}

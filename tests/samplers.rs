@@ -29,7 +29,15 @@ fn check_sampler(s: &dyn TorusSampler, n: usize) {
 fn every_sampler_conforms_in_several_dimensions() {
     for info in TORUS_SAMPLERS {
         for (dim, n) in [(1usize, 16usize), (2, 64), (3, 27), (4, 81)] {
-            let s = torus_sampler(info.name, dim).unwrap();
+            let s = match torus_sampler(info.name, dim) {
+                Ok(s) => s,
+                // Poisson disk is 2-D only, and says so.
+                Err(e) if info.name == "poisson-disk" && dim != 2 => {
+                    assert!(e.to_string().contains("d = 2"), "{e}");
+                    continue;
+                }
+                Err(e) => panic!("{}: {e}", info.name),
+            };
             check_sampler(s.as_ref(), n);
             check_sampler(&Shifted { inner: s }, n);
         }
