@@ -110,7 +110,7 @@ pub fn table(studies: &[Study]) -> String {
     let mut out = String::new();
     let _ = writeln!(
         out,
-        "{:<10} {:<28} {:<34} {:>8} {:>7} {:>8} {:>10} {:>6}",
+        "{:<10} {:<32} {:<34} {:>8} {:>7} {:>8} {:>10} {:>6}",
         "domain", "sampler", "integrand", "slope", "se", "theory", "pred/meas", "z"
     );
     for s in studies {
@@ -138,7 +138,7 @@ pub fn table(studies: &[Study]) -> String {
         };
         let _ = writeln!(
             out,
-            "{:<10} {:<28} {:<34} {:>8} {:>7} {:>8} {:>10} {:>6}",
+            "{:<10} {:<32} {:<34} {:>8} {:>7} {:>8} {:>10} {:>6}",
             s.domain,
             s.sampler,
             s.integrand,
