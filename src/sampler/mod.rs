@@ -95,15 +95,7 @@ pub fn torus_sampler(text: &str, dim: usize) -> Result<Box<dyn TorusSampler>> {
     let mut spec = Spec::parse("sampler", text)?;
     let name = spec.name.clone();
     if name == "poisson-disk" {
-        let rho = spec.f64("rho", 0.7)?;
-        spec.finish(&["rho"])?;
-        if !(rho > 0.0 && rho < 1.0) {
-            return Err(Error::param(
-                "sampler key poisson-disk:rho",
-                rho,
-                "a relative radius with 0 < rho < 1",
-            ));
-        }
+        let rho = poisson_disk_rho(&mut spec)?;
         if dim != 2 {
             return Err(Error::param(
                 "--dim",
@@ -129,6 +121,20 @@ pub fn torus_sampler(text: &str, dim: usize) -> Result<Box<dyn TorusSampler>> {
     };
     spec.finish(&[])?;
     Ok(sampler)
+}
+
+/// The key `rho` of a Poisson-disk spec (default 0.7), checked to lie in (0, 1).
+pub(crate) fn poisson_disk_rho(spec: &mut Spec) -> Result<f64> {
+    let rho = spec.f64("rho", 0.7)?;
+    spec.finish(&["rho"])?;
+    if !(rho > 0.0 && rho < 1.0) {
+        return Err(Error::param(
+            "sampler key poisson-disk:rho",
+            rho,
+            "a relative radius with 0 < rho < 1",
+        ));
+    }
+    Ok(rho)
 }
 
 /// The largest N mcvar generates: 2^26 points.

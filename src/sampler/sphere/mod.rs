@@ -143,18 +143,9 @@ pub fn sphere_sampler(
             spec.finish(&[])?;
             Box::new(Fibonacci)
         }
-        "poisson-disk" => {
-            let rho = spec.f64("rho", 0.7)?;
-            spec.finish(&["rho"])?;
-            if !(rho > 0.0 && rho < 1.0) {
-                return Err(Error::param(
-                    "sampler key poisson-disk:rho",
-                    rho,
-                    "a relative radius with 0 < rho < 1",
-                ));
-            }
-            Box::new(SpherePoissonDisk { rho })
-        }
+        "poisson-disk" => Box::new(SpherePoissonDisk {
+            rho: super::poisson_disk_rho(&mut spec)?,
+        }),
         name @ ("healpix-regular" | "healpix-jittered") => {
             let depth = match spec.f64("depth", -1.0)? {
                 -1.0 => None,
