@@ -1,7 +1,7 @@
 //! Samplers: the [`TorusSampler`] trait, the registry of names, and homogenization.
 //!
 //! A sampler is an immutable description (which pattern, which dimension);
-//! randomness comes in from outside as a [`Stream`](crate::rng::Stream), so a
+//! randomness comes in from outside as a [`Stream`], so a
 //! realization is a pure function of (sampler, N, stream).
 
 pub mod cache;

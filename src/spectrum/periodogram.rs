@@ -1,8 +1,8 @@
 //! The exact periodogram P_S(ω) = |Σ_k e^{−2πiω·s_k}|²/N on ‖ω‖∞ ≤ K, fast.
 //!
 //! The sum is separable: e^{−2πiω·s} = Π_i e^{−2πiω_i s_i}. Split ω into a
-//! "row" part (ω_1..ω_{d−1}) and a "column" part ω_d; with A[k][r] the row
-//! factor of point k and B[k][c] its column factor, the Fourier coefficients
+//! "row" part (ω_1..ω_{d−1}) and a "column" part ω_d; with `A[k][r]` the row
+//! factor of point k and `B[k][c]` its column factor, the Fourier coefficients
 //! are the matrix product S = AᵀB. Each factor e^{−2πimx}, m = 0..K, comes from
 //! the recurrence z_{m+1} = z_m·e^{−2πix}, re-anchored by one sin/cos every
 //! [`ANCHOR`] steps, so there is no sin/cos per point·frequency term. The
