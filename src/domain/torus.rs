@@ -56,7 +56,19 @@ pub fn wrap(x: f64) -> f64 {
 #[inline]
 pub fn torus_delta(a: f64, b: f64) -> f64 {
     let d = a - b;
-    d - (d + 0.5).floor()
+    let t = d + 0.5;
+    // floor(t) without the libm call for t ∈ [−0.5, 1.5), the case of points in [0, 1)².
+    if (-0.5..1.5).contains(&t) {
+        if t >= 1.0 {
+            d - 1.0
+        } else if t < 0.0 {
+            d + 1.0
+        } else {
+            d
+        }
+    } else {
+        d - t.floor()
+    }
 }
 
 /// The point (c + u)/k of stratum c ∈ {0..k−1} at offset u ∈ [0, 1), clamped

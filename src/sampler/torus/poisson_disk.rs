@@ -104,13 +104,18 @@ impl Grid {
         self.near(i, j, self.reach(), |q| dist2(p, q) < r2)
     }
 
-    /// True when one disk covers the square [x, x+s] × [y, y+s].
+    /// True when one disk covers the square [x, x+s] × [y, y+s]: when its
+    /// farthest corner, at offsets (|dx| + s/2, |dy| + s/2) from the disk's
+    /// centre with (dx, dy) the square centre's offset, lies within r.
     fn covered(&self, x: f64, y: f64, s: f64) -> bool {
         let (i, j) = self.cell_of([x, y]);
         let r2 = self.r * self.r;
-        let corners = [[x, y], [x + s, y], [x, y + s], [x + s, y + s]];
+        let h = s / 2.0;
+        let c = [x + h, y + h];
         self.near(i, j, self.reach(), |q| {
-            corners.iter().all(|&c| dist2(c, q) <= r2)
+            let dx = torus_delta(c[0], q[0]).abs() + h;
+            let dy = torus_delta(c[1], q[1]).abs() + h;
+            dx * dx + dy * dy <= r2
         })
     }
 
