@@ -182,27 +182,15 @@ pub fn run_study_with(
         |n| sampler.check_n(n),
         |n| {
             let measured = measure(sampler, f, n, recipe.trials, recipe.seed)?;
-            let prediction = match recipe.predict {
-                PredictMode::None => None,
-                PredictMode::ClosedForm | PredictMode::Auto
-                    if sampler.spectrum_model(n).is_some() =>
-                {
-                    let model = sampler.spectrum_model(n).expect("checked");
-                    Some(predict(model.as_ref(), f, n, recipe.prediction)?)
-                }
-                PredictMode::ClosedForm => {
-                    return Err(Error::param(
-                        "--predict",
-                        "closed-form",
-                        format!(
-                            "{} has no closed-form spectrum; use --predict measured or auto",
-                            sampler.spec()
-                        ),
-                    ));
-                }
-                PredictMode::Measured | PredictMode::Auto => {
-                    Some(predict_measured(sampler, f, n, recipe)?)
-                }
+            let closed = match recipe.predict {
+                PredictMode::ClosedForm | PredictMode::Auto => sampler.spectrum_model(n),
+                PredictMode::Measured | PredictMode::None => None,
+            };
+            let prediction = match (recipe.predict, closed) {
+                (PredictMode::None, _) => None,
+                (_, Some(model)) => Some(predict(model.as_ref(), f, n, recipe.prediction)?),
+                (PredictMode::ClosedForm, None) => return Err(no_closed_form(&sampler.spec())),
+                (_, None) => Some(predict_measured(sampler, f, n, recipe)?),
             };
             Ok(Row::new(measured, prediction))
         },
@@ -276,16 +264,7 @@ pub fn run_sphere_study_with(
                 PredictMode::ClosedForm | PredictMode::Auto if sampler.is_white() => {
                     Some(predict_sphere(&WhiteAngular, f, n, lmax)?)
                 }
-                PredictMode::ClosedForm => {
-                    return Err(Error::param(
-                        "--predict",
-                        "closed-form",
-                        format!(
-                            "{} has no closed-form angular spectrum; use --predict measured or auto",
-                            sampler.spec()
-                        ),
-                    ));
-                }
+                PredictMode::ClosedForm => return Err(no_closed_form(&sampler.spec())),
                 _ => {
                     let m = if sampler.deterministic_spectrum() {
                         1
@@ -362,6 +341,15 @@ fn finish_study(
         theory,
         recipe: recipe.clone(),
     }
+}
+
+/// The error for `--predict closed-form` on a sampler without a closed-form spectrum.
+fn no_closed_form(sampler: &str) -> Error {
+    Error::param(
+        "--predict",
+        "closed-form",
+        format!("{sampler} has no closed-form spectrum; use --predict measured or auto"),
+    )
 }
 
 /// The rows of a study: checks every N first (so a bad N fails before any

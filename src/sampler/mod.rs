@@ -94,18 +94,18 @@ pub fn torus_sampler(text: &str, dim: usize) -> Result<Box<dyn TorusSampler>> {
     }
     let mut spec = Spec::parse("sampler", text)?;
     let name = spec.name.clone();
-    if name == "poisson-disk" {
-        let rho = poisson_disk_rho(&mut spec)?;
-        if dim != 2 {
-            return Err(Error::param(
-                "--dim",
-                dim,
-                "poisson-disk is implemented in d = 2",
-            ));
-        }
-        return Ok(Box::new(torus::PoissonDisk { rho }));
-    }
     let sampler: Box<dyn TorusSampler> = match name.as_str() {
+        "poisson-disk" => {
+            let rho = poisson_disk_rho(&mut spec)?;
+            if dim != 2 {
+                return Err(Error::param(
+                    "--dim",
+                    dim,
+                    "poisson-disk is implemented in d = 2",
+                ));
+            }
+            Box::new(torus::PoissonDisk { rho })
+        }
         "white" => Box::new(torus::White { dim }),
         "regular" => Box::new(torus::Regular { dim }),
         "jittered" => Box::new(torus::Jittered { dim }),
@@ -119,6 +119,7 @@ pub fn torus_sampler(text: &str, dim: usize) -> Result<Box<dyn TorusSampler>> {
             ));
         }
     };
+    // Keyless samplers reject any key; Poisson disk has read (and checked) its own.
     spec.finish(&[])?;
     Ok(sampler)
 }
