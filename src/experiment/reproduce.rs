@@ -31,12 +31,12 @@ pub fn quick_recipe() -> Recipe {
     }
 }
 
-/// The full recipe: N = 16..65536 in powers of 4, 4000 trials; the
-/// optimizing samplers N = 16..4096 with 1000 trials.
+/// The full recipe, at the paper's scale: N = 16..65536 in powers of 4,
+/// 1000 trials; the optimizing samplers N = 16..4096, also 1000 trials.
 pub fn full_recipe() -> Recipe {
     Recipe {
         n: vec![16, 64, 256, 1024, 4096, 16384, 65536],
-        trials: 4000,
+        trials: 1000,
         predict: PredictMode::Auto,
         slow: Some(Schedule {
             n: vec![16, 64, 256, 1024, 4096],
@@ -64,11 +64,12 @@ pub fn quick_sphere_recipe() -> Recipe {
     }
 }
 
-/// The full recipe on S² and H²: N up to 12·4^6 = 49152, 4000 trials.
+/// The full recipe on S² and H²: N up to 12·4^6 = 49152, 1000 trials
+/// (the optimizing samplers to 3072).
 pub fn full_sphere_recipe() -> Recipe {
     Recipe {
         n: vec![12, 48, 192, 768, 3072, 12288, 49152],
-        trials: 4000,
+        trials: 1000,
         predict: PredictMode::Auto,
         spectrum_realizations: 100,
         slow: Some(Schedule {
