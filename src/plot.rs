@@ -110,10 +110,24 @@ fn plotting(e: impl std::fmt::Display, path: &Path) -> Error {
 /// Draws `charts` side by side (one row) into an SVG file of `width` ×
 /// `height` pixels per chart.
 pub fn write_svg(charts: &[Chart], path: &Path, width: u32, height: u32) -> Result<()> {
-    let cols = charts.len().max(1) as u32;
-    let root = SVGBackend::new(path, (width * cols, height)).into_drawing_area();
+    write_svg_grid(charts, charts.len(), path, width, height)
+}
+
+/// Draws `charts` in rows of `cols` (row by row) into an SVG file of
+/// `width` × `height` pixels per chart.
+pub fn write_svg_grid(
+    charts: &[Chart],
+    cols: usize,
+    path: &Path,
+    width: u32,
+    height: u32,
+) -> Result<()> {
+    let cols = cols.clamp(1, charts.len().max(1));
+    let rows = charts.len().div_ceil(cols).max(1);
+    let root = SVGBackend::new(path, (width * cols as u32, height * rows as u32))
+        .into_drawing_area();
     root.fill(&WHITE).map_err(|e| plotting(e, path))?;
-    let areas = root.split_evenly((1, cols as usize));
+    let areas = root.split_evenly((rows, cols));
     for (chart, area) in charts.iter().zip(areas) {
         let pts = || chart.series.iter().flat_map(|s| s.points.iter());
         let Some((x0, x1)) = decades(pts().map(|p| p.0)) else {
