@@ -49,6 +49,18 @@ impl Error {
         }
     }
 
+    /// For an [`Error::Input`], adds which parameter named the file
+    /// (`integrand key image:path`); other errors are returned unchanged.
+    pub fn in_key(self, key: &str) -> Self {
+        match self {
+            Error::Input { path, message } => Error::Input {
+                path,
+                message: format!("{message} (given as {key})"),
+            },
+            other => other,
+        }
+    }
+
     /// The process exit code the CLI uses for this error.
     pub fn exit_code(&self) -> i32 {
         match self {

@@ -37,6 +37,7 @@ pub mod domain;
 pub mod error;
 pub mod experiment;
 pub mod integrand;
+pub mod io;
 pub mod params;
 pub mod plot;
 pub mod rng;

@@ -79,6 +79,17 @@ impl Spec {
         }
     }
 
+    /// The value of `key` as a nonempty string, or `default`. Values cannot
+    /// contain ',' (the separator of keys); they may contain ':' and '='.
+    pub fn string(&mut self, key: &str, default: &str) -> Result<String> {
+        let label = format!("{} key {}:{key}", self.kind, self.name);
+        match self.take(key) {
+            None => Ok(default.to_string()),
+            Some(v) if v.is_empty() => Err(Error::param(label, "\"\"", "a nonempty value")),
+            Some(v) => Ok(v),
+        }
+    }
+
     /// An integer key from 1 to `max`, or `default` when absent.
     pub fn count(&mut self, key: &str, default: usize, max: usize) -> Result<usize> {
         let x = self.f64(key, default as f64)?;

@@ -81,6 +81,11 @@ pub const TORUS_INTEGRANDS: &[IntegrandInfo] = &[
         summary: "periodic Gaussian of unit mass, width sigma, centred at (cx, cy); F^ = exp(-2 pi^2 sigma^2 |w|^2)",
         keys: "sigma=0.25 (sigma > 0), cx=0.5, cy=0.5",
     },
+    IntegrandInfo {
+        name: "image",
+        summary: "luminance of an HDR image as pixels on T^2 (top row = largest y); F^ = DFT x sinc",
+        keys: "path=builtin:venice_sunset_1k.hdr (a .hdr or .exr file; no ',' in the path)",
+    },
 ];
 
 /// Builds a torus integrand from a `NAME[:key=value,...]` spec.
@@ -98,6 +103,11 @@ pub fn torus_integrand(text: &str) -> Result<Box<dyn TorusIntegrand>> {
             let c = [spec.f64("cx", 0.5)?, spec.f64("cy", 0.5)?];
             spec.finish(&["sigma", "cx", "cy"])?;
             Box::new(torus::Gaussian::new(sigma, c)?)
+        }
+        "image" => {
+            let path = spec.string("path", crate::io::BUILTIN_NAME)?;
+            spec.finish(&["path"])?;
+            Box::new(torus::Image::load(&path).map_err(|e| e.in_key("integrand key image:path"))?)
         }
         other => {
             let names: Vec<&str> = TORUS_INTEGRANDS.iter().map(|s| s.name).collect();

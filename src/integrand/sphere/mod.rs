@@ -5,9 +5,11 @@
 //! that of F_e, which has even degrees only.
 
 mod cap;
+mod envmap;
 mod sh;
 
 pub use cap::{Cap, HemiCap};
+pub use envmap::{Envmap, EnvmapGrid, nodes_per_row};
 pub use sh::{HemiSh, Sh};
 
 use crate::error::{Error, Result};
@@ -54,6 +56,11 @@ pub const SPHERE_INTEGRANDS: &[IntegrandInfo] = &[
         summary: "indicator of the cap theta < theta0 about +z; zonal coefficients from P_{l-1} - P_{l+1}",
         keys: "theta=60 (degrees, 0 < theta < 180; on the hemisphere at most 90)",
     },
+    IntegrandInfo {
+        name: "envmap",
+        summary: "luminance of an equirectangular HDR map (+z up = top row, phi from +x to +y); on H^2 the sky; exact SH spectrum by per-pixel quadrature",
+        keys: "path=builtin:venice_sunset_1k.hdr (a .hdr or .exr file; no ',' in the path)",
+    },
 ];
 
 /// Builds a sphere or hemisphere integrand from a `NAME[:key=value,...]` spec.
@@ -92,6 +99,13 @@ pub fn sphere_integrand(text: &str, domain: SphereDomain) -> Result<Box<dyn Sphe
                 SphereDomain::Sphere => Box::new(Cap::new(theta)?),
                 SphereDomain::Hemisphere => Box::new(HemiCap::new(theta)?),
             })
+        }
+        "envmap" => {
+            let path = spec.string("path", crate::io::BUILTIN_NAME)?;
+            spec.finish(&["path"])?;
+            Ok(Box::new(
+                Envmap::load(&path, domain).map_err(|e| e.in_key("integrand key envmap:path"))?,
+            ))
         }
         other => {
             let names: Vec<&str> = SPHERE_INTEGRANDS.iter().map(|s| s.name).collect();

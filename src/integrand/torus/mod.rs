@@ -2,8 +2,10 @@
 
 mod disk;
 mod gaussian;
+mod image;
 mod pixels;
 
 pub use disk::Disk;
 pub use gaussian::Gaussian;
+pub use image::Image;
 pub use pixels::Pixels;
