@@ -10,6 +10,9 @@
 //! Statistics: a bias is compared with its standard error, |z| < 4 (two-sided
 //! normal false-alarm rate 6.3e-5 per comparison); every run is seeded.
 
+// The oracle's printed digits are kept verbatim (17 significant digits).
+#![allow(clippy::excessive_precision)]
+
 use mcvar::experiment::study::run_sphere_study;
 use mcvar::experiment::{PredictMode, Progress, Recipe};
 use mcvar::integrand::sphere::{
@@ -272,7 +275,7 @@ fn s24_prediction_on_the_shipped_map() {
         for r in &st.rows {
             let z = r.z.unwrap();
             println!(
-                "{sampler}: N = {}, ratio measured/predicted {:.3}, z = {z:.2}",
+                "{sampler}: N = {}, ratio predicted/measured {:.3}, z = {z:.2}",
                 r.measured.n,
                 r.ratio.unwrap()
             );

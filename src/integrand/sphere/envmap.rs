@@ -76,8 +76,11 @@ pub struct EnvmapGrid {
     /// Ω_j per row.
     omega: Vec<f64>,
     /// Cached spectra by (hemisphere, degree bucket).
-    spectra: Mutex<HashMap<(bool, usize), Arc<Vec<f64>>>>,
+    spectra: Mutex<SpectrumCache>,
 }
+
+/// Spectra by (hemisphere, degree bucket).
+type SpectrumCache = HashMap<(bool, usize), Arc<Vec<f64>>>;
 
 /// The least n with (Lh)^{2n}(n!)⁴/((2n+1)((2n)!)³) ≤ 2⁻⁶⁰, L = lmax + 1,
 /// h = π/H: Gauss–Legendre nodes per row that make the θ-quadrature exact to
@@ -353,9 +356,9 @@ fn column(
         return out;
     }
     let a = (2.0 * mf + 3.0).sqrt();
-    for k in 0..xs.len() {
-        buf.p2[k] = buf.p1[k];
-        buf.p1[k] = a * xs[k] * buf.p2[k];
+    for ((p1, p2), x) in buf.p1.iter_mut().zip(buf.p2.iter_mut()).zip(xs) {
+        *p2 = *p1;
+        *p1 = a * x * *p2;
     }
     out.push(dot(&buf.p1, &buf.or, &buf.oi));
     for l in m + 2..=lmax {
