@@ -26,7 +26,13 @@ fn check_against_theory(studies: &[Study], slope_tolerance: f64) {
             // The optimizing samplers run 100 trials, not 1000: a slope may
             // also be off by twice its own standard error.
             let tol = slope_tolerance.max(2.0 * slope.se.unwrap_or(0.0));
-            if s.sampler.starts_with("poisson-disk") {
+            if s.integrand.starts_with("image") || s.integrand.starts_with("envmap") {
+                // The HDR map's sun is one pixel of 1024 × 512 holding 75% of
+                // ∫F² (tests/hdr.rs): §7's asymptotic rates need N ≫ W·H,
+                // and with N·trials ≪ W·H few trials sample the sun, so the
+                // measured slope is noise (se 0.3–1.1). The snapshot pins
+                // the numbers; the E–10/S–24 ratios below are checked.
+            } else if s.sampler.starts_with("poisson-disk") {
                 // Its constant profile is a floor of ~0.08 under a ramp up to
                 // ~√N: until the integrand's spectrum sits in the floor, the
                 // ramp makes the variance fall faster than N^−1 (−1.19 to −1.27

@@ -224,6 +224,7 @@ mod tests {
                 })
                 .collect(),
             slope: None,
+            predicted_slope: None,
             theory: None,
             recipe: Recipe::default(),
         }

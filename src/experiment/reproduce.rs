@@ -246,12 +246,14 @@ pub fn golden_summary(recipe: &Recipe, studies: &[Study]) -> String {
             .collect();
         let _ = writeln!(
             out,
-            "{} | {} | {} | slope {} | pred/meas {}",
+            "{} | {} | {} | slope {} | pred/meas {} | predicted slope {}",
             s.domain,
             s.sampler,
             s.integrand,
             slope,
-            ratios.join(" ")
+            ratios.join(" "),
+            s.predicted_slope
+                .map_or("-".to_string(), |sl| format!("{:.3}", sl.value))
         );
     }
     out

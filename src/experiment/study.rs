@@ -175,6 +175,9 @@ pub struct Study {
     pub rows: Vec<Row>,
     /// The slope over the rows that are not resolution-limited.
     pub slope: Option<Slope>,
+    /// The slope of the predicted variance, over the N whose prediction is
+    /// trusted (all but at most one, and at least three); None otherwise.
+    pub predicted_slope: Option<Slope>,
     /// The theory's rate (§7) for this sampler's profile and integrand class.
     pub theory: Option<Rate>,
     /// The recipe.
@@ -366,6 +369,25 @@ fn finish_study(
             .map(|r| r.measured.variance_se)
             .collect::<Vec<_>>(),
     );
+    // The slope of the E–10 / S–24 prediction, over the N whose prediction
+    // is trusted (truncation bound at most 10% of it): where one rare
+    // feature holds most of ∫F² (the sun of an HDR map), trials seldom
+    // sample it and the measured slope is noise; the predicted one is not.
+    let trusted: Vec<(f64, f64)> = usable
+        .iter()
+        .filter_map(|r| {
+            r.prediction.as_ref().and_then(|p| {
+                (p.variance > 0.0 && p.truncation_bound <= 0.1 * p.variance)
+                    .then_some((r.measured.n as f64, p.variance))
+            })
+        })
+        .collect();
+    let predicted_slope = if trusted.len() + 1 >= usable.len() && trusted.len() >= 3 {
+        let (n, v): (Vec<f64>, Vec<f64>) = trusted.into_iter().unzip();
+        fit_slope(&n, &v, &vec![0.0; n.len()])
+    } else {
+        None
+    };
     Study {
         domain: domain.to_string(),
         sampler,
@@ -374,6 +396,7 @@ fn finish_study(
         exact_integral,
         rows,
         slope,
+        predicted_slope,
         theory,
         recipe: recipe.clone(),
     }
