@@ -41,6 +41,7 @@ pub mod params;
 pub mod plot;
 pub mod rng;
 pub mod sampler;
+pub mod scene;
 pub mod special;
 pub mod spectrum;
 pub mod theory;
