@@ -5,6 +5,7 @@ mod figures;
 mod list;
 mod output;
 mod pointio;
+mod render;
 mod reproduce;
 mod sample;
 mod spectrum;
@@ -55,6 +56,8 @@ enum Command {
     Variance(variance::Args),
     /// Run the convergence study of every sampler on every integrand.
     Reproduce(reproduce::Args),
+    /// Render a scene (the Cornell box of §8) with a sphere sampler, as a PNG, with its MSE.
+    Render(render::Args),
     /// Charts: speed-accuracy (estimators and samplers, time against error).
     Chart(chart::Args),
 }
@@ -76,6 +79,7 @@ pub fn run() -> i32 {
         Command::Variance(a) => variance::run(a),
         Command::Reproduce(a) => reproduce::run(a),
         Command::Chart(a) => chart::run(a),
+        Command::Render(a) => render::run(a),
     };
     match result {
         Ok(()) => 0,
