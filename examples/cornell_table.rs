@@ -53,7 +53,7 @@ fn main() -> mcvar::Result<()> {
     let mut slopes = Vec::new();
     for mode in [AoMode::Sphere, AoMode::Hemisphere] {
         for info in SPHERE_SAMPLERS {
-            let curve = cornell_convergence(info.name, mode, &ns, &recipe, Some(&progress))?;
+            let curve = cornell_convergence(info.name, mode, &ns, &recipe, Some(&progress), None)?;
             for r in &curve.rows {
                 println!(
                     "| {} | {} | {} | {:.3e} | {:.1e} | {:.2} |",

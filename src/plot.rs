@@ -124,8 +124,8 @@ pub fn write_svg_grid(
 ) -> Result<()> {
     let cols = cols.clamp(1, charts.len().max(1));
     let rows = charts.len().div_ceil(cols).max(1);
-    let root = SVGBackend::new(path, (width * cols as u32, height * rows as u32))
-        .into_drawing_area();
+    let root =
+        SVGBackend::new(path, (width * cols as u32, height * rows as u32)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| plotting(e, path))?;
     let areas = root.split_evenly((rows, cols));
     for (chart, area) in charts.iter().zip(areas) {

@@ -80,6 +80,12 @@ fn check_against_theory(studies: &[Study], slope_tolerance: f64) {
             if p.truncation_bound > 0.1 * p.variance {
                 continue;
             }
+            // The HDR map's sun: with N·trials·(its measure) < 30 expected
+            // hits the sample variance misses most of the variance and its
+            // standard error with it (z = −751 at N = 12 on S²).
+            if !r.measurement_trusted() {
+                continue;
+            }
             let z = r.z.unwrap();
             assert!(
                 z.abs() < 4.0,
@@ -115,4 +121,37 @@ fn quick_sphere_recipe_slopes_and_ratios() {
     // −1.88 against the asymptotic −2.
     check_against_theory(&studies, 0.15);
     snapshot("quick_recipe_sphere", golden_summary(&recipe, &studies));
+}
+
+/// Fig. 6(f): the Cornell box's AO MSE slopes, both modes, every sphere
+/// sampler (32 × 32 pixels, N = 12..768, the 32768-ray reference).
+/// Visibility is discontinuous: §7's worst-case rates, −1 for white noise,
+/// −1.5 for jittered and CCVT; Poisson disk's ramp below its floor makes it
+/// fall faster than −1 at these N (as on the torus). The patterns without a
+/// profile (HEALPix regular, Fibonacci) are pinned, not checked.
+#[test]
+fn quick_cornell_slopes() {
+    use mcvar::experiment::cornell::{cornell_golden_summary, quick_cornell, run_cornell};
+    let (recipe, ns) = quick_cornell();
+    let studies = run_cornell(&|_| true, &recipe, &ns, &Progress::new(false), None).unwrap();
+    assert_eq!(studies.len(), 12);
+    for s in &studies {
+        let (Some(slope), Some(rate)) = (s.curve.slope, s.theory.and_then(|t| t.exponent())) else {
+            continue;
+        };
+        let ok = if s.curve.sampler.starts_with("poisson-disk") {
+            slope.value < rate + 0.1 && slope.value > rate - 0.35
+        } else {
+            (slope.value - rate).abs() < 0.1
+        };
+        assert!(
+            ok,
+            "{} {}: slope {} vs theory {rate}",
+            s.curve.mode, s.curve.sampler, slope.value
+        );
+    }
+    snapshot(
+        "quick_cornell",
+        cornell_golden_summary(&recipe, &ns, &studies),
+    );
 }

@@ -2,14 +2,16 @@
 //! row, and figures.json with every fitted slope and the crossing points.
 
 use mcvar::Result;
+use mcvar::experiment::cornell::CornellStudy;
 use mcvar::experiment::figures::SpectrumPanel;
 use mcvar::experiment::figures::{
-    Crossing, comparison_chart, crossing, sampler_row, sphere_profile, torus_profile,
+    Crossing, comparison_chart, comparison_chart_with_predictions, crossing, sampler_row,
+    sphere_profile, torus_profile,
 };
 use mcvar::experiment::{Recipe, Study};
 use mcvar::integrand::sphere::sphere_integrand;
 use mcvar::integrand::torus_integrand;
-use mcvar::plot::{Chart, write_csv, write_svg};
+use mcvar::plot::{Chart, write_csv, write_svg, write_svg_grid};
 use mcvar::plot::{Series, Style};
 use mcvar::sampler::sphere::SphereDomain;
 use mcvar::theory::bounds::{Family, fit_bounds, paper_bounds};
@@ -32,21 +34,50 @@ pub enum Figure {
     Fig4,
     /// Sphere samplers: spectrum, Y_4^0, cap.
     Fig5,
-    /// Every sampler on each integrand, and the crossing points.
+    /// Every sampler on each integrand, the Cornell box, and the crossing points.
     Fig6,
+    /// Only Fig. 6(f): the Cornell box's ambient occlusion, MSE against N.
+    CornellAo,
     /// All of them.
     All,
 }
 
 impl Figure {
     pub fn includes(self, f: Figure) -> bool {
-        self == Figure::All || self == f
+        self == Figure::All || self == f || (self == Figure::Fig6 && f == Figure::CornellAo)
     }
 }
 
 fn write(dir: &Path, name: &str, charts: &[Chart]) -> Result<()> {
     write_svg(charts, &dir.join(format!("{name}.svg")), 520, 420)?;
     write_csv(charts, &dir.join(format!("{name}.csv")))
+}
+
+fn write_grid(dir: &Path, name: &str, charts: &[Chart], cols: usize) -> Result<()> {
+    write_svg_grid(charts, cols, &dir.join(format!("{name}.svg")), 520, 420)?;
+    write_csv(charts, &dir.join(format!("{name}.csv")))
+}
+
+/// MSE against N of every sampler's Cornell image in `mode`.
+fn cornell_chart(title: &str, cornell: &[CornellStudy], mode: &str) -> Chart {
+    Chart {
+        title: title.to_string(),
+        x_label: "N (secondary rays per pixel)".into(),
+        y_label: "MSE".into(),
+        series: cornell
+            .iter()
+            .filter(|c| c.curve.mode == mode)
+            .map(|c| Series {
+                name: c.curve.sampler.clone(),
+                points: c.curve.rows.iter().map(|r| (r.n as f64, r.mse)).collect(),
+                style: if c.curve.sampler.starts_with("white") {
+                    Style::Dashed
+                } else {
+                    Style::LineMarkers
+                },
+            })
+            .collect(),
+    }
 }
 
 fn find<'a>(
@@ -219,6 +250,7 @@ pub fn write_figures(
     which: Figure,
     dir: &Path,
     studies: &[Study],
+    cornell: &[CornellStudy],
     recipe: &Recipe,
     sphere_recipe: &Recipe,
 ) -> Result<(Vec<CrossingReport>, Vec<BoundsReport>)> {
@@ -295,6 +327,20 @@ pub fn write_figures(
             )?;
         }
     }
+    if which.includes(Figure::CornellAo) && !cornell.is_empty() {
+        write(
+            dir,
+            "cornell",
+            &[
+                cornell_chart(
+                    "Cornell box AO: sphere samples, visible half",
+                    cornell,
+                    "sphere",
+                ),
+                cornell_chart("Cornell box AO: hemisphere samples", cornell, "hemisphere"),
+            ],
+        )?;
+    }
     let mut crossings = Vec::new();
     if which.includes(Figure::Fig6) {
         let panel = |domain: &str, integrand: &str, title: &str| {
@@ -304,13 +350,50 @@ pub fn write_figures(
                 .collect();
             comparison_chart(title, &of)
         };
+        // The HDR map's sun makes measured variances heavy-tailed (few
+        // trials sample it): its panels add the E–10 / S–24 predictions.
+        let predicted = |domain: &str, integrand: &str, title: &str| {
+            let of: Vec<&Study> = studies
+                .iter()
+                .filter(|s| s.domain == domain && s.integrand.starts_with(integrand))
+                .collect();
+            comparison_chart_with_predictions(title, &of)
+        };
+        let blank = Chart {
+            title: String::new(),
+            x_label: String::new(),
+            y_label: String::new(),
+            series: Vec::new(),
+        };
+        // The paper's layout: the torus on top, the (hemi)sphere below.
         let charts = vec![
             panel("torus", "gaussian", "(a) Gaussian on T²"),
             panel("torus", "disk", "(b) disk on T²"),
+            predicted("torus", "image", "(c) HDR image on T²"),
+            blank,
             panel("sphere", "sh:", "(d) Y_4^0 on S²"),
             panel("sphere", "cap", "(e) cap on S²"),
+            predicted("sphere", "envmap", "HDR environment map on S²"),
+            cornell_chart(
+                "(f) Cornell box AO (sphere samples, visible half)",
+                cornell,
+                "sphere",
+            ),
         ];
-        write(dir, "fig6", &charts)?;
+        write_grid(dir, "fig6", &charts, 4)?;
+        write(
+            dir,
+            "fig6-hemisphere",
+            &[
+                panel("hemisphere", "sh:", "Y_4^0 on H²"),
+                panel("hemisphere", "cap", "cap on H²"),
+                predicted(
+                    "hemisphere",
+                    "envmap",
+                    "HDR environment map on H² (the sky)",
+                ),
+            ],
+        )?;
         for (other, paper) in [
             (
                 "poisson-disk",
@@ -364,6 +447,8 @@ fn commit() -> String {
 pub fn report_markdown(
     recipe_name: &str,
     studies: &[Study],
+    cornell: &[CornellStudy],
+    cornell_recipe: (&mcvar::scene::CornellRecipe, &[usize]),
     crossings: &[CrossingReport],
     bounds: &[BoundsReport],
 ) -> String {
@@ -510,6 +595,8 @@ pub fn report_markdown(
             inside.join("; ")
         );
     }
+    real_integrands_section(&mut out, studies);
+    cornell_section(&mut out, cornell, cornell_recipe);
     let _ = writeln!(out, "\n## Figures\n");
     for name in FIG4 {
         let _ = writeln!(out, "![Fig. 4, {name}](fig4-{name}.svg)\n");
@@ -518,4 +605,126 @@ pub fn report_markdown(
         let _ = writeln!(out, "![Fig. 5, {name}](fig5-{name}.svg)\n");
     }
     out
+}
+
+fn slope_text(s: Option<mcvar::variance::Slope>) -> String {
+    s.map_or("-".into(), |x| {
+        format!(
+            "{:.3}{}",
+            x.value,
+            x.se.map_or(String::new(), |e| format!(" ± {e:.3}"))
+        )
+    })
+}
+
+/// The HDR image on T² and the environment map on S² and H²: measured and
+/// predicted slopes per sampler.
+fn real_integrands_section(out: &mut String, studies: &[Study]) {
+    use std::fmt::Write as _;
+    let real: Vec<&Study> = studies
+        .iter()
+        .filter(|s| s.integrand.starts_with("image") || s.integrand.starts_with("envmap"))
+        .collect();
+    if real.is_empty() {
+        return;
+    }
+    let _ = writeln!(
+        out,
+        "\n## Real integrands: the HDR image on T², the environment map on S² and H² (Fig. 6(c))\n\n\
+         Luminance of `venice_sunset_1k.hdr` (1024 × 512). Its sun is one pixel holding 75% of ∫F² \
+         (96.8% in the brightest 10): a trial samples it with probability about N/(W·H) on T², so \
+         with N·trials well below W·H = 524288 most trials miss it and the measured variance is \
+         heavy-tailed, its slope noise. The E–10 / S–24 prediction sums the exact spectrum and is \
+         the variance; its slope over the N where its truncation bound is at most 10% is the \
+         `predicted slope` (- where the spectrum is measured and the bound is loose). §7's \
+         asymptotic rates need N ≫ W·H; below that the sun is smaller than a sample's cell, \
+         so every sampler sees it as white noise does, about N^-1.\n"
+    );
+    let _ = writeln!(
+        out,
+        "| domain | sampler | integrand | measured slope | predicted slope | pred/meas at the largest N | §7 rate (N ≫ W·H) |\n|---|---|---|---|---|---|---|"
+    );
+    for s in real {
+        let last = s.rows.iter().rev().find(|r| !r.measured.resolution_limited);
+        let ratio = last
+            .and_then(|r| r.ratio.map(|x| (x, r.prediction.as_ref())))
+            .map_or("-".into(), |(x, p)| {
+                let loose = p.is_some_and(|p| p.truncation_bound > 0.1 * p.variance);
+                format!("{x:.3}{}", if loose { " (loose bound)" } else { "" })
+            });
+        let _ = writeln!(
+            out,
+            "| {} | {} | {} | {} | {} | {ratio} | {} |",
+            s.domain,
+            s.sampler,
+            s.integrand.split(':').next().unwrap_or(&s.integrand),
+            slope_text(s.slope),
+            slope_text(s.predicted_slope),
+            s.theory
+                .and_then(|t| t.exponent())
+                .map_or("-".into(), |r| format!("{r}"))
+        );
+    }
+}
+
+/// Fig. 6(f): the Cornell box's MSE table and slopes.
+fn cornell_section(
+    out: &mut String,
+    cornell: &[CornellStudy],
+    (recipe, ns): (&mcvar::scene::CornellRecipe, &[usize]),
+) {
+    use std::fmt::Write as _;
+    if cornell.is_empty() {
+        return;
+    }
+    let _ = writeln!(
+        out,
+        "\n## Cornell box ambient occlusion (§8, Fig. 6(f))\n\n\
+         {} × {} pixels, one primary ray through each pixel centre, AO = (1/π)∫V cos over the \
+         hemisphere (occlusion radius {}), the reference from {} jittered cosine-weighted rays per \
+         pixel. `sphere`: the paper's way, a randomly rotated sphere pattern of N points, the \
+         visible half kept; `hemisphere`: a folded pattern of N points on H² about the normal. \
+         MSE over the pixels that see the box; the §7 rate is the sampler's profile on a \
+         worst-case (discontinuous) integrand, d = 2. The paper gives no numbers for this panel; \
+         it says jittered, CCVT and regular behave alike asymptotically, jittered with higher variance.\n",
+        recipe.width, recipe.height, recipe.radius, recipe.reference_rays
+    );
+    let header: Vec<String> = ns.iter().map(|n| format!("MSE N = {n}")).collect();
+    let _ = writeln!(
+        out,
+        "| mode | sampler | {} | slope | §7 rate | verdict |\n|---|---|{}---|---|---|",
+        header.join(" | "),
+        "---|".repeat(ns.len())
+    );
+    for c in cornell {
+        let mse: Vec<String> = c
+            .curve
+            .rows
+            .iter()
+            .map(|r| format!("{:.3e}", r.mse))
+            .collect();
+        let rate = c.theory.and_then(|t| t.exponent());
+        let verdict = match (c.curve.slope, rate) {
+            (Some(x), Some(r)) if (x.value - r).abs() < 0.1f64.max(2.0 * x.se.unwrap_or(0.0)) => {
+                "agrees"
+            }
+            (Some(x), Some(r)) if x.value < r => "steeper than the rate (finite N)",
+            (Some(_), Some(_)) => "shallower than the rate (finite N)",
+            _ => "no rate: a deterministic pattern",
+        };
+        let _ = writeln!(
+            out,
+            "| {} | {} | {} | {} | {} | {verdict} |",
+            c.curve.mode,
+            c.curve.sampler,
+            mse.join(" | "),
+            slope_text(c.curve.slope),
+            rate.map_or("-".into(), |r| format!("{r}"))
+        );
+    }
+    let _ = writeln!(
+        out,
+        "\n![Cornell box MSE](cornell.svg)\n\nImages: `cornell/reference.png` and `cornell/<sampler>-<mode>-N{}.png`.\n",
+        ns[ns.len().min(3) - 1]
+    );
 }

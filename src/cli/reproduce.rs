@@ -3,6 +3,7 @@
 use super::figures::{Figure, write_figures};
 use super::output::{emit, json};
 use mcvar::experiment::cells::CellStore;
+use mcvar::experiment::cornell::{CornellStudy, full_cornell, quick_cornell, run_cornell};
 use mcvar::experiment::reproduce::{
     append_csv, full_recipe, full_sphere_recipe, quick_recipe, quick_sphere_recipe,
     run_spherical_of, run_torus_of, table,
@@ -10,6 +11,7 @@ use mcvar::experiment::reproduce::{
 use mcvar::experiment::{Progress, Study};
 use mcvar::sampler::TORUS_SAMPLERS;
 use mcvar::sampler::sphere::SPHERE_SAMPLERS;
+use mcvar::scene::{AoMode, CornellRecipe, png::write_png, reference, render_cornell};
 use mcvar::{Error, Result};
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -61,6 +63,69 @@ fn save(csv: &Path, jsonl: &Path, s: &Study) -> Result<()> {
     .map_err(|e| out_err(jsonl, e))
 }
 
+/// The Cornell box's MSE table, one line per (mode, sampler).
+fn cornell_table(cornell: &[CornellStudy]) -> String {
+    let mut text = String::from("\ncornell-ao (MSE against the reference, per N)\n");
+    for c in cornell {
+        let mse: Vec<String> = c
+            .curve
+            .rows
+            .iter()
+            .map(|r| format!("N={}: {:.3e}", r.n, r.mse))
+            .collect();
+        text.push_str(&format!(
+            "{:<10} {:<40} slope {:>7} (§7 {:>5})  {}\n",
+            c.curve.mode,
+            c.curve.sampler,
+            c.curve
+                .slope
+                .map_or("-".into(), |x| format!("{:.3}", x.value)),
+            c.theory
+                .and_then(|t| t.exponent())
+                .map_or("-".into(), |r| format!("{r}")),
+            mse.join("  ")
+        ));
+    }
+    text
+}
+
+/// PNGs of the reference and of every sampler's image at the recipe's third
+/// N (192), in DIR/cornell/.
+fn write_cornell_images(
+    dir: &Path,
+    recipe: &CornellRecipe,
+    ns: &[usize],
+    cornell: &[CornellStudy],
+    progress: &Progress,
+) -> Result<()> {
+    let out = dir.join("cornell");
+    std::fs::create_dir_all(&out).map_err(|e| out_err(&out, e))?;
+    let png = |name: String, img: &mcvar::scene::AoImage| -> Result<()> {
+        let path = out.join(name);
+        let f = std::fs::File::create(&path).map_err(|e| out_err(&path, e))?;
+        write_png(img, std::io::BufWriter::new(f), &path.display().to_string())
+    };
+    png("reference.png".into(), reference(recipe)?.as_ref())?;
+    let n = ns[ns.len().min(3) - 1];
+    for c in cornell {
+        let mode = if c.curve.mode == "sphere" {
+            AoMode::Sphere
+        } else {
+            AoMode::Hemisphere
+        };
+        let name = c.curve.sampler.split(':').next().unwrap_or("sampler");
+        png(
+            format!("{name}-{}-N{n}.png", c.curve.mode),
+            &render_cornell(&c.curve.sampler, mode, n, recipe)?,
+        )?;
+    }
+    progress.note(&format!(
+        "wrote the Cornell images (N = {n}) in {}",
+        out.display()
+    ));
+    Ok(())
+}
+
 pub fn run(a: Args) -> Result<()> {
     let (mut recipe, mut sphere_recipe) = if a.quick {
         (quick_recipe(), quick_sphere_recipe())
@@ -101,18 +166,39 @@ pub fn run(a: Args) -> Result<()> {
     sphere_recipe.cells = Some(CellStore::new(&cells));
     let progress = Progress::new(!a.quiet);
     let keep = |name: &str| a.only.is_empty() || a.only.iter().any(|o| o == name);
-    let mut studies = run_torus_of(&keep, &recipe, &progress, |s| save(&csv, &jsonl, s))?;
-    studies.extend(run_spherical_of(&keep, &sphere_recipe, &progress, |s| {
-        save(&csv, &jsonl, s)
-    })?);
+    let mut studies = Vec::new();
+    if a.which != Figure::CornellAo {
+        studies = run_torus_of(&keep, &recipe, &progress, |s| save(&csv, &jsonl, s))?;
+        studies.extend(run_spherical_of(&keep, &sphere_recipe, &progress, |s| {
+            save(&csv, &jsonl, s)
+        })?);
+    }
+    let (cornell_recipe, cornell_n) = if a.quick {
+        quick_cornell()
+    } else {
+        full_cornell()
+    };
+    let mut cornell = Vec::new();
+    if a.which.includes(Figure::CornellAo) {
+        cornell = run_cornell(
+            &keep,
+            &cornell_recipe,
+            &cornell_n,
+            &progress,
+            recipe.cells.as_ref(),
+        )?;
+        write_cornell_images(&dir, &cornell_recipe, &cornell_n, &cornell, &progress)?;
+    }
     let summary = dir.join("summary.json");
     emit(
         Some(&summary),
-        &json(
-            &serde_json::json!({ "recipe": recipe, "sphere_recipe": sphere_recipe, "studies": studies }),
-        ),
+        &json(&serde_json::json!({
+            "recipe": recipe, "sphere_recipe": sphere_recipe, "studies": studies,
+            "cornell_recipe": format!("{cornell_recipe:?}"), "cornell_n": cornell_n, "cornell": cornell,
+        })),
     )?;
-    let (crossings, bounds) = write_figures(a.which, &dir, &studies, &recipe, &sphere_recipe)?;
+    let (crossings, bounds) =
+        write_figures(a.which, &dir, &studies, &cornell, &recipe, &sphere_recipe)?;
     let slopes: Vec<serde_json::Value> = studies
         .iter()
         .map(|s| {
@@ -123,11 +209,27 @@ pub fn run(a: Args) -> Result<()> {
             })
         })
         .collect();
+    let cornell_slopes: Vec<serde_json::Value> = cornell
+        .iter()
+        .map(|c| {
+            serde_json::json!({
+                "mode": c.curve.mode, "sampler": c.curve.sampler,
+                "slope": c.curve.slope.map(|x| x.value), "se": c.curve.slope.and_then(|x| x.se),
+                "theory": c.theory.and_then(|t| t.exponent()),
+            })
+        })
+        .collect();
     emit(
         Some(&dir.join("figures.json")),
-        &json(&serde_json::json!({ "slopes": slopes, "crossings": crossings, "bounds": bounds })),
+        &json(&serde_json::json!({
+            "slopes": slopes, "cornell_slopes": cornell_slopes,
+            "crossings": crossings, "bounds": bounds,
+        })),
     )?;
     let mut text = table(&studies);
+    if !cornell.is_empty() {
+        text.push_str(&cornell_table(&cornell));
+    }
     for c in &crossings {
         text.push_str(&format!(
             "crossing: {} below {} on {}: {:?} (paper: {})\n",
@@ -145,7 +247,14 @@ pub fn run(a: Args) -> Result<()> {
         let name = if a.quick { "quick" } else { "full" };
         emit(
             Some(&dir.join("report.md")),
-            &super::figures::report_markdown(name, &studies, &crossings, &bounds),
+            &super::figures::report_markdown(
+                name,
+                &studies,
+                &cornell,
+                (&cornell_recipe, &cornell_n),
+                &crossings,
+                &bounds,
+            ),
         )?;
     }
     emit(None, &text)?;

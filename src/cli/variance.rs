@@ -117,10 +117,27 @@ fn table(s: &Study) -> String {
             m.mean,
             m.variance,
             m.variance_se,
-            if m.resolution_limited { "fp-limit" } else { "" },
+            if m.resolution_limited {
+                "fp-limit"
+            } else if !r.measurement_trusted() {
+                "rare"
+            } else {
+                ""
+            },
             opt(r.predicted_variance, 4),
             r.ratio.map_or("-".into(), |x| format!("{x:.3}")),
             r.z.map_or("-".into(), |x| format!("{x:.1}")),
+        );
+    }
+    if let Some(r) = s.rows.iter().find(|r| !r.measurement_trusted()) {
+        let _ = writeln!(
+            out,
+            "# rare: half of ∫F² sits on a tiny part of the domain, and the trials expect only {:.2} \
+             points in it at N = {} (under {} at the rows marked): their variance misses it, so \
+             ratio and z are not to be trusted there; the prediction is the variance (raise --trials)",
+            r.rare_hits.unwrap_or(0.0),
+            r.measured.n,
+            mcvar::experiment::study::RARE_HITS
         );
     }
     match s.slope {

@@ -36,9 +36,9 @@ impl PartialEq for CellStore {
 }
 
 #[derive(serde::Serialize, serde::Deserialize)]
-struct CellFile {
+struct CellFile<T> {
     key: String,
-    row: Row,
+    row: T,
 }
 
 impl CellStore {
@@ -91,10 +91,29 @@ impl CellStore {
         n: usize,
         make: impl FnOnce() -> crate::Result<Row>,
     ) -> crate::Result<Row> {
-        let key = Self::key(recipe, label, n);
+        self.value(&Self::key(recipe, label, n), make)
+    }
+
+    /// Any deterministic value under a caller-made `key` (which must name
+    /// every parameter the value depends on; the mcvar version and the cell
+    /// format are added here), from disk when it is there, else from `make`
+    /// (and then saved). The Cornell box's MSE rows use it.
+    pub fn value<T: serde::Serialize + serde::de::DeserializeOwned + Clone>(
+        &self,
+        key: &str,
+        make: impl FnOnce() -> crate::Result<T>,
+    ) -> crate::Result<T> {
+        let key = if key.starts_with("mcvar ") {
+            key.to_string()
+        } else {
+            format!(
+                "mcvar {} cell-format {CELL_FORMAT} | {key}",
+                env!("CARGO_PKG_VERSION")
+            )
+        };
         let path = self.path(&key);
         if let Ok(text) = std::fs::read_to_string(&path) {
-            if let Ok(cell) = serde_json::from_str::<CellFile>(&text) {
+            if let Ok(cell) = serde_json::from_str::<CellFile<T>>(&text) {
                 if cell.key == key {
                     self.reused.fetch_add(1, Ordering::Relaxed);
                     return Ok(cell.row);
@@ -107,7 +126,7 @@ impl CellStore {
             key,
             row: row.clone(),
         })
-        .expect("rows serialize");
+        .expect("cells serialize");
         let tmp = path.with_extension(format!("tmp{}", std::process::id()));
         // A cell that cannot be saved costs a recomputation on resume only.
         if std::fs::create_dir_all(&self.dir).is_ok() && std::fs::write(&tmp, text).is_ok() {

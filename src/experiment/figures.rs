@@ -152,6 +152,33 @@ pub fn comparison_chart(title: &str, studies: &[&Study]) -> Chart {
     }
 }
 
+/// [`comparison_chart`] with each study's trusted predictions (truncation
+/// bound at most 10% of the prediction) as a dashed line beside its
+/// measured markers.
+pub fn comparison_chart_with_predictions(title: &str, studies: &[&Study]) -> Chart {
+    let mut chart = comparison_chart(title, studies);
+    for s in studies {
+        let points: Vec<(f64, f64)> = s
+            .rows
+            .iter()
+            .filter(|r| !r.measured.resolution_limited)
+            .filter_map(|r| {
+                let p = r.prediction.as_ref()?;
+                (p.truncation_bound <= 0.1 * p.variance)
+                    .then_some((r.measured.n as f64, p.variance))
+            })
+            .collect();
+        if !points.is_empty() {
+            chart.series.push(Series {
+                name: format!("{} (E–10 prediction)", s.sampler),
+                points,
+                style: Style::Dashed,
+            });
+        }
+    }
+    chart
+}
+
 /// Where the variance of `a` falls below that of `b` for good: the N,
 /// log-log interpolated between the two measured N that bracket the last
 /// sign change of log(var_a/var_b), or None if `a` is never below (or always

@@ -2,6 +2,7 @@
 //! written next to its results.
 
 pub mod cells;
+pub mod cornell;
 pub mod efficiency;
 pub mod estimators;
 pub mod figures;

@@ -177,9 +177,16 @@ pub fn table(studies: &[Study]) -> String {
         let truncated = last
             .and_then(|r| r.prediction.as_ref())
             .is_some_and(|p| p.truncation_bound > 0.1 * p.variance.abs());
+        // `!`: the trials expect too few points where half of ∫F² sits
+        // (Row::rare_hits): the measured variance is not to be trusted.
+        let rare = last.is_some_and(|r| !r.measurement_trusted());
         let ratio = match (last.and_then(|r| r.ratio), limited) {
             (_, true) => "fp-limit".to_string(),
-            (Some(r), _) => format!("{r:.3}{}", if truncated { "*" } else { "" }),
+            (Some(r), _) => format!(
+                "{r:.3}{}{}",
+                if truncated { "*" } else { "" },
+                if rare { "!" } else { "" }
+            ),
             (None, _) => "-".to_string(),
         };
         let z = match (last.and_then(|r| r.z), limited) {
@@ -240,7 +247,8 @@ pub fn golden_summary(recipe: &Recipe, studies: &[Study]) -> String {
                 if r.measured.resolution_limited {
                     "fp-limit".to_string()
                 } else {
-                    r.ratio.map_or("-".to_string(), |x| format!("{x:.3}"))
+                    let rare = if r.measurement_trusted() { "" } else { "!" };
+                    r.ratio.map_or("-".to_string(), |x| format!("{x:.3}{rare}"))
                 }
             })
             .collect();

@@ -136,6 +136,24 @@ pub struct Row {
     /// The prediction's details.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub prediction: Option<Prediction>,
+    /// For integrands whose energy concentrates ([`crate::integrand::Concentration`]):
+    /// how many of the trials' N·trials points are expected in the set that
+    /// holds half of ∫F². Below [`RARE_HITS`] the measured variance (and so
+    /// `ratio` and `z`) is not to be trusted: most trials never sample it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rare_hits: Option<f64>,
+}
+
+/// The fewest expected hits of an integrand's concentrated set for which a
+/// measured variance is trusted (see [`Row::rare_hits`]).
+pub const RARE_HITS: f64 = 30.0;
+
+impl Row {
+    /// False when the trials expect fewer than [`RARE_HITS`] points in the
+    /// integrand's concentrated set.
+    pub fn measurement_trusted(&self) -> bool {
+        self.rare_hits.is_none_or(|h| h >= RARE_HITS)
+    }
 }
 
 impl Row {
@@ -154,6 +172,7 @@ impl Row {
             ratio,
             z,
             prediction,
+            rare_hits: None,
         }
     }
 }
@@ -234,6 +253,7 @@ pub fn run_study_with(
             Ok(Row::new(measured, prediction))
         },
     )?;
+    let rows = with_rare_hits(rows, f.concentration(), recipe.trials);
     let theory = sampler
         .profile()
         .map(|p| variance_rate(p, f.class(), sampler.dim()));
@@ -324,6 +344,7 @@ pub fn run_sphere_study_with(
             Ok(Row::new(measured, prediction))
         },
     )?;
+    let rows = with_rare_hits(rows, f.concentration(), recipe.trials);
     let domain = match f.domain() {
         SphereDomain::Sphere => "sphere",
         SphereDomain::Hemisphere => "hemisphere",
@@ -338,6 +359,20 @@ pub fn run_sphere_study_with(
         sampler.profile().map(|p| variance_rate(p, f.class(), 2)),
         recipe,
     ))
+}
+
+/// Sets each row's expected hits of the integrand's concentrated set.
+fn with_rare_hits(
+    mut rows: Vec<Row>,
+    c: Option<crate::integrand::Concentration>,
+    trials: usize,
+) -> Vec<Row> {
+    if let Some(c) = c {
+        for r in &mut rows {
+            r.rare_hits = Some(c.measure * r.measured.n as f64 * trials as f64);
+        }
+    }
+    rows
 }
 
 #[allow(clippy::too_many_arguments)]

@@ -33,6 +33,47 @@ impl Complex {
     }
 }
 
+/// Where an integrand's energy sits: the smallest set of its pieces (pixels)
+/// holding at least half of ∫F² (largest |F| first), its measure as a
+/// fraction of the domain, and the share of ∫F² it holds. A Monte Carlo
+/// trial of N points lands in it about N·`measure` times; when the trials
+/// of a study together expect few such hits, their sample variance misses
+/// most of the true variance (a heavy tail), and its z-score is meaningless:
+/// the HDR map's sun is one such set (a pixel of 1024 × 512 with 75% of ∫F²).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Concentration {
+    /// The set's measure, as a fraction of the domain's.
+    pub measure: f64,
+    /// The share of ∫F² in it (≥ 1/2).
+    pub share: f64,
+}
+
+impl Concentration {
+    /// From pieces (value, measure as a fraction of the domain): the
+    /// largest |value| first until half of Σ value²·measure is held. None
+    /// when F² integrates to 0.
+    pub fn of_pieces(pieces: impl Iterator<Item = (f64, f64)>) -> Option<Self> {
+        let mut p: Vec<(f64, f64)> = pieces.map(|(v, m)| (v * v, m)).collect();
+        let total: f64 = p.iter().map(|(e, m)| e * m).sum();
+        if total.is_nan() || total <= 0.0 {
+            return None;
+        }
+        p.sort_by(|a, b| b.0.total_cmp(&a.0));
+        let (mut held, mut measure) = (0.0, 0.0);
+        for (e, m) in p {
+            held += e * m;
+            measure += m;
+            if held >= 0.5 * total {
+                break;
+            }
+        }
+        Some(Concentration {
+            measure,
+            share: held / total,
+        })
+    }
+}
+
 /// A function F on T^d with exact ∫F, ∫|F|² and Fourier coefficients
 /// F̂(ω) = ∫ F(x) e^{−2πiω·x} dx, ω ∈ Z^d.
 pub trait TorusIntegrand: Send + Sync {
@@ -57,6 +98,11 @@ pub trait TorusIntegrand: Send + Sync {
     fn envelope(&self, rho_min: f64) -> Envelope;
     /// The integrand's class in §6, which fixes the theoretical rates.
     fn class(&self) -> IntegrandClass;
+    /// Where its energy concentrates, for tabulated integrands (see
+    /// [`Concentration`]); None for the analytic ones.
+    fn concentration(&self) -> Option<Concentration> {
+        None
+    }
 }
 
 /// What `mcvar list` prints about an integrand.
@@ -119,4 +165,23 @@ pub fn torus_integrand(text: &str) -> Result<Box<dyn TorusIntegrand>> {
         }
     };
     Ok(f)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Concentration;
+
+    #[test]
+    fn concentration_takes_the_largest_pieces_until_half_the_energy() {
+        // By hand: pieces (value, measure) (10, 0.01), (1, 0.49), (1, 0.5):
+        // energies 1, 0.49, 0.5 of 1.99; the first alone holds 1/1.99 > 1/2.
+        let c =
+            Concentration::of_pieces([(1.0, 0.49), (10.0, 0.01), (-1.0, 0.5)].into_iter()).unwrap();
+        assert_eq!(c.measure, 0.01);
+        assert!((c.share - 1.0 / 1.99).abs() < 1e-15);
+        // A constant: half the energy needs half the measure (0.25 + 0.25).
+        let c = Concentration::of_pieces([(2.0, 0.25); 4].into_iter()).unwrap();
+        assert_eq!((c.measure, c.share), (0.5, 0.5));
+        assert!(Concentration::of_pieces([(0.0, 1.0)].into_iter()).is_none());
+    }
 }

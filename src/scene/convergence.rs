@@ -4,13 +4,14 @@
 use super::reference::reference;
 use super::render::{AoImage, AoMode, CornellRecipe, render_cornell};
 use crate::error::{Error, Result};
+use crate::experiment::cells::CellStore;
 use crate::experiment::progress::Progress;
 use crate::variance::slope::{Slope, fit_slope};
 use serde::Serialize;
 use std::time::Instant;
 
 /// One point of the convergence curve.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
 pub struct MseRow {
     /// Points per pixel.
     pub n: usize,
@@ -81,19 +82,29 @@ pub fn cornell_mse(spec: &str, mode: AoMode, n: usize, recipe: &CornellRecipe) -
 }
 
 /// The curve of `spec` over `ns` in `mode`, with one progress line per N.
+/// With `cells`, every finished row is kept on disk and read back by a
+/// later run (an interrupted `reproduce` resumes; see `experiment::cells`).
 pub fn cornell_convergence(
     spec: &str,
     mode: AoMode,
     ns: &[usize],
     recipe: &CornellRecipe,
     progress: Option<&Progress>,
+    cells: Option<&CellStore>,
 ) -> Result<CornellCurve> {
     if ns.is_empty() {
         return Err(Error::param("--n", "an empty list", "at least one N"));
     }
     let mut rows = Vec::with_capacity(ns.len());
     for &n in ns {
-        let row = cornell_mse(spec, mode, n, recipe)?;
+        let make = || cornell_mse(spec, mode, n, recipe);
+        let row = match cells {
+            Some(c) => c.value(
+                &format!("cornell-ao | {spec} | {} | N={n} | {recipe:?}", mode.name()),
+                make,
+            )?,
+            None => make()?,
+        };
         if let Some(p) = progress {
             p.note(&format!(
                 "cornell {spec} {} N={n}: MSE {:.3e} ± {:.1e} ({:.2} s)",

@@ -496,4 +496,15 @@ impl SphereIntegrand for Envmap {
     fn class(&self) -> IntegrandClass {
         IntegrandClass::WorstCase
     }
+    fn concentration(&self) -> Option<crate::integrand::Concentration> {
+        let g = &self.grid;
+        let (rows, mu) = if self.hemi() {
+            (g.h / 2, 2.0 * PI)
+        } else {
+            (g.h, 4.0 * PI)
+        };
+        crate::integrand::Concentration::of_pieces(
+            (0..rows * g.w).map(|k| (g.values[k], g.omega[k / g.w] / mu)),
+        )
+    }
 }

@@ -42,6 +42,11 @@ pub trait SphereIntegrand: Send + Sync {
     fn band_limit(&self) -> Option<usize> {
         None
     }
+    /// Where its energy concentrates, for tabulated integrands (see
+    /// [`crate::integrand::Concentration`]); None for the analytic ones.
+    fn concentration(&self) -> Option<crate::integrand::Concentration> {
+        None
+    }
 }
 
 /// The sphere integrands, in the order `mcvar list` shows them.

@@ -88,4 +88,7 @@ impl TorusIntegrand for Image {
     fn class(&self) -> IntegrandClass {
         IntegrandClass::WorstCase
     }
+    fn concentration(&self) -> Option<crate::integrand::Concentration> {
+        self.pixels.concentration()
+    }
 }

@@ -14,11 +14,11 @@
 //!
 //! |F̂|² decays only as |ω_x|^{−2} along the axes (the pixels' edges), so no
 //! radial envelope has a finite lattice tail; the envelope is separable,
-//! |F̂(ω)|² ≤ max_k |D(k)|² · u_W(ω_x) u_H(ω_y), u_W(t) = min(1, (W/πt)²),
+//! |F̂(ω)|² ≤ max_{k≠0} |D(k)|² · u_W(ω_x) u_H(ω_y), u_W(t) = min(1, (W/πt)²),
 //! whose lattice tail is summed exactly ([`Envelope::Separable`]).
 
 use crate::error::{Error, Result};
-use crate::integrand::{Complex, Envelope, TorusIntegrand};
+use crate::integrand::{Complex, Concentration, Envelope, TorusIntegrand};
 use crate::theory::IntegrandClass;
 use rustfft::FftPlanner;
 use rustfft::num_complex::Complex64;
@@ -79,7 +79,14 @@ impl Pixels {
         let scale = 1.0 / (w * h) as f64;
         grid.iter_mut().for_each(|c| *c *= scale);
         let mean_sq = values.iter().map(|v| v * v).sum::<f64>() * scale;
-        let max_dft2 = grid.iter().map(|c| c.norm_sqr()).fold(0.0, f64::max);
+        // Only ω ≢ 0 mod (W, H) can have F̂(ω) ≠ 0 (ω ≠ 0): for ω = (mW, nH)
+        // one sinc factor is sin(πm)/(πm) or sin(πn)/(πn) = 0. So D(0), the
+        // mean, which dwarfs the rest for most images, is left out.
+        let max_dft2 = grid
+            .iter()
+            .skip(1)
+            .map(|c| c.norm_sqr())
+            .fold(0.0, f64::max);
         Ok(Pixels {
             w,
             h,
@@ -142,5 +149,9 @@ impl TorusIntegrand for Pixels {
     fn class(&self) -> IntegrandClass {
         // Discontinuous along the pixel edges: the worst case of §6.
         IntegrandClass::WorstCase
+    }
+    fn concentration(&self) -> Option<Concentration> {
+        let m = 1.0 / self.values.len() as f64;
+        Concentration::of_pieces(self.values.iter().map(|&v| (v, m)))
     }
 }

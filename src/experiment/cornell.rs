@@ -1,0 +1,88 @@
+//! Fig. 6(f): the Cornell box's ambient occlusion (§8) rendered with every
+//! sphere sampler, in the paper's mode (a rotated sphere pattern, the visible
+//! half kept) and with proper hemisphere patterns, the MSE of each image
+//! against the 32768-ray jittered reference, and its slope in N.
+//!
+//! Visibility is discontinuous, so §6's worst case applies: the expected
+//! rate is that of the sampler's profile for a worst-case integrand on S²
+//! (d = 2): −1 for white noise and Poisson disk, −1.5 for jittered and CCVT.
+
+use super::cells::CellStore;
+use super::progress::Progress;
+use crate::error::Result;
+use crate::sampler::sphere::{SPHERE_SAMPLERS, sphere_sampler};
+use crate::scene::{AoMode, CornellCurve, CornellRecipe, cornell_convergence};
+use crate::theory::{IntegrandClass, Rate, variance_rate};
+use serde::Serialize;
+use std::fmt::Write as _;
+
+/// The recipe of the quick reproduction: 32 × 32 pixels, N = 12, 48, 192, 768.
+pub fn quick_cornell() -> (CornellRecipe, Vec<usize>) {
+    (CornellRecipe::quick(), vec![12, 48, 192, 768])
+}
+
+/// The full reproduction: 64 × 64 pixels, N = 12 … 3072.
+pub fn full_cornell() -> (CornellRecipe, Vec<usize>) {
+    (CornellRecipe::full(), vec![12, 48, 192, 768, 3072])
+}
+
+/// One sampler's curve in one mode, with §7's rate.
+#[derive(Debug, Clone, Serialize)]
+pub struct CornellStudy {
+    /// The curve.
+    #[serde(flatten)]
+    pub curve: CornellCurve,
+    /// The rate of the sampler's profile on a worst-case integrand.
+    pub theory: Option<Rate>,
+}
+
+/// Every sphere sampler that `keep` accepts, in both modes (sphere first).
+pub fn run_cornell(
+    keep: &dyn Fn(&str) -> bool,
+    recipe: &CornellRecipe,
+    ns: &[usize],
+    progress: &Progress,
+    cells: Option<&CellStore>,
+) -> Result<Vec<CornellStudy>> {
+    let mut out = Vec::new();
+    for mode in [AoMode::Sphere, AoMode::Hemisphere] {
+        for s in SPHERE_SAMPLERS.iter().filter(|s| keep(s.name)) {
+            let curve = cornell_convergence(s.name, mode, ns, recipe, Some(progress), cells)?;
+            let theory = sphere_sampler(s.name, true, false)?
+                .profile()
+                .map(|p| variance_rate(p, IntegrandClass::WorstCase, 2));
+            out.push(CornellStudy { curve, theory });
+        }
+    }
+    Ok(out)
+}
+
+/// The golden text: the recipe, then per curve its slope and MSE at each N
+/// (3 significant digits).
+pub fn cornell_golden_summary(
+    recipe: &CornellRecipe,
+    ns: &[usize],
+    studies: &[CornellStudy],
+) -> String {
+    let mut out = String::new();
+    let _ = writeln!(out, "recipe: {recipe:?} n={ns:?}");
+    for s in studies {
+        let mse: Vec<String> = s
+            .curve
+            .rows
+            .iter()
+            .map(|r| format!("{:.3e}", r.mse))
+            .collect();
+        let _ = writeln!(
+            out,
+            "{} | {} | slope {} | mse {}",
+            s.curve.mode,
+            s.curve.sampler,
+            s.curve
+                .slope
+                .map_or("-".into(), |x| format!("{:.3}", x.value)),
+            mse.join(" ")
+        );
+    }
+    out
+}
