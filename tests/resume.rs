@@ -25,7 +25,8 @@ fn a_resumed_study_equals_an_uninterrupted_one() {
     };
     let uninterrupted = run_torus_of(&keep, &base, &Progress::new(false), |_| Ok(())).unwrap();
     // An interrupted run leaves the cells of the N it finished: here the
-    // first two of every study. Started again, it computes only the rest.
+    // first two of every study (2 samplers × 3 integrands: disk, Gaussian,
+    // the HDR image). Started again, it computes only the rest.
     let dir = tmp("lib");
     let store = CellStore::new(&dir);
     let partial = Recipe {
@@ -34,13 +35,13 @@ fn a_resumed_study_equals_an_uninterrupted_one() {
         ..base.clone()
     };
     run_torus_of(&keep, &partial, &Progress::new(false), |_| Ok(())).unwrap();
-    assert_eq!(store.counts(), (8, 0));
+    assert_eq!(store.counts(), (12, 0));
     let resumed = Recipe {
         cells: Some(store.clone()),
         ..base.clone()
     };
     let again = run_torus_of(&keep, &resumed, &Progress::new(false), |_| Ok(())).unwrap();
-    assert_eq!(store.counts(), (12, 8), "4 cells computed, 8 read back");
+    assert_eq!(store.counts(), (18, 12), "6 cells computed, 12 read back");
     // Equal bit for bit: every row and slope (the recipes differ in their store only).
     let strip = |v: Vec<mcvar::experiment::Study>| {
         v.into_iter()
@@ -55,7 +56,7 @@ fn a_resumed_study_equals_an_uninterrupted_one() {
         ..base
     };
     run_torus_of(&keep, &other, &Progress::new(false), |_| Ok(())).unwrap();
-    assert_eq!(store.counts(), (24, 8));
+    assert_eq!(store.counts(), (36, 12));
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
