@@ -1,6 +1,8 @@
 //! Benches mirroring src/ on S²: sphere samplers (points per second) and the
 //! angular spectrum, the direct SH sum ((point, l, m) terms per second) beside
-//! the addition theorem ((pair, l) terms per second).
+//! the addition theorem ((pair, l) terms per second); the environment map's
+//! exact angular spectrum (pixels per second); the Cornell box's ambient
+//! occlusion (secondary rays per second).
 //! Run: `cargo bench --bench sphere`; single core: `RAYON_NUM_THREADS=1 cargo bench --bench sphere`.
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
@@ -64,5 +66,54 @@ fn angular(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, samplers, angular);
+fn envmap(c: &mut Criterion) {
+    use mcvar::integrand::sphere::{Envmap, SphereIntegrand};
+    use mcvar::sampler::sphere::SphereDomain;
+    let img = mcvar::io::decode(mcvar::io::BUILTIN, mcvar::io::BUILTIN_NAME).unwrap();
+    let lum = img.luminance();
+    let mut g = c.benchmark_group("integrand/envmap");
+    g.sample_size(10);
+    for lmax in [64usize, 256] {
+        g.throughput(Throughput::Elements(lum.len() as u64));
+        g.bench_with_input(BenchmarkId::new("spectrum", lmax), &lmax, |b, &l| {
+            // A fresh grid each time: the spectrum is cached per grid.
+            b.iter(|| {
+                let f = Envmap::from_grid(
+                    img.width,
+                    img.height,
+                    lum.clone(),
+                    "bench",
+                    SphereDomain::Sphere,
+                )
+                .unwrap();
+                black_box(f.angular_power(l))
+            })
+        });
+    }
+    g.finish();
+}
+
+fn cornell(c: &mut Criterion) {
+    use mcvar::scene::{AoMode, CornellRecipe, render_cornell};
+    let recipe = CornellRecipe {
+        width: 16,
+        height: 16,
+        ..CornellRecipe::quick()
+    };
+    let mut g = c.benchmark_group("scene/cornell-ao");
+    g.sample_size(10);
+    for (mode, n) in [(AoMode::Sphere, 192usize), (AoMode::Hemisphere, 192)] {
+        g.throughput(Throughput::Elements((recipe.pixels() * n) as u64));
+        g.bench_with_input(
+            BenchmarkId::new(format!("healpix-jittered/{}", mode.name()), n),
+            &n,
+            |b, &n| {
+                b.iter(|| black_box(render_cornell("healpix-jittered", mode, n, &recipe).unwrap()))
+            },
+        );
+    }
+    g.finish();
+}
+
+criterion_group!(benches, samplers, angular, envmap, cornell);
 criterion_main!(benches);
