@@ -22,7 +22,7 @@ pub struct Args {
     #[arg(value_enum, default_value = "all")]
     which: Figure,
     /// The quick recipes (torus N = 16..4096, sphere N = 12..3072, 1000 trials);
-    /// without it, the full ones (N up to 65536 and 49152, 1000 trials).
+    /// without it, the full ones (N up to 65536 and 12288, 1000 trials).
     #[arg(long)]
     quick: bool,
     /// Output folder (default out/reproduce-quick or out/reproduce-full).

@@ -64,11 +64,14 @@ pub fn quick_sphere_recipe() -> Recipe {
     }
 }
 
-/// The full recipe on S² and H²: N up to 12·4^6 = 49152, 1000 trials
-/// (the optimizing samplers to 3072).
+/// The full recipe on S² and H²: N up to 12·4^5 = 12288, 1000 trials
+/// (the optimizing samplers to 3072). Not 49152: the measured angular
+/// spectra that predict Poisson disk and HEALPix jittered cost N·lmax² with
+/// lmax = 4⌈√N⌉ + 16, about 2 minutes per 100 realizations at 12288 on 2
+/// cores and 16 times that at 49152.
 pub fn full_sphere_recipe() -> Recipe {
     Recipe {
-        n: vec![12, 48, 192, 768, 3072, 12288, 49152],
+        n: vec![12, 48, 192, 768, 3072, 12288],
         trials: 1000,
         predict: PredictMode::Auto,
         spectrum_realizations: 100,

@@ -281,6 +281,42 @@ pub fn sphere_lmax(recipe: &Recipe, n: usize, deterministic: bool) -> usize {
         .min(MAX_LMAX)
 }
 
+/// [`mean_angular_spectrum`], memoized in the process by (the sampler's
+/// stream tag and spec, N, realizations, seed, lmax): the studies of one
+/// sampler on several integrands (the cap, the environment map) need the
+/// same spectrum, whose cost grows as N² (N points × lmax² with lmax ∝ √N).
+/// The value is a deterministic function of that key, so the memo changes
+/// times only.
+fn memo_angular_spectrum(
+    sampler: &dyn SphereSampler,
+    n: usize,
+    m: usize,
+    seed: u64,
+    lmax: usize,
+) -> Result<crate::spectrum::angular_mean::AngularSpectrum> {
+    use std::collections::HashMap;
+    use std::sync::{Mutex, OnceLock};
+    type Memo = Mutex<HashMap<String, crate::spectrum::angular_mean::AngularSpectrum>>;
+    static MEMO: OnceLock<Memo> = OnceLock::new();
+    let key = format!(
+        "{} | {} | {n} | {m} | {seed} | {lmax}",
+        sampler.stream_tag(),
+        sampler.spec()
+    );
+    let memo = MEMO.get_or_init(|| Mutex::new(HashMap::new()));
+    if let Some(s) = memo.lock().expect("memo lock").get(&key) {
+        return Ok(s.clone());
+    }
+    let s = mean_angular_spectrum(sampler, n, m, seed, lmax, AngularEstimator::Auto)?;
+    let mut map = memo.lock().expect("memo lock");
+    // A few spectra of ≤ 4097 values each per run; bounded all the same.
+    if map.len() >= 256 {
+        map.clear();
+    }
+    map.insert(key, s.clone());
+    Ok(s)
+}
+
 /// Runs one study on S² or H².
 pub fn run_sphere_study(
     sampler_spec: &str,
@@ -330,14 +366,8 @@ pub fn run_sphere_study_with(
                     } else {
                         recipe.spectrum_realizations
                     };
-                    let spectrum = mean_angular_spectrum(
-                        sampler,
-                        n,
-                        m,
-                        recipe.spectrum_seed,
-                        lmax,
-                        AngularEstimator::Auto,
-                    )?;
+                    let spectrum =
+                        memo_angular_spectrum(sampler, n, m, recipe.spectrum_seed, lmax)?;
                     Some(predict_sphere(&MeasuredAngular::new(spectrum), f, n, lmax)?)
                 }
             };
