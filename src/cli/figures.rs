@@ -459,7 +459,9 @@ pub fn report_markdown(
     let _ = writeln!(
         out,
         "Written by `mcvar reproduce all{}` at commit `{}`. Recipe: {recipe_name} \
-         (see `summary.json` beside this file for every parameter).\n",
+         (see `summary.json` beside this file for every parameter). Cells finished by an \
+         earlier, interrupted run with the same keys were read back (their numbers are \
+         deterministic functions of the key: tests/resume.rs).\n",
         if recipe_name == "quick" {
             " --quick"
         } else {
