@@ -151,8 +151,8 @@ pub fn write_svg_grid(
             .label_style(("sans-serif", 13))
             .draw()
             .map_err(|e| plotting(e, path))?;
-        for (k, s) in chart.series.iter().enumerate() {
-            let colour = PALETTE[k % PALETTE.len()];
+        let colours = series_colours(&chart.series);
+        for (s, &(colour, derived)) in chart.series.iter().zip(&colours) {
             let data: Vec<(f64, f64)> = s
                 .points
                 .iter()
@@ -175,9 +175,12 @@ pub fn write_svg_grid(
                 )),
             }
             .map_err(|e| plotting(e, path))?;
-            drawn
-                .label(s.name.as_str())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], legend_style));
+            // A derived series shares its parent's colour and legend entry.
+            if !derived {
+                drawn.label(s.name.as_str()).legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 18, y)], legend_style)
+                });
+            }
         }
         c.configure_series_labels()
             .position(SeriesLabelPosition::LowerLeft)
@@ -189,6 +192,27 @@ pub fn write_svg_grid(
     }
     root.present().map_err(|e| plotting(e, path))?;
     Ok(())
+}
+
+/// One colour per series, in palette order, except that a series named
+/// `NAME (…)` after a series `NAME` (its prediction) is derived: it takes
+/// that series' colour (and no legend entry of its own).
+fn series_colours(series: &[Series]) -> Vec<(RGBColor, bool)> {
+    let mut next = 0;
+    let mut out: Vec<(RGBColor, bool)> = Vec::with_capacity(series.len());
+    for (k, s) in series.iter().enumerate() {
+        let parent = series[..k]
+            .iter()
+            .position(|p| s.name.starts_with(&format!("{} (", p.name)));
+        out.push(match parent {
+            Some(j) => (out[j].0, true),
+            None => {
+                next += 1;
+                (PALETTE[(next - 1) % PALETTE.len()], false)
+            }
+        });
+    }
+    out
 }
 
 /// The charts' data as CSV: `chart,series,x,y`, full precision.

@@ -369,11 +369,15 @@ pub fn write_figures(
         let charts = vec![
             panel("torus", "gaussian", "(a) Gaussian on T²"),
             panel("torus", "disk", "(b) disk on T²"),
-            predicted("torus", "image", "(c) HDR image on T²"),
+            predicted("torus", "image", "(c) HDR image on T² (dashed: E–10)"),
             blank,
             panel("sphere", "sh:", "(d) Y_4^0 on S²"),
             panel("sphere", "cap", "(e) cap on S²"),
-            predicted("sphere", "envmap", "HDR environment map on S²"),
+            predicted(
+                "sphere",
+                "envmap",
+                "HDR environment map on S² (dashed: S–24)",
+            ),
             cornell_chart(
                 "(f) Cornell box AO (sphere samples, visible half)",
                 cornell,

@@ -170,7 +170,7 @@ pub fn comparison_chart_with_predictions(title: &str, studies: &[&Study]) -> Cha
             .collect();
         if !points.is_empty() {
             chart.series.push(Series {
-                name: format!("{} (E–10 prediction)", s.sampler),
+                name: format!("{} (prediction)", s.sampler),
                 points,
                 style: Style::Dashed,
             });
