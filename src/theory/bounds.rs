@@ -200,8 +200,20 @@ pub fn fit_bounds(family: Family, measured: &MeasuredProfile) -> Result<Bounds> 
                     "a family that can lie above the spectrum (a step cannot where the spectrum is positive below its edge)",
                 ));
             };
+            // The lower profile reaches γ beyond α, maybe beyond the measured
+            // frequencies, where the spectrum stays near its measured tail
+            // (→ 1): γ may not exceed the tail's least value, or the
+            // variance lower bound, which sums all frequencies, would rise
+            // above the variance (BNOT's α = 3.5 fitted γ = 10 against a
+            // tail of 0.4–1 measured to 2√N).
+            let nu_max = pts.iter().map(|p| p.0).fold(0.0, f64::max);
+            let tail = pts
+                .iter()
+                .filter(|p| p.0 >= 0.75 * nu_max)
+                .map(|p| p.1)
+                .fold(f64::INFINITY, f64::min);
             Ok(Bounds {
-                lower: shape.with_gamma(lo),
+                lower: shape.with_gamma(lo.min(tail)),
                 upper: shape.with_gamma(hi),
             })
         }
@@ -575,6 +587,30 @@ mod tests {
         }
         for p in &m.points[3..] {
             assert!((p.0 / p.0.round() - 1.0).abs() < 0.03, "{p:?}");
+        }
+    }
+
+    #[test]
+    fn a_lower_ramp_with_a_large_alpha_stays_below_the_tail() {
+        // A flat spectrum P = 1 measured to ν = 2√N, Fig. 4(j)'s lower family
+        // (b = 4, α = 3.5): the shape (ν/(α√N))⁴ alone would allow
+        // γ = 1/(2/3.5)⁴ ≈ 9.4, a profile that reaches 9.4 beyond the
+        // measured ν. Capped at the measured tail's least value, γ = 1, and
+        // the profile is ≤ P at every ν, measured or not (P = 1 there too).
+        let n = 1024.0;
+        let nus: Vec<f64> = (1..=64).map(|k| k as f64).collect();
+        let m = measured(Space::Torus { d: 2 }, n, |_| 1.0, &nus);
+        let b = fit_bounds(
+            Family::Ramp {
+                b: 4.0,
+                alpha: Some(3.5),
+            },
+            &m,
+        )
+        .unwrap();
+        assert!((b.lower.gamma() - 1.0).abs() < 1e-12, "{:?}", b.lower);
+        for nu in [1.0, 64.0, 200.0, 1e4] {
+            assert!(b.lower.eval(nu, n, m.space) <= 1.0 + 1e-12);
         }
     }
 
