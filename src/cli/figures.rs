@@ -343,21 +343,19 @@ pub fn write_figures(
     }
     let mut crossings = Vec::new();
     if which.includes(Figure::Fig6) {
-        let panel = |domain: &str, integrand: &str, title: &str| {
-            let of: Vec<&Study> = studies
+        let of = |domain: &str, integrand: &str| -> Vec<&Study> {
+            studies
                 .iter()
                 .filter(|s| s.domain == domain && s.integrand.starts_with(integrand))
-                .collect();
-            comparison_chart(title, &of)
+                .collect()
+        };
+        let panel = |domain: &str, integrand: &str, title: &str| {
+            comparison_chart(title, &of(domain, integrand))
         };
         // The HDR map's sun makes measured variances heavy-tailed (few
         // trials sample it): its panels add the E–10 / S–24 predictions.
         let predicted = |domain: &str, integrand: &str, title: &str| {
-            let of: Vec<&Study> = studies
-                .iter()
-                .filter(|s| s.domain == domain && s.integrand.starts_with(integrand))
-                .collect();
-            comparison_chart_with_predictions(title, &of)
+            comparison_chart_with_predictions(title, &of(domain, integrand))
         };
         let blank = Chart {
             title: String::new(),

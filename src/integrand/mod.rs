@@ -74,6 +74,22 @@ impl Concentration {
     }
 }
 
+/// Checks a W × H grid of pixel values (row-major): nonempty, W·H values,
+/// all finite. The image integrands on T² and S² share it.
+pub fn check_pixel_grid(w: usize, h: usize, values: &[f64]) -> Result<()> {
+    if w == 0 || h == 0 || w.checked_mul(h) != Some(values.len()) {
+        return Err(Error::param(
+            "image size",
+            format!("{w} x {h} with {} values", values.len()),
+            "a nonempty grid with W·H values",
+        ));
+    }
+    if let Some(bad) = values.iter().find(|v| !v.is_finite()) {
+        return Err(Error::param("pixel value", bad, "finite numbers"));
+    }
+    Ok(())
+}
+
 /// A function F on T^d with exact ∫F, ∫|F|² and Fourier coefficients
 /// F̂(ω) = ∫ F(x) e^{−2πiω·x} dx, ω ∈ Z^d.
 pub trait TorusIntegrand: Send + Sync {

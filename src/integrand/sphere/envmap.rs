@@ -108,22 +108,13 @@ impl EnvmapGrid {
     /// A W × H equirectangular grid of finite values, row-major from the top
     /// row; H must be even. `label` is the spec's path.
     pub fn new(w: usize, h: usize, values: Vec<f64>, label: &str) -> Result<Self> {
-        if w == 0 || h == 0 || w.checked_mul(h) != Some(values.len()) {
-            return Err(Error::param(
-                "image size",
-                format!("{w} x {h} with {} values", values.len()),
-                "a nonempty grid with W·H values",
-            ));
-        }
+        crate::integrand::check_pixel_grid(w, h, &values)?;
         if h % 2 == 1 {
             return Err(Error::param(
                 "image size",
                 format!("{w} x {h}"),
                 "an even height for envmap (the equator, the horizon of H², must be a row boundary)",
             ));
-        }
-        if let Some(bad) = values.iter().find(|v| !v.is_finite()) {
-            return Err(Error::param("pixel value", bad, "finite numbers"));
         }
         let dphi = 2.0 * PI / w as f64;
         let omega = (0..h)

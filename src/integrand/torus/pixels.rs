@@ -17,7 +17,7 @@
 //! |F̂(ω)|² ≤ max_{k≠0} |D(k)|² · u_W(ω_x) u_H(ω_y), u_W(t) = min(1, (W/πt)²),
 //! whose lattice tail is summed exactly ([`Envelope::Separable`]).
 
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::integrand::{Complex, Concentration, Envelope, TorusIntegrand};
 use crate::theory::IntegrandClass;
 use rustfft::FftPlanner;
@@ -48,16 +48,7 @@ impl Pixels {
     /// A grid of `w` × `h` finite values, row-major (row j = y slowest);
     /// `label` names it in the spec.
     pub fn new(w: usize, h: usize, values: Vec<f64>, label: &str) -> Result<Self> {
-        if w == 0 || h == 0 || w.checked_mul(h) != Some(values.len()) {
-            return Err(Error::param(
-                "image size",
-                format!("{w} x {h} with {} values", values.len()),
-                "a nonempty grid with W·H values",
-            ));
-        }
-        if let Some(bad) = values.iter().find(|v| !v.is_finite()) {
-            return Err(Error::param("pixel value", bad, "finite numbers"));
-        }
+        crate::integrand::check_pixel_grid(w, h, &values)?;
         let mut planner = FftPlanner::<f64>::new();
         let mut grid: Vec<Complex64> = values.iter().map(|&v| Complex64::new(v, 0.0)).collect();
         // Rows (along x, length W), then columns (along y, length H).
