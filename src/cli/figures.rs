@@ -546,7 +546,10 @@ pub fn report_markdown(
             rate.map_or("-".into(), |r| format!("{r}"))
         );
     }
-    let _ = writeln!(out, "\n![Fig. 6](fig6.svg)\n");
+    let _ = writeln!(
+        out,
+        "\n![Fig. 6](fig6.svg)\n\n![Fig. 6 on H²](fig6-hemisphere.svg)\n"
+    );
     let _ = writeln!(
         out,
         "## Crossing points (§8, Fig. 6)\n\n| sampler | overtakes | integrand | ours | paper | verdict |\n|---|---|---|---|---|---|"
@@ -651,10 +654,19 @@ fn real_integrands_section(out: &mut String, studies: &[Study]) {
     for s in real {
         let last = s.rows.iter().rev().find(|r| !r.measured.resolution_limited);
         let ratio = last
-            .and_then(|r| r.ratio.map(|x| (x, r.prediction.as_ref())))
-            .map_or("-".into(), |(x, p)| {
-                let loose = p.is_some_and(|p| p.truncation_bound > 0.1 * p.variance);
-                format!("{x:.3}{}", if loose { " (loose bound)" } else { "" })
+            .and_then(|r| r.ratio.map(|x| (x, r)))
+            .map_or("-".into(), |(x, r)| {
+                let loose = r
+                    .prediction
+                    .as_ref()
+                    .is_some_and(|p| p.truncation_bound > 0.1 * p.variance);
+                let rare = match r.rare_hits {
+                    Some(h) if !r.measurement_trusted() => {
+                        format!(" (rare: {h:.1} expected sun hits)")
+                    }
+                    _ => String::new(),
+                };
+                format!("{x:.3}{}{rare}", if loose { " (loose bound)" } else { "" })
             });
         let _ = writeln!(
             out,
@@ -691,7 +703,14 @@ fn cornell_section(
          MSE over the pixels that see the box; the §7 rate is the sampler's profile on a \
          worst-case (discontinuous) integrand, d = 2. The paper gives no numbers for this panel; \
          it says jittered, CCVT and regular behave alike asymptotically, jittered with higher variance.\n",
-        recipe.width, recipe.height, recipe.radius, recipe.reference_rays
+        recipe.width,
+        recipe.height,
+        if recipe.radius.is_finite() {
+            format!("{} mm", recipe.radius)
+        } else {
+            "infinite".to_string()
+        },
+        recipe.reference_rays
     );
     let header: Vec<String> = ns.iter().map(|n| format!("MSE N = {n}")).collect();
     let _ = writeln!(
