@@ -392,7 +392,7 @@ pub fn write_figures(
                 predicted(
                     "hemisphere",
                     "envmap",
-                    "HDR environment map on H² (the sky)",
+                    "HDR map on H², the sky (dashed: S–24)",
                 ),
             ],
         )?;
