@@ -26,12 +26,13 @@ fn check_against_theory(studies: &[Study], slope_tolerance: f64) {
             // The optimizing samplers run 100 trials, not 1000: a slope may
             // also be off by twice its own standard error.
             let tol = slope_tolerance.max(2.0 * slope.se.unwrap_or(0.0));
-            if s.integrand.starts_with("image") || s.integrand.starts_with("envmap") {
-                // The HDR map's sun is one pixel of 1024 × 512 holding 75% of
-                // ∫F² (tests/hdr.rs): §7's asymptotic rates need N ≫ W·H,
-                // and with N·trials ≪ W·H few trials sample the sun, so the
-                // measured slope is noise (se 0.3–1.1). The snapshot pins
-                // the numbers; the E–10/S–24 ratios below are checked.
+            if !s.measurement_trusted() {
+                // The HDR map (image, envmap): its sun is one pixel of
+                // 1024 × 512 holding 75% of ∫F² (tests/hdr.rs); §7's
+                // asymptotic rates need N ≫ W·H, and with N·trials ≪ W·H
+                // few trials sample the sun, so the measured slope is noise
+                // (se 0.3–1.1). The snapshot pins the numbers; the trusted
+                // rows' E–10/S–24 ratios below are checked.
             } else if s.sampler.starts_with("poisson-disk") {
                 // Its constant profile is a floor of ~0.08 under a ramp up to
                 // ~√N: until the integrand's spectrum sits in the floor, the
@@ -77,7 +78,7 @@ fn check_against_theory(studies: &[Study], slope_tolerance: f64) {
         }
         for r in s.rows.iter().filter(|r| !r.measured.resolution_limited) {
             let p = r.prediction.as_ref().unwrap();
-            if p.truncation_bound > 0.1 * p.variance {
+            if !p.trusted() {
                 continue;
             }
             // The HDR map's sun: with N·trials·(its measure) < 30 expected

@@ -517,7 +517,7 @@ pub fn report_markdown(
             )
         });
         let rate = s.theory.and_then(|t| t.exponent());
-        let rare = s.rows.iter().any(|r| !r.measurement_trusted());
+        let rare = !s.measurement_trusted();
         let verdict = match (s.slope, rate) {
             _ if rare => {
                 "not comparable: at some N the trials expect fewer than 30 points on the sun, so the measured variance misses it (see the real integrands below)"
@@ -634,10 +634,7 @@ fn slope_text(s: Option<mcvar::variance::Slope>) -> String {
 /// predicted slopes per sampler.
 fn real_integrands_section(out: &mut String, studies: &[Study]) {
     use std::fmt::Write as _;
-    let real: Vec<&Study> = studies
-        .iter()
-        .filter(|s| s.integrand.starts_with("image") || s.integrand.starts_with("envmap"))
-        .collect();
+    let real: Vec<&Study> = studies.iter().filter(|s| s.concentrated()).collect();
     if real.is_empty() {
         return;
     }
@@ -662,10 +659,7 @@ fn real_integrands_section(out: &mut String, studies: &[Study]) {
         let ratio = last
             .and_then(|r| r.ratio.map(|x| (x, r)))
             .map_or("-".into(), |(x, r)| {
-                let loose = r
-                    .prediction
-                    .as_ref()
-                    .is_some_and(|p| p.truncation_bound > 0.1 * p.variance);
+                let loose = r.prediction.as_ref().is_some_and(|p| !p.trusted());
                 let rare = match r.rare_hits {
                     Some(h) if !r.measurement_trusted() => {
                         format!(" (rare: {h:.1} expected sun hits)")

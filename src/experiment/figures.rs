@@ -164,8 +164,7 @@ pub fn comparison_chart_with_predictions(title: &str, studies: &[&Study]) -> Cha
             .filter(|r| !r.measured.resolution_limited)
             .filter_map(|r| {
                 let p = r.prediction.as_ref()?;
-                (p.truncation_bound <= 0.1 * p.variance)
-                    .then_some((r.measured.n as f64, p.variance))
+                p.trusted().then_some((r.measured.n as f64, p.variance))
             })
             .collect();
         if !points.is_empty() {

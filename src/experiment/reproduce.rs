@@ -179,7 +179,7 @@ pub fn table(studies: &[Study]) -> String {
         // `*`: the truncation bound of the prediction exceeds 10% of it.
         let truncated = last
             .and_then(|r| r.prediction.as_ref())
-            .is_some_and(|p| p.truncation_bound > 0.1 * p.variance.abs());
+            .is_some_and(|p| !p.trusted());
         // `!`: the trials expect too few points where half of ∫F² sits
         // (Row::rare_hits): the measured variance is not to be trusted.
         let rare = last.is_some_and(|r| !r.measurement_trusted());

@@ -203,6 +203,19 @@ pub struct Study {
     pub recipe: Recipe,
 }
 
+impl Study {
+    /// True when every row's measurement is trusted ([`Row::measurement_trusted`]).
+    pub fn measurement_trusted(&self) -> bool {
+        self.rows.iter().all(Row::measurement_trusted)
+    }
+
+    /// True when the integrand concentrates its energy (a tabulated one: its
+    /// rows carry [`Row::rare_hits`]).
+    pub fn concentrated(&self) -> bool {
+        self.rows.iter().any(|r| r.rare_hits.is_some())
+    }
+}
+
 /// Builds the sampler of a study: homogenized when `shift`.
 pub fn build_sampler(spec: &str, dim: usize, shift: bool) -> Result<Box<dyn TorusSampler>> {
     let s = torus_sampler(spec, dim)?;
@@ -442,8 +455,7 @@ fn finish_study(
         .iter()
         .filter_map(|r| {
             r.prediction.as_ref().and_then(|p| {
-                (p.variance > 0.0 && p.truncation_bound <= 0.1 * p.variance)
-                    .then_some((r.measured.n as f64, p.variance))
+                (p.variance > 0.0 && p.trusted()).then_some((r.measured.n as f64, p.variance))
             })
         })
         .collect();

@@ -36,6 +36,10 @@ impl Default for PredictionOptions {
     }
 }
 
+/// The largest truncation bound, as a fraction of the prediction, at which a
+/// prediction is compared with measurement and fitted (see [`Prediction::trusted`]).
+pub const TRUSTED_FRACTION: f64 = 0.1;
+
 /// A predicted variance with its truncation.
 #[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 pub struct Prediction {
@@ -56,6 +60,15 @@ pub struct Prediction {
     /// spectrum measured from random realizations (S² and H²); None when exact.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub variance_se: Option<f64>,
+}
+
+impl Prediction {
+    /// True when the truncation bound is at most [`TRUSTED_FRACTION`] of
+    /// the prediction: the tables mark the others `*`, the golden test does
+    /// not compare them, and predicted slopes leave them out.
+    pub fn trusted(&self) -> bool {
+        self.truncation_bound <= TRUSTED_FRACTION * self.variance.abs()
+    }
 }
 
 /// Neumaier-compensated sum.
