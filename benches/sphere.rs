@@ -7,7 +7,7 @@
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use mcvar::rng::stream;
-use mcvar::sampler::sphere::{SPHERE_SAMPLERS, sphere_sampler};
+use mcvar::sampler::sphere::{REGISTRY as SPHERE_SAMPLERS, sphere_sampler};
 use mcvar::spectrum::angular::{addition, direct};
 use std::hint::black_box;
 

@@ -6,7 +6,8 @@
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use mcvar::rng::stream;
-use mcvar::sampler::{TORUS_SAMPLERS, torus_sampler};
+use mcvar::sampler::torus::REGISTRY as TORUS_SAMPLERS;
+use mcvar::sampler::torus_sampler;
 use mcvar::spectrum::naive::periodogram_naive;
 use mcvar::spectrum::nufft::Nufft;
 use mcvar::spectrum::periodogram::Periodogram;

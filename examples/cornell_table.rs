@@ -6,10 +6,11 @@
 //! two estimates the reference's own mean squared error, the floor under
 //! every curve.
 
+use mcvar::experiment::cornell::cornell_convergence;
 use mcvar::experiment::progress::Progress;
-use mcvar::sampler::sphere::SPHERE_SAMPLERS;
+use mcvar::sampler::sphere::REGISTRY as SPHERE_SAMPLERS;
 use mcvar::scene::reference::reference;
-use mcvar::scene::{AoMode, CornellRecipe, cornell_convergence};
+use mcvar::scene::{AoMode, CornellRecipe};
 use std::time::Instant;
 
 fn main() -> mcvar::Result<()> {

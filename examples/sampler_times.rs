@@ -2,8 +2,9 @@
 //! and 4096, caches bypassed (streams starting at word 2 are never cached).
 //! Run: `cargo run --release --example sampler_times [runs]`.
 use mcvar::rng::stream;
-use mcvar::sampler::sphere::{SPHERE_SAMPLERS, sphere_sampler};
-use mcvar::sampler::{TORUS_SAMPLERS, torus_sampler};
+use mcvar::sampler::sphere::{REGISTRY as SPHERE_SAMPLERS, sphere_sampler};
+use mcvar::sampler::torus::REGISTRY as TORUS_SAMPLERS;
+use mcvar::sampler::torus_sampler;
 use std::time::Instant;
 
 fn median(mut v: Vec<f64>) -> f64 {

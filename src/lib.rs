@@ -28,8 +28,13 @@
 //!   kernel", SIAM J. Sci. Comput. 41(5) (2019): the NUFFT periodogram.
 //!
 //! ## Module map
-//! `domain` (T^d) → `sampler` → `spectrum`, `integrand` → `variance` →
-//! `theory` → `experiment` → the `mcvar` binary's `cli`.
+//! Dependencies run one way, each module using only those before it
+//! (tests/layering.rs checks the source): `error`, `params`, `rng`,
+//! `special`, `io`, `plot` → `domain` (T^d, S², H², the one [`domain::Domain`])
+//! → `spectrum` → `theory` (§7's profiles, rates, bounds) → `integrand` →
+//! `sampler` (descriptors and registries) → `variance` → `scene` →
+//! `experiment` (studies, figures, the report and its verdicts) → the
+//! `mcvar` binary's `cli`, which parses arguments and writes files.
 
 #![warn(missing_docs)]
 

@@ -149,6 +149,42 @@ impl Spec {
     }
 }
 
+/// One key of a sampler's or integrand's spec (`NAME:key=value`), as its
+/// descriptor states it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Key {
+    /// The key as written in a spec.
+    pub name: &'static str,
+    /// Its default, as text (the value the key takes when absent).
+    pub default: &'static str,
+    /// What is allowed, with units where there are any; empty for any number.
+    pub allowed: &'static str,
+}
+
+impl Key {
+    /// `name=default (allowed)`: how `mcvar list` shows a key.
+    pub fn describe(&self) -> String {
+        if self.allowed.is_empty() {
+            format!("{}={}", self.name, self.default)
+        } else {
+            format!("{}={} ({})", self.name, self.default, self.allowed)
+        }
+    }
+}
+
+/// The names of `keys`, for [`Spec::finish`].
+pub fn key_names(keys: &[Key]) -> Vec<&'static str> {
+    keys.iter().map(|k| k.name).collect()
+}
+
+/// `k=default (allowed), ...` for a list of keys.
+pub fn keys_text(keys: &[Key]) -> String {
+    keys.iter()
+        .map(Key::describe)
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -189,3 +189,73 @@ fn bad_parameters_are_errors() {
         assert!(torus_integrand(spec).is_err(), "{spec}");
     }
 }
+
+/// The registry-wide harness of the torus integrands: every descriptor of
+/// `TORUS_INTEGRANDS`, at its default keys, the moment it is registered.
+/// - ∫F and ∫F² against the midpoint rule on a 2048 × 2048 grid (exact for
+///   the pixel grids, whose pixels it divides; for the disk's edge the
+///   counting error is about (2048 r)^(−4/3) of the area, Gauss's circle
+///   problem, so 1e-3 of ∫|F|² leaves room and still catches any wrong
+///   normalization or centre);
+/// - F̂(0) = ∫F exactly (to rounding);
+/// - Parseval: ∫F² − Σ_{‖ω‖∞ ≤ 32} |F̂(ω)|² lies in [0, the integrand's own
+///   lattice-tail bound], the bound that every E–10 truncation relies on.
+#[test]
+fn every_torus_integrand_matches_quadrature_and_parseval() {
+    use mcvar::integrand::TORUS_INTEGRANDS;
+    use mcvar::integrand::envelope::tail_rho_min;
+    let m = 2048usize;
+    for d in TORUS_INTEGRANDS {
+        let f = torus_integrand(d.name).unwrap();
+        assert_eq!(f.name(), d.name);
+        let (mut s1, mut s2) = (0.0f64, 0.0f64);
+        for i in 0..m {
+            let (mut r1, mut r2) = (0.0, 0.0);
+            for j in 0..m {
+                let v = f.value(&[(i as f64 + 0.5) / m as f64, (j as f64 + 0.5) / m as f64]);
+                r1 += v;
+                r2 += v * v;
+            }
+            s1 += r1;
+            s2 += r2;
+        }
+        let (q1, q2) = (s1 / (m * m) as f64, s2 / (m * m) as f64);
+        let tol = 1e-3 * q2.sqrt().max(q1.abs());
+        assert!(
+            (q1 - f.integral()).abs() < tol,
+            "{}: ∫F {} vs quadrature {q1}",
+            d.name,
+            f.integral()
+        );
+        assert!(
+            (q2 - f.l2_norm_sq()).abs() < 1e-3 * q2,
+            "{}: ∫F² {} vs quadrature {q2}",
+            d.name,
+            f.l2_norm_sq()
+        );
+        let dc = f.fourier(&[0, 0]);
+        assert!(
+            (dc.re - f.integral()).abs() <= 1e-12 * f.integral().abs().max(1e-300)
+                && dc.im.abs() < 1e-12,
+            "{}: F^(0) = {dc:?} vs ∫F = {}",
+            d.name,
+            f.integral()
+        );
+        let k = 32i64;
+        let mut sum = 0.0;
+        for wx in -k..=k {
+            for wy in -k..=k {
+                sum += f.power(&[wx, wy]);
+            }
+        }
+        let rest = f.l2_norm_sq() - sum;
+        let bound = f
+            .envelope(tail_rho_min(1, k as u64))
+            .lattice_tail(1, k as u64);
+        assert!(
+            rest >= -1e-12 * f.l2_norm_sq() && rest <= bound * (1.0 + 1e-12),
+            "{}: Parseval remainder {rest:e} against the tail bound {bound:e}",
+            d.name
+        );
+    }
+}

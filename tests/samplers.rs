@@ -1,15 +1,33 @@
-//! Conformance of every torus sampler: count, domain, determinism, structure
-//! (pbrt's habit: one point per stratum, not only numbers).
+//! The registry-wide harness of the samplers: every descriptor of
+//! [`torus::REGISTRY`] and [`sphere::REGISTRY`] is checked the moment it is
+//! registered: exactly N points in the domain (in every dimension it is
+//! implemented in, and an error naming d in the others), deterministic from
+//! its stream, other realizations from other streams, and unbiased under its
+//! homogenization (shift on T², rotation on S², rotation and fold on H²).
+//! Then structure, pbrt's habit: one point per stratum, not only numbers.
 
 use mcvar::domain::PointSet;
+use mcvar::integrand::sphere::sphere_integrand;
+use mcvar::integrand::torus_integrand;
 use mcvar::rng::stream;
-use mcvar::sampler::{Shifted, TORUS_SAMPLERS, TorusSampler, torus_sampler};
+use mcvar::sampler::descriptor::Dims;
+use mcvar::sampler::sphere::{self, SphereDomain, SphereSampler, sphere_sampler};
+use mcvar::sampler::{Shifted, TorusSampler, torus, torus_sampler};
+use mcvar::variance::{measure, measure_sphere};
+use proptest::prelude::*;
 
-/// The shared checker: N points in [0,1)^d, same stream → same points,
-/// another realization → other points (except for the deterministic grid).
-fn check_sampler(s: &dyn TorusSampler, n: usize) {
+/// The smallest N ≥ `from` the sampler accepts (N = k^d, 12·4^d, …).
+fn valid_n(check: impl Fn(usize) -> bool, from: usize) -> usize {
+    (from..from * 64)
+        .find(|&n| check(n))
+        .expect("a valid N near the target")
+}
+
+/// The shared checker on T^d: N points in [0,1)^d, same stream → same
+/// points, another realization → other points (but for deterministic grids).
+fn check_torus(s: &dyn TorusSampler, n: usize, seed: u64) {
     let tag = s.stream_tag();
-    let a = s.sample(n, &mut stream(9, &tag, n as u64, 0)).unwrap();
+    let a = s.sample(n, &mut stream(seed, &tag, n as u64, 0)).unwrap();
     assert_eq!(a.len(), n, "{}", s.spec());
     assert_eq!(a.dim, s.dim());
     assert!(
@@ -17,29 +35,163 @@ fn check_sampler(s: &dyn TorusSampler, n: usize) {
         "{}: point outside [0,1)",
         s.spec()
     );
-    let again = s.sample(n, &mut stream(9, &tag, n as u64, 0)).unwrap();
+    let again = s.sample(n, &mut stream(seed, &tag, n as u64, 0)).unwrap();
     assert_eq!(a, again, "{}: not deterministic", s.spec());
-    let other = s.sample(n, &mut stream(9, &tag, n as u64, 1)).unwrap();
-    if s.spec() != format!("regular:dim={}", s.dim()) {
+    let other = s.sample(n, &mut stream(seed, &tag, n as u64, 1)).unwrap();
+    if !s.deterministic() {
+        assert_ne!(a, other, "{}: realizations 0 and 1 coincide", s.spec());
+    }
+}
+
+/// The same on S² or H²: unit vectors, z ≥ 0 on H².
+fn check_sphere(s: &dyn SphereSampler, n: usize, seed: u64) {
+    let tag = s.stream_tag();
+    let a: PointSet = s.sample(n, &mut stream(seed, &tag, n as u64, 0)).unwrap();
+    assert_eq!((a.len(), a.dim), (n, 3), "{}", s.spec());
+    for p in a.points() {
+        let r = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
+        assert!((r - 1.0).abs() < 1e-12, "{}: |x| = {r}", s.spec());
+        if s.domain() == SphereDomain::Hemisphere {
+            assert!(p[2] >= 0.0, "{}: z = {} below H²", s.spec(), p[2]);
+        }
+    }
+    let again = s.sample(n, &mut stream(seed, &tag, n as u64, 0)).unwrap();
+    assert_eq!(a, again, "{}: not deterministic", s.spec());
+    let other = s.sample(n, &mut stream(seed, &tag, n as u64, 1)).unwrap();
+    if s.homogeneous() || !s.deterministic_spectrum() {
         assert_ne!(a, other, "{}: realizations 0 and 1 coincide", s.spec());
     }
 }
 
 #[test]
-fn every_sampler_conforms_in_several_dimensions() {
-    for info in TORUS_SAMPLERS {
-        for (dim, n) in [(1usize, 16usize), (2, 64), (3, 27), (4, 81)] {
-            let s = match torus_sampler(info.name, dim) {
+fn every_torus_sampler_conforms_in_every_dimension() {
+    for d in torus::REGISTRY {
+        for (dim, from) in [(1usize, 16usize), (2, 64), (3, 27), (4, 81)] {
+            let s = match torus_sampler(d.name, dim) {
                 Ok(s) => s,
-                // Poisson disk and the optimizers are 2-D only, and say so.
-                Err(e) if dim != 2 && (info.name == "poisson-disk" || info.slow) => {
-                    assert!(e.to_string().contains("d = 2"), "{e}");
+                Err(e) => {
+                    // Not implemented in d: the error says which d it is.
+                    let Dims::Only(only) = d.dims else {
+                        panic!("{}: {e}", d.name)
+                    };
+                    assert_ne!(dim, only, "{}: {e}", d.name);
+                    assert!(e.to_string().contains(&format!("d = {only}")), "{e}");
                     continue;
                 }
-                Err(e) => panic!("{}: {e}", info.name),
             };
-            check_sampler(s.as_ref(), n);
-            check_sampler(&Shifted { inner: s }, n);
+            assert!(d.dims.allows(dim), "{} built in d = {dim}", d.name);
+            assert_eq!(s.name(), d.name);
+            let n = valid_n(|n| s.check_n(n).is_ok(), from);
+            check_torus(s.as_ref(), n, 9);
+            let shifted = Shifted { inner: s };
+            assert!(shifted.homogeneous(), "{}+shift", d.name);
+            check_torus(&shifted, n, 9);
+        }
+    }
+}
+
+#[test]
+fn every_sphere_sampler_conforms_on_the_sphere_and_the_hemisphere() {
+    for d in sphere::REGISTRY {
+        for (rotate, fold) in [(false, false), (true, false), (true, true)] {
+            let s = sphere_sampler(d.name, rotate, fold).unwrap();
+            assert_eq!(s.name(), d.name);
+            let n = valid_n(|n| s.check_n(n).is_ok(), 48);
+            check_sphere(s.as_ref(), n, 9);
+            if rotate {
+                assert!(s.homogeneous(), "{} is not homogeneous", s.spec());
+            }
+        }
+    }
+}
+
+proptest! {
+    // Any valid N and seed, for the fast samplers (the optimizing ones cost
+    // up to seconds per set and are checked above at fixed N).
+    #![proptest_config(ProptestConfig { cases: 24, .. ProptestConfig::default() })]
+    #[test]
+    fn fast_samplers_give_exactly_n_points_for_any_n_and_seed(
+        from in 1usize..600, seed in any::<u64>(), dim in 1usize..4,
+    ) {
+        for d in torus::REGISTRY.iter().filter(|d| !d.slow() && d.dims.allows(dim)) {
+            let s = torus_sampler(d.name, dim).unwrap();
+            let n = valid_n(|n| s.check_n(n).is_ok(), from);
+            check_torus(&Shifted { inner: s }, n, seed);
+        }
+        for d in sphere::REGISTRY.iter().filter(|d| !d.slow()) {
+            let s = sphere_sampler(d.name, true, dim == 3).unwrap();
+            let n = valid_n(|n| s.check_n(n).is_ok(), from.max(12));
+            check_sphere(s.as_ref(), n, seed);
+        }
+    }
+
+    // Keys drawn from their documented range build, and sample exactly N
+    // points or fail with an error on the key that says what was reached
+    // (dense radii cover the domain before N points: RSA jams).
+    #[test]
+    fn poisson_disk_keys_in_range_sample_or_say_why_not(rho in 0.05f64..0.95, seed in any::<u64>()) {
+        let t = torus_sampler(&format!("poisson-disk:rho={rho}"), 2).unwrap();
+        let s = sphere_sampler(&format!("poisson-disk:rho={rho}"), true, false).unwrap();
+        let outcomes = [
+            t.sample(64, &mut stream(seed, &t.stream_tag(), 64, 0)).map(|p| p.len()),
+            s.sample(48, &mut stream(seed, &s.stream_tag(), 48, 0)).map(|p| p.len()),
+        ];
+        for (o, n) in outcomes.into_iter().zip([64, 48]) {
+            match o {
+                Ok(len) => prop_assert_eq!(len, n),
+                Err(mcvar::Error::InvalidParameter { name, .. }) => {
+                    prop_assert!(rho > 0.6, "rho = {rho} failed");
+                    prop_assert_eq!(name, "sampler key poisson-disk:rho");
+                }
+                Err(e) => prop_assert!(false, "{e}"),
+            }
+        }
+        if rho <= 0.6 {
+            check_torus(t.as_ref(), 64, seed);
+            check_sphere(s.as_ref(), 48, seed);
+        }
+    }
+}
+
+/// Unbiasedness under homogenization: the mean of I_N over 400 trials lies
+/// within 4.5 standard errors of ∫F, for every sampler (torus: shifted, on the
+/// disk; S²: rotated, on the cap; H²: rotated and folded, on the cap of
+/// 45°). Sample size 400 trials per case; false-alarm rate ≈ 7e-6 per case
+/// (two-sided 4.5σ, the CLT at 400 trials), under 2e-4 over the 20 cases;
+/// seeded, so a failure reproduces.
+#[test]
+fn every_sampler_is_unbiased_under_its_homogenization() {
+    let disk = torus_integrand("disk").unwrap();
+    for d in torus::REGISTRY {
+        let s = Shifted {
+            inner: torus_sampler(d.name, 2).unwrap(),
+        };
+        let n = valid_n(|n| s.check_n(n).is_ok(), 64);
+        let m = measure(&s, disk.as_ref(), n, 400, 31).unwrap();
+        assert!(
+            m.bias.abs() < 4.5 * m.bias_se.max(1e-15),
+            "{}: bias {} ± {}",
+            s.spec(),
+            m.bias,
+            m.bias_se
+        );
+    }
+    for (domain, f) in [
+        (SphereDomain::Sphere, "cap:theta=60"),
+        (SphereDomain::Hemisphere, "cap:theta=45"),
+    ] {
+        let f = sphere_integrand(f, domain).unwrap();
+        for d in sphere::REGISTRY {
+            let s = sphere_sampler(d.name, true, domain == SphereDomain::Hemisphere).unwrap();
+            let n = valid_n(|n| s.check_n(n).is_ok(), 48);
+            let m = measure_sphere(s.as_ref(), f.as_ref(), n, 400, 31).unwrap();
+            assert!(
+                m.bias.abs() < 4.5 * m.bias_se.max(1e-15),
+                "{}: bias {} ± {}",
+                s.spec(),
+                m.bias,
+                m.bias_se
+            );
         }
     }
 }
@@ -117,7 +269,7 @@ fn shift_moves_every_point_by_one_vector() {
 
 #[test]
 fn invalid_n_is_an_error_not_a_panic() {
-    for info in TORUS_SAMPLERS {
+    for info in torus::REGISTRY {
         let s = torus_sampler(info.name, 2).unwrap();
         assert!(
             s.sample(0, &mut stream(0, "x", 0, 0)).is_err(),

@@ -116,3 +116,94 @@ fn bad_sphere_integrands_are_errors() {
         assert!(sphere_integrand(spec, domain).is_err(), "{spec}");
     }
 }
+
+/// The registry-wide harness of the sphere integrands: every descriptor of
+/// `SPHERE_INTEGRANDS` at its default keys, on S² and on H², the moment it
+/// is registered.
+/// - P_F(0) = a_00² = (∫F_e)²/(4π) (on H² the even extension's ∫ is 2∫F);
+/// - Parseval: Σ_{l=1}^{L}(2l+1)P_F(l) falls short of the stated energy by at
+///   most the integrand's own tail bound (L = 256);
+/// - ∫F and that energy against a product rule: 4096 bands uniform in θ,
+///   each of exact area, × 4096 in φ, aligned with the map's pixels (exact
+///   for a piecewise-constant map; the cap's edge errs by a third of a band,
+///   under 1e-3 of ∫F, which still catches any wrong normalization or
+///   fold).
+#[test]
+fn every_sphere_integrand_matches_quadrature_and_parseval() {
+    use mcvar::integrand::sphere::SPHERE_INTEGRANDS;
+    use std::f64::consts::PI;
+    for d in SPHERE_INTEGRANDS {
+        for domain in [SphereDomain::Sphere, SphereDomain::Hemisphere] {
+            let f = sphere_integrand(d.name, domain).unwrap();
+            assert_eq!(f.name(), d.name);
+            // Bands uniform in θ, each weighted by its exact area
+            // (cos θ_i − cos θ_{i+1})Δφ, valued at its centre: aligned with
+            // the map's 512 × 1024 pixels (4096 bands over [0, π]), so exact
+            // for a piecewise-constant map; the cap's edge falls in one band.
+            let (nt, nphi) = (4096usize, 4096usize);
+            let t_end = match domain {
+                SphereDomain::Sphere => PI,
+                SphereDomain::Hemisphere => PI / 2.0,
+            };
+            let bands = if domain == SphereDomain::Sphere {
+                nt
+            } else {
+                nt / 2
+            };
+            let (mut q1, mut q2) = (0.0f64, 0.0f64);
+            for i in 0..bands {
+                let (ta, tb) = (
+                    t_end * i as f64 / bands as f64,
+                    t_end * (i + 1) as f64 / bands as f64,
+                );
+                let t = 0.5 * (ta + tb);
+                let w = (ta.cos() - tb.cos()) * 2.0 * PI / nphi as f64;
+                let (st, ct) = t.sin_cos();
+                let (mut r1, mut r2) = (0.0, 0.0);
+                for j in 0..nphi {
+                    let phi = 2.0 * PI * (j as f64 + 0.5) / nphi as f64;
+                    let v = f.value(&[st * phi.cos(), st * phi.sin(), ct]);
+                    r1 += v;
+                    r2 += v * v;
+                }
+                q1 += r1 * w;
+                q2 += r2 * w;
+            }
+            let label = format!("{} on {domain:?}", d.name);
+            assert!(
+                (q1 - f.integral()).abs() < 1e-3 * (q2 * 4.0 * PI).sqrt(),
+                "{label}: ∫F {} vs quadrature {q1}",
+                f.integral()
+            );
+            // On H² the even extension doubles ∫F and ∫F².
+            let fold = if domain == SphereDomain::Hemisphere {
+                2.0
+            } else {
+                1.0
+            };
+            let (i_e, l2_e) = (fold * q1, fold * q2);
+            let energy = l2_e - i_e * i_e / (4.0 * PI);
+            assert!(
+                (f.spectral_energy() - energy).abs() < 1e-3 * l2_e,
+                "{label}: energy {} vs quadrature {energy}",
+                f.spectral_energy()
+            );
+            let lmax = 256;
+            let pf = f.angular_power(lmax);
+            let a00 = fold * f.integral() / (4.0 * PI).sqrt();
+            assert!(
+                (pf[0] - a00 * a00).abs() <= 1e-9 * a00 * a00,
+                "{label}: P_F(0) {} vs a_00² {}",
+                pf[0],
+                a00 * a00
+            );
+            let partial: f64 = (1..=lmax).map(|l| (2 * l + 1) as f64 * pf[l]).sum();
+            let rest = f.spectral_energy() - partial;
+            let bound = f.tail_bound(lmax);
+            assert!(
+                rest >= -1e-9 * f.spectral_energy() && rest <= bound * (1.0 + 1e-9),
+                "{label}: Parseval remainder {rest:e} against the tail bound {bound:e}"
+            );
+        }
+    }
+}

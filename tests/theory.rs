@@ -12,6 +12,27 @@ use mcvar::integrand::sphere::{SphereIntegrand, sphere_integrand};
 use mcvar::integrand::torus_integrand;
 use mcvar::sampler::sphere::{SphereDomain, sphere_sampler};
 use mcvar::sampler::torus_sampler;
+
+/// The caption bounds of Figs. 4 and 5 of the sampler named `name`, read
+/// from its descriptor.
+fn paper_bounds(space: Space, name: &str) -> Option<PaperBounds> {
+    let paper = match space {
+        Space::Torus { d: 2 } => {
+            mcvar::sampler::torus::REGISTRY
+                .iter()
+                .find(|d| d.name == name)?
+                .paper
+        }
+        Space::Sphere => {
+            mcvar::sampler::sphere::REGISTRY
+                .iter()
+                .find(|d| d.name == name)?
+                .paper
+        }
+        _ => None,
+    };
+    paper.map(|p| p())
+}
 use mcvar::spectrum::angular::AngularEstimator;
 use mcvar::spectrum::angular_mean::{AngularSpectrum, mean_angular_spectrum};
 use mcvar::spectrum::angular_model::{MeasuredAngular, WhiteAngular};
@@ -20,6 +41,7 @@ use mcvar::spectrum::{JitteredSpectrum, MeasuredSpectrum, SpectrumGrid, mean_per
 use mcvar::theory::variance::unit_sphere_area;
 use mcvar::theory::*;
 use mcvar::variance::{PredictionOptions, measure, measure_sphere, predict, predict_sphere};
+use mcvar::variance::{variance_under, variance_under_sphere_integrand};
 use std::f64::consts::PI;
 
 const T2: Space = Space::Torus { d: 2 };
@@ -469,6 +491,9 @@ fn a_smooth_integrand_keeps_its_digits_under_a_step() {
 struct Smooth;
 
 impl SphereIntegrand for Smooth {
+    fn name(&self) -> &'static str {
+        "smooth"
+    }
     fn spec(&self) -> String {
         "smooth-test".into()
     }

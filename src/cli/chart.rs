@@ -6,8 +6,8 @@ use mcvar::experiment::Progress;
 use mcvar::experiment::efficiency::{EfficiencyPlan, EfficiencyRow, run_efficiency};
 use mcvar::experiment::estimators::{EstimatorRow, run_estimators};
 use mcvar::plot::{Chart, Series, Style, write_csv, write_svg};
-use mcvar::sampler::TORUS_SAMPLERS;
-use mcvar::sampler::sphere::SPHERE_SAMPLERS;
+use mcvar::sampler::sphere::REGISTRY as SPHERE_SAMPLERS;
+use mcvar::sampler::torus::REGISTRY as TORUS_SAMPLERS;
 use mcvar::{Error, Result};
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -45,11 +45,11 @@ fn plan(quick: bool) -> EfficiencyPlan {
     EfficiencyPlan {
         torus: TORUS_SAMPLERS
             .iter()
-            .map(|s| (s.name.to_string(), cut(&torus_n, s.slow)))
+            .map(|s| (s.name.to_string(), cut(&torus_n, s.slow())))
             .collect(),
         sphere: SPHERE_SAMPLERS
             .iter()
-            .map(|s| (s.name.to_string(), cut(&sphere_n, s.slow)))
+            .map(|s| (s.name.to_string(), cut(&sphere_n, s.slow())))
             .collect(),
         trials: if quick { 100 } else { 500 },
         timing_runs: if quick { 3 } else { 5 },

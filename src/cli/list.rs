@@ -5,8 +5,9 @@ use clap::ValueEnum;
 use mcvar::Result;
 use mcvar::integrand::TORUS_INTEGRANDS;
 use mcvar::integrand::sphere::SPHERE_INTEGRANDS;
-use mcvar::sampler::TORUS_SAMPLERS;
-use mcvar::sampler::sphere::SPHERE_SAMPLERS;
+use mcvar::sampler::descriptor::Descriptor;
+use mcvar::sampler::sphere::REGISTRY as SPHERE_SAMPLERS;
+use mcvar::sampler::torus::REGISTRY as TORUS_SAMPLERS;
 use serde_json::json;
 use std::fmt::Write as _;
 
@@ -27,42 +28,64 @@ pub fn run(args: Args) -> Result<()> {
     let text = match args.format {
         Format::Json => json(&json!({
             "torus": {
-                "samplers": TORUS_SAMPLERS.iter().map(|s| json!({"name": s.name, "summary": s.summary, "valid_n": s.valid_n})).collect::<Vec<_>>(),
-                "integrands": TORUS_INTEGRANDS.iter().map(|f| json!({"name": f.name, "summary": f.summary, "keys": f.keys})).collect::<Vec<_>>(),
+                "samplers": TORUS_SAMPLERS.iter().map(sampler_json).collect::<Vec<_>>(),
+                "integrands": TORUS_INTEGRANDS.iter().map(|f| json!({"name": f.name, "summary": f.summary, "keys": f.keys_text()})).collect::<Vec<_>>(),
             },
             "sphere": {
-                "samplers": SPHERE_SAMPLERS.iter().map(|s| json!({"name": s.name, "summary": s.summary, "valid_n": s.valid_n})).collect::<Vec<_>>(),
-                "integrands": SPHERE_INTEGRANDS.iter().map(|f| json!({"name": f.name, "summary": f.summary, "keys": f.keys})).collect::<Vec<_>>(),
+                "samplers": SPHERE_SAMPLERS.iter().map(sampler_json).collect::<Vec<_>>(),
+                "integrands": SPHERE_INTEGRANDS.iter().map(|f| json!({"name": f.name, "summary": f.summary, "keys": f.keys_text()})).collect::<Vec<_>>(),
                 "hemisphere": "the same samplers, folded onto z >= 0, and integrands (cap theta <= 90, sh with even l)",
             }
         })),
         Format::Txt => {
             let mut out = String::from("torus samplers (--sampler NAME, --dim D):\n");
             for s in TORUS_SAMPLERS {
-                let _ = writeln!(out, "  {:<16} {} [{}]", s.name, s.summary, s.valid_n);
+                sampler_line(&mut out, s);
             }
             out.push_str("torus integrands on T^2 (--integrand NAME:key=value,...):\n");
             for f in TORUS_INTEGRANDS {
                 let _ = writeln!(
                     out,
                     "  {:<16} {}\n  {:<16} keys: {}",
-                    f.name, f.summary, "", f.keys
+                    f.name,
+                    f.summary,
+                    "",
+                    f.keys_text()
                 );
             }
             out.push_str("sphere and hemisphere samplers (--domain sphere|hemisphere; the hemisphere folds them onto z >= 0):\n");
             for s in SPHERE_SAMPLERS {
-                let _ = writeln!(out, "  {:<16} {} [{}]", s.name, s.summary, s.valid_n);
+                sampler_line(&mut out, s);
             }
             out.push_str("sphere and hemisphere integrands:\n");
             for f in SPHERE_INTEGRANDS {
                 let _ = writeln!(
                     out,
                     "  {:<16} {}\n  {:<16} keys: {}",
-                    f.name, f.summary, "", f.keys
+                    f.name,
+                    f.summary,
+                    "",
+                    f.keys_text()
                 );
             }
             out
         }
     };
     emit(None, &text)
+}
+
+/// A sampler in `list --format json`: name, summary, valid N, its keys.
+fn sampler_json<B>(s: &Descriptor<B>) -> serde_json::Value {
+    json!({
+        "name": s.name, "summary": s.summary, "valid_n": s.valid_n,
+        "keys": s.keys.iter().map(|k| json!({"name": k.name, "default": k.default, "allowed": k.allowed})).collect::<Vec<_>>(),
+    })
+}
+
+/// A sampler in `list`: its line, and a line of keys where it has any.
+fn sampler_line<B>(out: &mut String, s: &Descriptor<B>) {
+    let _ = writeln!(out, "  {:<16} {} [{}]", s.name, s.summary, s.valid_n);
+    if let Some(keys) = s.keys_text() {
+        let _ = writeln!(out, "  {:<16} keys: {keys}", "");
+    }
 }

@@ -1,7 +1,6 @@
 //! Argument parsing (clap) and dispatch, one file per subcommand.
 
 mod chart;
-mod figures;
 mod list;
 mod output;
 mod pointio;
@@ -11,7 +10,7 @@ mod sample;
 mod spectrum;
 mod variance;
 
-use clap::{Parser, Subcommand, ValueEnum};
+use clap::{Parser, Subcommand};
 
 /// Variance analysis for Monte Carlo integration (Pilleboue et al. 2015).
 #[derive(Parser)]
@@ -21,28 +20,7 @@ struct Cli {
     command: Command,
 }
 
-/// The integration domain.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum Domain {
-    /// The toroidal unit cube T^d.
-    Torus,
-    /// The unit sphere S².
-    Sphere,
-    /// The upper unit hemisphere H² (z ≥ 0).
-    Hemisphere,
-}
-
-impl Domain {
-    /// The spherical domain, for sphere and hemisphere.
-    pub fn spherical(self) -> Option<mcvar::sampler::sphere::SphereDomain> {
-        use mcvar::sampler::sphere::SphereDomain;
-        match self {
-            Domain::Torus => None,
-            Domain::Sphere => Some(SphereDomain::Sphere),
-            Domain::Hemisphere => Some(SphereDomain::Hemisphere),
-        }
-    }
-}
+pub use mcvar::domain::Domain;
 
 #[derive(Subcommand)]
 enum Command {

@@ -1,16 +1,17 @@
 //! `mcvar reproduce`.
 
-use super::figures::{Figure, write_figures};
 use super::output::{emit, json};
 use mcvar::experiment::cells::CellStore;
 use mcvar::experiment::cornell::{CornellStudy, full_cornell, quick_cornell, run_cornell};
+use mcvar::experiment::paper_figures::{Figure, write_figures};
+use mcvar::experiment::report::{figures_json, findings_text, report_markdown};
 use mcvar::experiment::reproduce::{
     append_csv, full_recipe, full_sphere_recipe, quick_recipe, quick_sphere_recipe,
     run_spherical_of, run_torus_of, table,
 };
 use mcvar::experiment::{Progress, Study};
-use mcvar::sampler::TORUS_SAMPLERS;
-use mcvar::sampler::sphere::SPHERE_SAMPLERS;
+use mcvar::sampler::sphere::REGISTRY as SPHERE_SAMPLERS;
+use mcvar::sampler::torus::REGISTRY as TORUS_SAMPLERS;
 use mcvar::scene::{AoMode, CornellRecipe, png::write_png, reference, render_cornell};
 use mcvar::{Error, Result};
 use std::io::Write as _;
@@ -199,55 +200,21 @@ pub fn run(a: Args) -> Result<()> {
     )?;
     let (crossings, bounds) =
         write_figures(a.which, &dir, &studies, &cornell, &recipe, &sphere_recipe)?;
-    let slopes: Vec<serde_json::Value> = studies
-        .iter()
-        .map(|s| {
-            serde_json::json!({
-                "domain": s.domain, "sampler": s.sampler, "integrand": s.integrand,
-                "slope": s.slope.map(|x| x.value), "se": s.slope.and_then(|x| x.se),
-                "theory": s.theory.and_then(|t| t.exponent()),
-            })
-        })
-        .collect();
-    let cornell_slopes: Vec<serde_json::Value> = cornell
-        .iter()
-        .map(|c| {
-            serde_json::json!({
-                "mode": c.curve.mode, "sampler": c.curve.sampler,
-                "slope": c.curve.slope.map(|x| x.value), "se": c.curve.slope.and_then(|x| x.se),
-                "theory": c.theory.and_then(|t| t.exponent()),
-            })
-        })
-        .collect();
     emit(
         Some(&dir.join("figures.json")),
-        &json(&serde_json::json!({
-            "slopes": slopes, "cornell_slopes": cornell_slopes,
-            "crossings": crossings, "bounds": bounds,
-        })),
+        &json(&figures_json(&studies, &cornell, &crossings, &bounds)),
     )?;
     let mut text = table(&studies);
     if !cornell.is_empty() {
         text.push_str(&cornell_table(&cornell));
     }
-    for c in &crossings {
-        text.push_str(&format!(
-            "crossing: {} below {} on {}: {:?} (paper: {})\n",
-            c.sampler, c.other, c.integrand, c.crossing, c.paper
-        ));
-    }
-    for b in &bounds {
-        text.push_str(&format!(
-            "bounds {} {}: ours {:?} / {:?}; paper {:?} / {:?}; measured variance inside (ours, paper's, of N): {:?}\n",
-            b.panel, b.sampler, b.ours.0, b.ours.1, b.paper.0, b.paper.1, b.inside
-        ));
-    }
+    text.push_str(&findings_text(&crossings, &bounds));
     emit(Some(&dir.join("table.txt")), &text)?;
     if a.which == Figure::All {
         let name = if a.quick { "quick" } else { "full" };
         emit(
             Some(&dir.join("report.md")),
-            &super::figures::report_markdown(
+            &report_markdown(
                 name,
                 &studies,
                 &cornell,

@@ -12,7 +12,6 @@
 //! keeps every f64 exactly (shortest round-trip representation). Files are
 //! written under a temporary name and renamed.
 
-use super::study::{Recipe, Row};
 use crate::rng::fnv1a64;
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -59,45 +58,16 @@ impl CellStore {
         )
     }
 
-    fn key(recipe: &Recipe, label: &str, n: usize) -> String {
-        format!(
-            "mcvar {} cell-format {CELL_FORMAT} | {label} | N={n} | seed={} trials={} dim={} \
-             predict={:?} prediction={:?} spectrum_realizations={} spectrum_max_freq={} \
-             spectrum_seed={} spectrum_lmax={:?}",
-            env!("CARGO_PKG_VERSION"),
-            recipe.seed,
-            recipe.trials,
-            recipe.dim,
-            recipe.predict,
-            recipe.prediction,
-            recipe.spectrum_realizations,
-            recipe.spectrum_max_freq,
-            recipe.spectrum_seed,
-            recipe.spectrum_lmax,
-        )
-    }
-
     fn path(&self, key: &str) -> PathBuf {
         self.dir
             .join(format!("{:016x}.json", fnv1a64(key.as_bytes())))
     }
 
-    /// The row of a cell, from disk when it is there, else from `make`
-    /// (and then saved).
-    pub fn row(
-        &self,
-        recipe: &Recipe,
-        label: &str,
-        n: usize,
-        make: impl FnOnce() -> crate::Result<Row>,
-    ) -> crate::Result<Row> {
-        self.value(&Self::key(recipe, label, n), make)
-    }
-
     /// Any deterministic value under a caller-made `key` (which must name
     /// every parameter the value depends on; the mcvar version and the cell
     /// format are added here), from disk when it is there, else from `make`
-    /// (and then saved). The Cornell box's MSE rows use it.
+    /// (and then saved). A study's rows use it under [`super::Recipe::cell_key`],
+    /// the Cornell box's MSE rows under their own.
     pub fn value<T: serde::Serialize + serde::de::DeserializeOwned + Clone>(
         &self,
         key: &str,

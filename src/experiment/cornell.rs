@@ -9,10 +9,12 @@
 
 use super::cells::CellStore;
 use super::progress::Progress;
+use crate::error::Error;
 use crate::error::Result;
-use crate::sampler::sphere::{SPHERE_SAMPLERS, sphere_sampler};
-use crate::scene::{AoMode, CornellCurve, CornellRecipe, cornell_convergence};
+use crate::sampler::sphere::{REGISTRY as SPHERE_SAMPLERS, sphere_sampler};
+use crate::scene::{AoMode, CornellRecipe, MseRow, cornell_mse};
 use crate::theory::{IntegrandClass, Rate, variance_rate};
+use crate::variance::slope::{Slope, fit_slope};
 use serde::Serialize;
 use std::fmt::Write as _;
 
@@ -32,8 +34,71 @@ pub struct CornellStudy {
     /// The curve.
     #[serde(flatten)]
     pub curve: CornellCurve,
+    /// The sampler's descriptor name: the typed handle the golden test and
+    /// the figures find its descriptor by.
+    #[serde(skip)]
+    pub sampler_name: &'static str,
     /// The rate of the sampler's profile on a worst-case integrand.
     pub theory: Option<Rate>,
+}
+
+/// A sampler's curve.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CornellCurve {
+    /// The sampler spec.
+    pub sampler: String,
+    /// `sphere` or `hemisphere`.
+    pub mode: &'static str,
+    /// One row per N.
+    pub rows: Vec<MseRow>,
+    /// log MSE against log N, when two or more rows have MSE > 0.
+    pub slope: Option<Slope>,
+}
+
+/// The curve of `spec` over `ns` in `mode`, with one progress line per N.
+/// With `cells`, every finished row is kept on disk and read back by a
+/// later run (an interrupted `reproduce` resumes; see `experiment::cells`).
+pub fn cornell_convergence(
+    spec: &str,
+    mode: AoMode,
+    ns: &[usize],
+    recipe: &CornellRecipe,
+    progress: Option<&Progress>,
+    cells: Option<&CellStore>,
+) -> Result<CornellCurve> {
+    if ns.is_empty() {
+        return Err(Error::param("--n", "an empty list", "at least one N"));
+    }
+    let mut rows = Vec::with_capacity(ns.len());
+    for &n in ns {
+        let make = || cornell_mse(spec, mode, n, recipe);
+        let row = match cells {
+            Some(c) => c.value(
+                &format!("cornell-ao | {spec} | {} | N={n} | {recipe:?}", mode.name()),
+                make,
+            )?,
+            None => make()?,
+        };
+        if let Some(p) = progress {
+            p.note(&format!(
+                "cornell {spec} {} N={n}: MSE {:.3e} ± {:.1e} ({:.2} s)",
+                mode.name(),
+                row.mse,
+                row.se,
+                row.seconds
+            ));
+        }
+        rows.push(row);
+    }
+    let n: Vec<f64> = rows.iter().map(|r| r.n as f64).collect();
+    let v: Vec<f64> = rows.iter().map(|r| r.mse).collect();
+    let se: Vec<f64> = rows.iter().map(|r| r.se).collect();
+    Ok(CornellCurve {
+        sampler: spec.to_string(),
+        mode: mode.name(),
+        rows,
+        slope: fit_slope(&n, &v, &se),
+    })
 }
 
 /// Every sphere sampler that `keep` accepts, in both modes (sphere first).
@@ -51,7 +116,11 @@ pub fn run_cornell(
             let theory = sphere_sampler(s.name, true, false)?
                 .profile()
                 .map(|p| variance_rate(p, IntegrandClass::WorstCase, 2));
-            out.push(CornellStudy { curve, theory });
+            out.push(CornellStudy {
+                curve,
+                sampler_name: s.name,
+                theory,
+            });
         }
     }
     Ok(out)

@@ -226,7 +226,9 @@ mod tests {
 
     fn study(name: &str, var: &[(usize, f64)]) -> Study {
         Study {
-            domain: "torus".into(),
+            domain: crate::domain::Domain::Torus,
+            sampler_name: "test",
+            integrand_name: "f",
             sampler: name.into(),
             integrand: "f".into(),
             homogeneous: true,

@@ -6,7 +6,9 @@ pub mod cornell;
 pub mod efficiency;
 pub mod estimators;
 pub mod figures;
+pub mod paper_figures;
 pub mod progress;
+pub mod report;
 pub mod reproduce;
 pub mod study;
 

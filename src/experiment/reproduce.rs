@@ -5,8 +5,8 @@ use super::{PredictMode, Progress, Recipe, Schedule, Study, run_study};
 use crate::error::{Error, Result};
 use crate::integrand::TORUS_INTEGRANDS;
 use crate::integrand::sphere::SPHERE_INTEGRANDS;
-use crate::sampler::TORUS_SAMPLERS;
-use crate::sampler::sphere::{SPHERE_SAMPLERS, SphereDomain};
+use crate::sampler::sphere::{REGISTRY as SPHERE_SAMPLERS, SphereDomain};
+use crate::sampler::torus::REGISTRY as TORUS_SAMPLERS;
 use crate::theory::Rate;
 use std::fmt::Write as _;
 use std::io::Write as _;
@@ -109,7 +109,7 @@ pub fn run_spherical_of(
                     s.name,
                     f.name,
                     domain,
-                    &recipe.for_sampler(s.slow),
+                    &recipe.for_sampler(s.slow()),
                     progress,
                 )?;
                 each(&study)?;
@@ -140,7 +140,7 @@ pub fn run_torus_of(
     let mut studies = Vec::new();
     for s in TORUS_SAMPLERS.iter().filter(|s| keep(s.name)) {
         for f in TORUS_INTEGRANDS {
-            let study = run_study(s.name, f.name, &recipe.for_sampler(s.slow), progress)?;
+            let study = run_study(s.name, f.name, &recipe.for_sampler(s.slow()), progress)?;
             each(&study)?;
             studies.push(study);
         }

@@ -2,6 +2,7 @@
 //! measured variance beside predicted variance (E–10), and the fitted slope.
 
 use super::Progress;
+use crate::domain::Domain;
 use crate::error::{Error, Result};
 use crate::integrand::sphere::{SphereIntegrand, sphere_integrand};
 use crate::integrand::{TorusIntegrand, torus_integrand};
@@ -81,6 +82,25 @@ pub struct Schedule {
 }
 
 impl Recipe {
+    /// The key of one (sampler on integrand, N) cell of a study under this
+    /// recipe: every parameter its row depends on (see [`super::cells`]).
+    pub fn cell_key(&self, label: &str, n: usize) -> String {
+        format!(
+            "{label} | N={n} | seed={} trials={} dim={} \
+             predict={:?} prediction={:?} spectrum_realizations={} spectrum_max_freq={} \
+             spectrum_seed={} spectrum_lmax={:?}",
+            self.seed,
+            self.trials,
+            self.dim,
+            self.predict,
+            self.prediction,
+            self.spectrum_realizations,
+            self.spectrum_max_freq,
+            self.spectrum_seed,
+            self.spectrum_lmax,
+        )
+    }
+
     /// The recipe for a sampler: this one, or for a slow sampler the slow schedule.
     pub fn for_sampler(&self, slow: bool) -> Recipe {
         match (&self.slow, slow) {
@@ -180,8 +200,15 @@ impl Row {
 /// A convergence study's results.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Study {
-    /// `torus`, `sphere` or `hemisphere`.
-    pub domain: String,
+    /// Where it ran.
+    pub domain: Domain,
+    /// The sampler's descriptor name ([`TorusSampler::name`]): the typed
+    /// handle figures and the report find a study by.
+    #[serde(skip)]
+    pub sampler_name: &'static str,
+    /// The integrand's descriptor name ([`TorusIntegrand::name`]).
+    #[serde(skip)]
+    pub integrand_name: &'static str,
     /// The sampler's canonical spec (`+shift` when homogenized).
     pub sampler: String,
     /// The integrand's canonical spec.
@@ -271,9 +298,9 @@ pub fn run_study_with(
         .profile()
         .map(|p| variance_rate(p, f.class(), sampler.dim()));
     Ok(finish_study(
-        "torus",
-        sampler.spec(),
-        f.spec(),
+        Domain::Torus,
+        (sampler.name(), sampler.spec()),
+        (f.name(), f.spec()),
         sampler.homogeneous(),
         f.integral(),
         rows,
@@ -388,14 +415,10 @@ pub fn run_sphere_study_with(
         },
     )?;
     let rows = with_rare_hits(rows, f.concentration(), recipe.trials);
-    let domain = match f.domain() {
-        SphereDomain::Sphere => "sphere",
-        SphereDomain::Hemisphere => "hemisphere",
-    };
     Ok(finish_study(
-        domain,
-        sampler.spec(),
-        f.spec(),
+        f.domain().into(),
+        (sampler.name(), sampler.spec()),
+        (f.name(), f.spec()),
         sampler.homogeneous(),
         f.integral(),
         rows,
@@ -420,9 +443,9 @@ fn with_rare_hits(
 
 #[allow(clippy::too_many_arguments)]
 fn finish_study(
-    domain: &str,
-    sampler: String,
-    integrand: String,
+    domain: Domain,
+    (sampler_name, sampler): (&'static str, String),
+    (integrand_name, integrand): (&'static str, String),
     homogeneous: bool,
     exact_integral: f64,
     rows: Vec<Row>,
@@ -466,7 +489,9 @@ fn finish_study(
         None
     };
     Study {
-        domain: domain.to_string(),
+        domain,
+        sampler_name,
+        integrand_name,
         sampler,
         integrand,
         homogeneous,
@@ -511,7 +536,7 @@ fn rows_over(
         .n
         .iter()
         .map(|&n| match &recipe.cells {
-            Some(store) => store.row(recipe, label, n, || {
+            Some(store) => store.value(&recipe.cell_key(label, n), || {
                 progress.note(&format!("{label}: N = {n}, {} trials", recipe.trials));
                 row(n)
             }),

@@ -5,7 +5,7 @@ pub mod sphere;
 pub mod torus;
 
 use crate::error::{Error, Result};
-use crate::params::Spec;
+use crate::params::{Key, Spec, key_names};
 use crate::theory::IntegrandClass;
 pub use envelope::Envelope;
 
@@ -97,6 +97,9 @@ pub trait TorusIntegrand: Send + Sync {
     fn spec(&self) -> String;
     /// The dimension d.
     fn dim(&self) -> usize;
+    /// The name of its descriptor (`disk`): the typed handle by which
+    /// studies and figures find it.
+    fn name(&self) -> &'static str;
     /// F(x), x ∈ [0, 1)^d.
     fn value(&self, x: &[f64]) -> f64;
     /// ∫F = F̂(0), exact.
@@ -121,65 +124,54 @@ pub trait TorusIntegrand: Send + Sync {
     }
 }
 
-/// What `mcvar list` prints about an integrand.
-pub struct IntegrandInfo {
+/// What an integrand is, written once in its own file: name, summary,
+/// keys, and how to build it from a spec. `mcvar list`, the recipes and the
+/// registry-wide tests read it; nothing else matches on its name.
+#[derive(Debug, Clone, Copy)]
+pub struct IntegrandDescriptor<B> {
     /// The name used on the command line.
     pub name: &'static str,
     /// One line on what it is.
     pub summary: &'static str,
     /// Its keys with their defaults.
-    pub keys: &'static str,
+    pub keys: &'static [Key],
+    /// Builds it from a spec whose name is this one; reads (and checks) its
+    /// keys. The registry rejects keys it did not read.
+    pub build: B,
 }
 
-/// The torus integrands, in the order `mcvar list` shows them.
-pub const TORUS_INTEGRANDS: &[IntegrandInfo] = &[
-    IntegrandInfo {
-        name: "disk",
-        summary: "indicator of a disk of radius r centred at (cx, cy); F^ from r J1(2 pi r |w|)/|w|",
-        keys: "r=0.25 (0 < r <= 0.5), cx=0.5, cy=0.5",
-    },
-    IntegrandInfo {
-        name: "gaussian",
-        summary: "periodic Gaussian of unit mass, width sigma, centred at (cx, cy); F^ = exp(-2 pi^2 sigma^2 |w|^2)",
-        keys: "sigma=0.25 (sigma > 0), cx=0.5, cy=0.5",
-    },
-    IntegrandInfo {
-        name: "image",
-        summary: "luminance of an HDR image as pixels on T^2 (top row = largest y); F^ = DFT x sinc",
-        keys: "path=builtin:venice_sunset_1k.hdr (a .hdr or .exr file; no ',' in the path)",
-    },
+impl<B> IntegrandDescriptor<B> {
+    /// `k=default (allowed), ...`.
+    pub fn keys_text(&self) -> String {
+        crate::params::keys_text(self.keys)
+    }
+}
+
+/// A torus integrand's descriptor.
+pub type TorusIntegrandDescriptor =
+    IntegrandDescriptor<fn(&mut Spec) -> Result<Box<dyn TorusIntegrand>>>;
+
+/// The torus integrands, in the order `mcvar list`, the recipes and the
+/// report show them. A new integrand is a file in torus/ and one line here.
+pub const TORUS_INTEGRANDS: &[TorusIntegrandDescriptor] = &[
+    torus::disk::DESCRIPTOR,
+    torus::gaussian::DESCRIPTOR,
+    torus::image::DESCRIPTOR,
 ];
 
 /// Builds a torus integrand from a `NAME[:key=value,...]` spec.
 pub fn torus_integrand(text: &str) -> Result<Box<dyn TorusIntegrand>> {
     let mut spec = Spec::parse("integrand", text)?;
-    let f: Box<dyn TorusIntegrand> = match spec.name.as_str() {
-        "disk" => {
-            let r = spec.f64("r", 0.25)?;
-            let c = [spec.f64("cx", 0.5)?, spec.f64("cy", 0.5)?];
-            spec.finish(&["r", "cx", "cy"])?;
-            Box::new(torus::Disk::new(r, c)?)
-        }
-        "gaussian" => {
-            let sigma = spec.f64("sigma", 0.25)?;
-            let c = [spec.f64("cx", 0.5)?, spec.f64("cy", 0.5)?];
-            spec.finish(&["sigma", "cx", "cy"])?;
-            Box::new(torus::Gaussian::new(sigma, c)?)
-        }
-        "image" => {
-            let path = spec.string("path", crate::io::BUILTIN_NAME)?;
-            spec.finish(&["path"])?;
-            Box::new(torus::Image::load(&path).map_err(|e| e.in_key("integrand key image:path"))?)
-        }
-        other => {
-            let names: Vec<&str> = TORUS_INTEGRANDS.iter().map(|s| s.name).collect();
-            return Err(Error::param(
-                "integrand",
-                other,
-                format!("one of {}", names.join(", ")),
-            ));
-        }
+    let Some(d) = TORUS_INTEGRANDS.iter().find(|d| d.name == spec.name) else {
+        let names: Vec<&str> = TORUS_INTEGRANDS.iter().map(|s| s.name).collect();
+        return Err(Error::param(
+            "integrand",
+            &spec.name,
+            format!("one of {}", names.join(", ")),
+        ));
     };
+    let f = (d.build)(&mut spec)?;
+    spec.finish(&key_names(d.keys))?;
     Ok(f)
 }
 

@@ -4,3 +4,10 @@
 pub mod hdr;
 
 pub use hdr::{BUILTIN, BUILTIN_NAME, HdrImage, decode, load_image};
+
+/// The key `path` of the image integrands (T²'s `image`, S²'s `envmap`).
+pub const PATH_KEY: crate::params::Key = crate::params::Key {
+    name: "path",
+    default: "builtin:venice_sunset_1k.hdr",
+    allowed: "a .hdr or .exr file; no ',' in the path",
+};

@@ -21,6 +21,9 @@ pub struct Shifted<S> {
 }
 
 impl<S: TorusSampler> TorusSampler for Shifted<S> {
+    fn name(&self) -> &'static str {
+        self.inner.name()
+    }
     fn spec(&self) -> String {
         format!("{}+shift", self.inner.spec())
     }
@@ -51,6 +54,12 @@ impl<S: TorusSampler> TorusSampler for Shifted<S> {
 }
 
 impl TorusSampler for Box<dyn TorusSampler> {
+    fn deterministic(&self) -> bool {
+        (**self).deterministic()
+    }
+    fn name(&self) -> &'static str {
+        (**self).name()
+    }
     fn spec(&self) -> String {
         (**self).spec()
     }

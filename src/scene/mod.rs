@@ -3,15 +3,15 @@
 //! jittered reference, the MSE convergence of Fig. 6(f), and PNG output.
 
 pub mod ao;
-pub mod convergence;
 pub mod cornell;
+pub mod mse;
 pub mod png;
 pub mod raycast;
 pub mod reference;
 pub mod render;
 pub mod vec3;
 
-pub use convergence::{CornellCurve, MseRow, cornell_convergence, cornell_mse, image_mse};
 pub use cornell::{Camera, cornell_scene, from_text};
+pub use mse::{MseRow, cornell_mse, image_mse};
 pub use reference::reference;
 pub use render::{AoImage, AoMode, CornellRecipe, render_cornell};

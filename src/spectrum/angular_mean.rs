@@ -5,8 +5,6 @@
 use super::angular::{AngularEstimator, angular_spectrum, hemisphere_from_folded};
 use crate::domain::PointSet;
 use crate::error::{Error, Result};
-use crate::rng::stream;
-use crate::sampler::sphere::{SphereDomain, SphereSampler};
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -87,24 +85,36 @@ fn mean_over(
     })
 }
 
+/// What a mean angular spectrum needs of a point process on S² or H²:
+/// which N it accepts, whether it lives on H², and realization r at N.
+/// Every [`crate::sampler::sphere::SphereSampler`] is one; the trait keeps
+/// this module below the samplers in the layering.
+pub trait SpherePoints: Sync {
+    /// Checks that N is valid.
+    fn check_points(&self, n: usize) -> Result<()>;
+    /// True on the hemisphere (its even extension has even degrees only).
+    fn on_hemisphere(&self) -> bool;
+    /// Realization r of N unit vectors under `seed`.
+    fn realization(&self, n: usize, seed: u64, r: u64) -> Result<PointSet>;
+}
+
 /// The mean angular spectrum over realizations 0..m of `sampler` at N = n.
 pub fn mean_angular_spectrum(
-    sampler: &dyn SphereSampler,
+    sampler: &(impl SpherePoints + ?Sized),
     n: usize,
     m: usize,
     seed: u64,
     lmax: usize,
     est: AngularEstimator,
 ) -> Result<AngularSpectrum> {
-    sampler.check_n(n)?;
+    sampler.check_points(n)?;
     check_lmax(lmax)?;
     if m == 0 {
         return Err(Error::param("--realizations", 0, "at least 1"));
     }
-    let tag = sampler.stream_tag();
-    let hemi = sampler.domain() == SphereDomain::Hemisphere;
+    let hemi = sampler.on_hemisphere();
     mean_over(n, m, lmax, hemi, est, |r| {
-        sampler.sample(n, &mut stream(seed, &tag, n as u64, r as u64))
+        sampler.realization(n, seed, r as u64)
     })
 }
 

@@ -7,8 +7,6 @@ use super::SpectrumGrid;
 use super::estimator::{Estimator, PeriodogramPlan};
 use crate::domain::PointSet;
 use crate::error::{Error, Result};
-use crate::rng::stream;
-use crate::sampler::TorusSampler;
 use rayon::prelude::*;
 
 /// Realizations per parallel task. Tasks are summed in index order, so the
@@ -39,10 +37,24 @@ pub fn check_grid(dim: usize, k: u64) -> Result<()> {
     Ok(())
 }
 
+/// What a mean periodogram needs of a point process on T^d: its dimension,
+/// which N it accepts, and realization r at N. Every
+/// [`crate::sampler::TorusSampler`] is one (realization r drawn from
+/// `stream(seed, stream_tag, n, r)`); the trait keeps this module below the
+/// samplers in the layering.
+pub trait TorusPoints: Sync {
+    /// The dimension d.
+    fn points_dim(&self) -> usize;
+    /// Checks that N is valid.
+    fn check_points(&self, n: usize) -> Result<()>;
+    /// Realization r of N points under `seed`.
+    fn realization(&self, n: usize, seed: u64, r: u64) -> Result<PointSet>;
+}
+
 /// The mean periodogram ⟨P_S(ω)⟩ on ‖ω‖∞ ≤ k over realizations 0..m of `sampler`
 /// at N = n, realization r drawn from `stream(seed, sampler.stream_tag(), n, r)`.
 pub fn mean_periodogram(
-    sampler: &dyn TorusSampler,
+    sampler: &(impl TorusPoints + ?Sized),
     n: usize,
     m: usize,
     seed: u64,
@@ -54,7 +66,7 @@ pub fn mean_periodogram(
 /// [`mean_periodogram`] by the given estimator. With [`Estimator::Exact`] it
 /// is [`mean_periodogram`], bit for bit.
 pub fn mean_periodogram_est(
-    sampler: &dyn TorusSampler,
+    sampler: &(impl TorusPoints + ?Sized),
     n: usize,
     m: usize,
     seed: u64,
@@ -137,7 +149,7 @@ fn mean_over_with(
 
 /// [`mean_periodogram`], and `each(P_r)` for every realization in order.
 pub fn mean_periodogram_with(
-    sampler: &dyn TorusSampler,
+    sampler: &(impl TorusPoints + ?Sized),
     n: usize,
     m: usize,
     seed: u64,
@@ -149,7 +161,7 @@ pub fn mean_periodogram_with(
 
 /// [`mean_periodogram_with`] by the given estimator.
 pub fn mean_periodogram_with_est(
-    sampler: &dyn TorusSampler,
+    sampler: &(impl TorusPoints + ?Sized),
     n: usize,
     m: usize,
     seed: u64,
@@ -157,19 +169,18 @@ pub fn mean_periodogram_with_est(
     estimator: Estimator,
     each: impl Fn(&SpectrumGrid) -> f64 + Sync,
 ) -> Result<(SpectrumGrid, Vec<f64>)> {
-    sampler.check_n(n)?;
+    sampler.check_points(n)?;
     if m == 0 {
         return Err(Error::param("--realizations", 0, "at least 1"));
     }
-    check_grid(sampler.dim(), k)?;
-    let tag = sampler.stream_tag();
+    check_grid(sampler.points_dim(), k)?;
     mean_over_with(
-        sampler.dim(),
+        sampler.points_dim(),
         k,
         n,
         m,
         estimator,
-        |r| sampler.sample(n, &mut stream(seed, &tag, n as u64, r as u64)),
+        |r| sampler.realization(n, seed, r as u64),
         each,
     )
 }

@@ -32,7 +32,6 @@ use crate::error::{Error, Result};
 use crate::spectrum::angular_mean::AngularSpectrum;
 use crate::spectrum::radial::RadialBin;
 use serde::Serialize;
-use std::f64::consts::PI;
 
 /// The family of a bound.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -348,49 +347,15 @@ pub struct PaperBounds {
     pub approximation: bool,
 }
 
-/// The paper's bound parameters for a sampler named as in mcvar's registry,
-/// on T² (Fig. 4) or S² (Fig. 5); None for other samplers and spaces.
-/// - T²: `jittered` 4(a), `poisson-disk` 4(d), `fpo` (Schlömer et al.) 4(g),
-///   `bnot` (de Goes et al.) 4(j), `step` (Heck et al.) 4(m);
-/// - S²: `white` 5(a), `healpix-jittered` 5(d), `poisson-disk` 5(g),
-///   `ccvt` 5(j). The captions give α = 1 and α = √2.75 for the constant
-///   bounds of 5(a) and 5(g): α only scales Fig. 5's axis and does not enter
-///   a constant profile, so it is dropped.
-pub fn paper_bounds(space: Space, sampler: &str) -> Option<PaperBounds> {
-    let c = SpectralProfile::constant;
-    let r = SpectralProfile::ramp;
-    let q = SpectralProfile::sphere_quadratic;
-    let b = |panel, lower, upper| {
-        Some(PaperBounds {
+impl PaperBounds {
+    /// The bounds of a panel (not an approximation).
+    pub fn new(panel: &'static str, lower: SpectralProfile, upper: SpectralProfile) -> Self {
+        PaperBounds {
             panel,
             lower,
             upper,
             approximation: false,
-        })
-    };
-    match (space, sampler) {
-        (Space::Torus { d: 2 }, "jittered") => b(
-            "4(a)",
-            r(3f64.sqrt() / PI, 0.5, 2.0),
-            r(3f64.sqrt() / PI, 1.0, 2.0),
-        ),
-        (Space::Torus { d: 2 }, "poisson-disk") => b("4(d)", c(1.0 / 20.0), c(1.75)),
-        (Space::Torus { d: 2 }, "fpo") => b("4(g)", c(0.006935), c(3.78)),
-        (Space::Torus { d: 2 }, "bnot") => b("4(j)", r(3.5, 0.3, 4.0), r(1.0, 3.0, 4.0)),
-        (Space::Torus { d: 2 }, "step") => {
-            let s = SpectralProfile::step(1.0 / PI.sqrt(), 1.0);
-            Some(PaperBounds {
-                panel: "4(m)",
-                lower: s,
-                upper: s,
-                approximation: true,
-            })
         }
-        (Space::Sphere, "white") => b("5(a)", c(0.7), c(1.3)),
-        (Space::Sphere, "healpix-jittered") => b("5(d)", q(0.6f64.sqrt(), 0.4), q(0.2, 1.0)),
-        (Space::Sphere, "poisson-disk") => b("5(g)", c(0.055), c(1.8)),
-        (Space::Sphere, "ccvt") => b("5(j)", q(2.85f64.sqrt(), 0.05), q(0.05f64.sqrt(), 2.0)),
-        _ => None,
     }
 }
 
@@ -612,20 +577,5 @@ mod tests {
         for nu in [1.0, 64.0, 200.0, 1e4] {
             assert!(b.lower.eval(nu, n, m.space) <= 1.0 + 1e-12);
         }
-    }
-
-    #[test]
-    fn paper_table_is_complete() {
-        let t2 = Space::Torus { d: 2 };
-        for s in ["jittered", "poisson-disk", "fpo", "bnot", "step"] {
-            assert!(paper_bounds(t2, s).is_some(), "{s}");
-        }
-        for s in ["white", "healpix-jittered", "poisson-disk", "ccvt"] {
-            assert!(paper_bounds(Space::Sphere, s).is_some(), "{s}");
-        }
-        assert!(paper_bounds(t2, "white").is_none());
-        assert!(paper_bounds(Space::Torus { d: 3 }, "jittered").is_none());
-        let j = paper_bounds(t2, "jittered").unwrap();
-        assert_eq!(j.upper.alpha(), Some(3f64.sqrt() / PI));
     }
 }

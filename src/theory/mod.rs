@@ -7,10 +7,9 @@ pub mod profile;
 pub mod rates;
 pub mod variance;
 
-pub use bounds::{Bounds, Family, MeasuredProfile, PaperBounds, fit_bounds, paper_bounds};
+pub use bounds::{Bounds, Family, MeasuredProfile, PaperBounds, fit_bounds};
 pub use profile::{Space, SpectralProfile};
 pub use rates::{IntegrandClass, Profile, Rate, variance_rate};
 pub use variance::{
-    ModelIntegrand, loglog_slope, model_variance, variance_under, variance_under_sphere,
-    variance_under_sphere_integrand, variance_under_torus,
+    ModelIntegrand, loglog_slope, model_variance, variance_under_sphere, variance_under_torus,
 };

@@ -44,10 +44,6 @@
 
 use super::profile::{Space, SpectralProfile};
 use crate::error::{Error, Result};
-use crate::integrand::TorusIntegrand;
-use crate::integrand::envelope::tail_rho_min;
-use crate::integrand::sphere::SphereIntegrand;
-use crate::sampler::sphere::SphereDomain;
 use crate::special::quadrature::gauss_legendre;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -273,7 +269,7 @@ pub fn integrate(g: &dyn Fn(f64) -> f64, a: f64, b: f64) -> f64 {
 
 /// The sums over the ball 0 < |ω|² ≤ r2max: (Σ P̆ P_F, Σ P_F). Rows run in
 /// parallel and are added in order (deterministic).
-fn ball_sums(
+pub(crate) fn ball_sums(
     profile: &SpectralProfile,
     n: f64,
     d: usize,
@@ -352,41 +348,7 @@ pub fn variance_under_torus(
 
 /// The energy fraction below which the subtraction energy − Σ_ball P_F is
 /// replaced by a direct sum (it would keep fewer than ~13 of 16 digits).
-const CANCELLATION: f64 = 1e-3;
-
-/// [`variance_under_torus`] with a [`TorusIntegrand`]'s exact spectrum
-/// (`TorusIntegrand::power`) and energy ∫|F|² − (∫F)². When less than 1e-3
-/// of the energy lies beyond the edge (d = 2), that part is summed directly
-/// over e < |ω|, ‖ω‖∞ ≤ K, K doubling until the integrand's envelope bounds
-/// the rest by 1e-15 of the whole sum ([`Envelope::lattice_tail`]; K ≤ 4096):
-/// so a Gaussian under a step keeps its digits down to the underflow of |F̂|².
-///
-/// [`Envelope::lattice_tail`]: crate::integrand::Envelope::lattice_tail
-pub fn variance_under(profile: &SpectralProfile, n: f64, f: &dyn TorusIntegrand) -> f64 {
-    let d = f.dim();
-    let energy = f.l2_norm_sq() - f.integral().powi(2);
-    let power = |w: &[i64]| f.power(w);
-    let e = profile.edge(n, Space::Torus { d });
-    let r2max = (e * e).floor() as i64;
-    let (inside, in_energy) = ball_sums(profile, n, d, &power, 0, r2max, i64::MAX);
-    let mut outside = (energy - in_energy).max(0.0);
-    if d == 2 && outside < CANCELLATION * energy {
-        let mut k = e.ceil() as i64 + 4;
-        loop {
-            let r2_all = 2 * k * k;
-            let (_, direct) = ball_sums(profile, n, d, &power, r2max, r2_all, k);
-            let ku = k as u64;
-            let rest = f.envelope(tail_rho_min(1, ku)).lattice_tail(1, ku);
-            let g = profile.gamma();
-            if g * rest <= 1e-15 * (inside + g * direct) || k >= 4096 {
-                outside = direct;
-                break;
-            }
-            k *= 2;
-        }
-    }
-    (inside + profile.gamma() * outside) / n
-}
+pub(crate) const CANCELLATION: f64 = 1e-3;
 
 /// Var(I_N) = (4π/N) Σ_{l≥1} (2l+1) P̆(l; N) P_F(l) (S–24 with the profile
 /// for P̆_S), from an angular spectrum `power` = P_F(l), l = 0..=L, with L at
@@ -418,47 +380,6 @@ pub fn variance_under_sphere(
 /// the constant profile).
 pub fn sphere_degrees_needed(profile: &SpectralProfile, n: f64) -> usize {
     profile.edge(n, Space::Sphere).ceil() as usize
-}
-
-/// [`variance_under_sphere`] with a [`SphereIntegrand`]'s exact spectrum,
-/// to L = max(⌈edge⌉, 1), and the tail E − Σ_{l≤L}(2l+1)P_F(l) from its
-/// exact energy E (0 beyond a band limit ≤ L). When that tail is under 1e-3
-/// of E, where the subtraction would lose digits, the spectrum is instead
-/// summed directly to L' = 2L, 4L, … (at most 4096) until the integrand's
-/// tail bound beyond L' is under 1e-15 of the directly summed tail.
-/// Only on S² (the profiles of Fig. 5 are sphere spectra).
-pub fn variance_under_sphere_integrand(
-    profile: &SpectralProfile,
-    n: f64,
-    f: &dyn SphereIntegrand,
-) -> Result<f64> {
-    if f.domain() != SphereDomain::Sphere {
-        return Err(Error::param(
-            "integrand",
-            f.spec(),
-            "an integrand on S² (profile bounds are not defined on H²)",
-        ));
-    }
-    let energy = f.spectral_energy();
-    let l = sphere_degrees_needed(profile, n).max(1);
-    let power = f.angular_power(l);
-    if f.band_limit().is_some_and(|b| b <= l) {
-        return variance_under_sphere(profile, n, &power, 0.0);
-    }
-    let partial: f64 = (1..=l).map(|d| (2 * d + 1) as f64 * power[d]).sum();
-    let tail = (energy - partial).max(0.0);
-    if tail >= CANCELLATION * energy {
-        return variance_under_sphere(profile, n, &power, tail);
-    }
-    let mut big = 2 * l;
-    loop {
-        let power = f.angular_power(big);
-        let direct: f64 = (l + 1..=big).map(|d| (2 * d + 1) as f64 * power[d]).sum();
-        if f.tail_bound(big) <= 1e-15 * direct || big >= 4096 {
-            return variance_under_sphere(profile, n, &power, 0.0);
-        }
-        big *= 2;
-    }
 }
 
 /// The log-log slope of `v` at N: the secant over the decade centred at N,

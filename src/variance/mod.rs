@@ -5,9 +5,11 @@ pub mod moments;
 pub mod predict;
 pub mod predict_sphere;
 pub mod slope;
+pub mod under_profile;
 
 pub use estimate::{Measurement, measure, measure_sphere};
 pub use moments::Moments;
 pub use predict::{Prediction, PredictionOptions, predict};
 pub use predict_sphere::predict_sphere;
 pub use slope::{Slope, fit_slope};
+pub use under_profile::{variance_under, variance_under_sphere_integrand};

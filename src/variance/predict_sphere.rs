@@ -13,9 +13,9 @@
 //! and the truncation bound is (c/N)·sup_{l>L}|P̆_S − plateau|·tail_F(L).
 
 use super::{Moments, Prediction};
+use crate::domain::SphereDomain;
 use crate::error::{Error, Result};
 use crate::integrand::sphere::SphereIntegrand;
-use crate::sampler::sphere::SphereDomain;
 use crate::spectrum::angular_model::AngularModel;
 use std::f64::consts::PI;
 

@@ -1,8 +1,10 @@
 //! The spherical cap: the worst-case integrand of §6 on S² (and on H²).
 
 use super::SphereIntegrand;
+use super::SphereIntegrandDescriptor;
+use crate::domain::SphereDomain;
 use crate::error::{Error, Result};
-use crate::sampler::sphere::SphereDomain;
+use crate::params::Key;
 use crate::special::legendre::legendre_p_all;
 use crate::theory::IntegrandClass;
 use std::f64::consts::PI;
@@ -71,6 +73,9 @@ impl Cap {
 }
 
 impl SphereIntegrand for Cap {
+    fn name(&self) -> &'static str {
+        DESCRIPTOR.name
+    }
     fn spec(&self) -> String {
         format!("cap:theta={}", self.theta_deg)
     }
@@ -126,6 +131,9 @@ impl HemiCap {
 }
 
 impl SphereIntegrand for HemiCap {
+    fn name(&self) -> &'static str {
+        DESCRIPTOR.name
+    }
     fn spec(&self) -> String {
         self.cap.spec()
     }
@@ -156,3 +164,21 @@ impl SphereIntegrand for HemiCap {
         IntegrandClass::WorstCase
     }
 }
+
+/// The registry entry: Fig. 5's and 6(e)'s cap, the worst case of §6.
+pub const DESCRIPTOR: SphereIntegrandDescriptor = SphereIntegrandDescriptor {
+    name: "cap",
+    summary: "indicator of the cap theta < theta0 about +z; zonal coefficients from P_{l-1} - P_{l+1}",
+    keys: &[Key {
+        name: "theta",
+        default: "60",
+        allowed: "degrees, 0 < theta < 180; on the hemisphere at most 90",
+    }],
+    build: |spec, domain| {
+        let theta = spec.f64("theta", 60.0)?;
+        Ok(match domain {
+            SphereDomain::Sphere => Box::new(Cap::new(theta)?),
+            SphereDomain::Hemisphere => Box::new(HemiCap::new(theta)?),
+        })
+    },
+};

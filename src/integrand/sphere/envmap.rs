@@ -50,9 +50,10 @@
 //! [`tail_bound`]: SphereIntegrand::tail_bound
 
 use super::SphereIntegrand;
+use super::SphereIntegrandDescriptor;
+use crate::domain::SphereDomain;
 use crate::error::{Error, Result};
 use crate::io::hdr::{BUILTIN_NAME, is_builtin, load_image};
-use crate::sampler::sphere::SphereDomain;
 use crate::special::legendre::{INV_SCALE, SCALE};
 use crate::special::quadrature::gauss_legendre;
 use crate::special::sinc::sinc;
@@ -439,6 +440,9 @@ impl Envmap {
 }
 
 impl SphereIntegrand for Envmap {
+    fn name(&self) -> &'static str {
+        DESCRIPTOR.name
+    }
     fn spec(&self) -> String {
         format!("envmap:path={}", self.grid.label)
     }
@@ -499,3 +503,16 @@ impl SphereIntegrand for Envmap {
         )
     }
 }
+
+/// The registry entry: the environment map of Fig. 6's real integrands.
+pub const DESCRIPTOR: SphereIntegrandDescriptor = SphereIntegrandDescriptor {
+    name: "envmap",
+    summary: "luminance of an equirectangular HDR map (+z up = top row, phi from +x to +y); on H^2 the sky; exact SH spectrum by per-pixel quadrature",
+    keys: &[crate::io::PATH_KEY],
+    build: |spec, domain| {
+        let path = spec.string("path", crate::io::BUILTIN_NAME)?;
+        Ok(Box::new(
+            Envmap::load(&path, domain).map_err(|e| e.in_key("integrand key envmap:path"))?,
+        ))
+    },
+};

@@ -4,20 +4,20 @@
 //! for z ≥ 0, F(−x) below (paper/hemisphere.md): its angular spectrum is
 //! that of F_e, which has even degrees only.
 
-mod cap;
-mod envmap;
-mod sh;
+pub mod cap;
+pub mod envmap;
+pub mod sh;
 
 pub use cap::{Cap, HemiCap};
 pub use envmap::{Envmap, EnvmapGrid, nodes_per_row};
 pub use sh::{HemiSh, Sh};
 
+use crate::domain::SphereDomain;
 use crate::error::{Error, Result};
-use crate::params::Spec;
-use crate::sampler::sphere::SphereDomain;
+use crate::params::{Spec, key_names};
 use crate::theory::IntegrandClass;
 
-use super::IntegrandInfo;
+use super::IntegrandDescriptor;
 
 /// A function on S² (or H²) with exact integral and exact angular spectrum.
 pub trait SphereIntegrand: Send + Sync {
@@ -25,6 +25,9 @@ pub trait SphereIntegrand: Send + Sync {
     fn spec(&self) -> String;
     /// The domain it is defined on.
     fn domain(&self) -> SphereDomain;
+    /// The name of its descriptor (`cap`): the typed handle by which
+    /// studies and figures find it.
+    fn name(&self) -> &'static str;
     /// F(p) at a unit vector p (on H², z ≥ 0).
     fn value(&self, p: &[f64]) -> f64;
     /// ∫F over its domain, exact.
@@ -49,76 +52,27 @@ pub trait SphereIntegrand: Send + Sync {
     }
 }
 
-/// The sphere integrands, in the order `mcvar list` shows them.
-pub const SPHERE_INTEGRANDS: &[IntegrandInfo] = &[
-    IntegrandInfo {
-        name: "sh",
-        summary: "real spherical harmonic Y_lm (band-limited); on the hemisphere l must be even",
-        keys: "l=4, m=0 (|m| <= l)",
-    },
-    IntegrandInfo {
-        name: "cap",
-        summary: "indicator of the cap theta < theta0 about +z; zonal coefficients from P_{l-1} - P_{l+1}",
-        keys: "theta=60 (degrees, 0 < theta < 180; on the hemisphere at most 90)",
-    },
-    IntegrandInfo {
-        name: "envmap",
-        summary: "luminance of an equirectangular HDR map (+z up = top row, phi from +x to +y); on H^2 the sky; exact SH spectrum by per-pixel quadrature",
-        keys: "path=builtin:venice_sunset_1k.hdr (a .hdr or .exr file; no ',' in the path)",
-    },
-];
+/// A sphere integrand's descriptor; it builds on S² or H².
+pub type SphereIntegrandDescriptor =
+    IntegrandDescriptor<fn(&mut Spec, SphereDomain) -> Result<Box<dyn SphereIntegrand>>>;
+
+/// The sphere integrands, in the order `mcvar list`, the recipes and the
+/// report show them. A new integrand is a file here and one line below.
+pub const SPHERE_INTEGRANDS: &[SphereIntegrandDescriptor] =
+    &[sh::DESCRIPTOR, cap::DESCRIPTOR, envmap::DESCRIPTOR];
 
 /// Builds a sphere or hemisphere integrand from a `NAME[:key=value,...]` spec.
 pub fn sphere_integrand(text: &str, domain: SphereDomain) -> Result<Box<dyn SphereIntegrand>> {
     let mut spec = Spec::parse("integrand", text)?;
-    let name = spec.name.clone();
-    match name.as_str() {
-        "sh" => {
-            let l = spec.f64("l", 4.0)?;
-            let m = spec.f64("m", 0.0)?;
-            spec.finish(&["l", "m"])?;
-            if !((0.0..=2048.0).contains(&l) && l.fract() == 0.0) {
-                return Err(Error::param(
-                    "integrand key sh:l",
-                    l,
-                    "an integer from 0 to 2048",
-                ));
-            }
-            if !(m.fract() == 0.0 && m.abs() <= l) {
-                return Err(Error::param(
-                    "integrand key sh:m",
-                    m,
-                    format!("an integer with |m| <= l = {l}"),
-                ));
-            }
-            let (l, m) = (l as usize, m as i64);
-            Ok(match domain {
-                SphereDomain::Sphere => Box::new(Sh { l, m }),
-                SphereDomain::Hemisphere => Box::new(HemiSh::new(l, m)?),
-            })
-        }
-        "cap" => {
-            let theta = spec.f64("theta", 60.0)?;
-            spec.finish(&["theta"])?;
-            Ok(match domain {
-                SphereDomain::Sphere => Box::new(Cap::new(theta)?),
-                SphereDomain::Hemisphere => Box::new(HemiCap::new(theta)?),
-            })
-        }
-        "envmap" => {
-            let path = spec.string("path", crate::io::BUILTIN_NAME)?;
-            spec.finish(&["path"])?;
-            Ok(Box::new(
-                Envmap::load(&path, domain).map_err(|e| e.in_key("integrand key envmap:path"))?,
-            ))
-        }
-        other => {
-            let names: Vec<&str> = SPHERE_INTEGRANDS.iter().map(|s| s.name).collect();
-            Err(Error::param(
-                "integrand",
-                other,
-                format!("one of {} on the sphere", names.join(", ")),
-            ))
-        }
-    }
+    let Some(d) = SPHERE_INTEGRANDS.iter().find(|d| d.name == spec.name) else {
+        let names: Vec<&str> = SPHERE_INTEGRANDS.iter().map(|s| s.name).collect();
+        return Err(Error::param(
+            "integrand",
+            &spec.name,
+            format!("one of {} on the sphere", names.join(", ")),
+        ));
+    };
+    let f = (d.build)(&mut spec, domain)?;
+    spec.finish(&key_names(d.keys))?;
+    Ok(f)
 }

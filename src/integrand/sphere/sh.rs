@@ -1,8 +1,10 @@
 //! A real spherical harmonic Y_{l,m} as an integrand: band-limited (§8 uses Y_4^0).
 
 use super::SphereIntegrand;
+use super::SphereIntegrandDescriptor;
+use crate::domain::SphereDomain;
 use crate::error::{Error, Result};
-use crate::sampler::sphere::SphereDomain;
+use crate::params::Key;
 use crate::special::sph_harm::ylm_real;
 use crate::theory::IntegrandClass;
 use std::f64::consts::PI;
@@ -25,6 +27,9 @@ fn spectrum(l: usize, lmax: usize) -> Vec<f64> {
 }
 
 impl SphereIntegrand for Sh {
+    fn name(&self) -> &'static str {
+        DESCRIPTOR.name
+    }
     fn spec(&self) -> String {
         format!("sh:l={},m={}", self.l, self.m)
     }
@@ -76,6 +81,9 @@ impl HemiSh {
 }
 
 impl SphereIntegrand for HemiSh {
+    fn name(&self) -> &'static str {
+        DESCRIPTOR.name
+    }
     fn spec(&self) -> String {
         self.sh.spec()
     }
@@ -104,3 +112,44 @@ impl SphereIntegrand for HemiSh {
         Some(self.sh.l)
     }
 }
+
+/// The registry entry: Fig. 5's and 6(d)'s Y_4^0, band-limited (§6).
+pub const DESCRIPTOR: SphereIntegrandDescriptor = SphereIntegrandDescriptor {
+    name: "sh",
+    summary: "real spherical harmonic Y_lm (band-limited); on the hemisphere l must be even",
+    keys: &[
+        Key {
+            name: "l",
+            default: "4",
+            allowed: "",
+        },
+        Key {
+            name: "m",
+            default: "0",
+            allowed: "|m| <= l",
+        },
+    ],
+    build: |spec, domain| {
+        let l = spec.f64("l", 4.0)?;
+        let m = spec.f64("m", 0.0)?;
+        if !((0.0..=2048.0).contains(&l) && l.fract() == 0.0) {
+            return Err(Error::param(
+                "integrand key sh:l",
+                l,
+                "an integer from 0 to 2048",
+            ));
+        }
+        if !(m.fract() == 0.0 && m.abs() <= l) {
+            return Err(Error::param(
+                "integrand key sh:m",
+                m,
+                format!("an integer with |m| <= l = {l}"),
+            ));
+        }
+        let (l, m) = (l as usize, m as i64);
+        Ok(match domain {
+            SphereDomain::Sphere => Box::new(Sh { l, m }),
+            SphereDomain::Hemisphere => Box::new(HemiSh::new(l, m)?),
+        })
+    },
+};

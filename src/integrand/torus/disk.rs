@@ -2,7 +2,9 @@
 
 use crate::domain::torus::torus_delta;
 use crate::error::{Error, Result};
+use crate::integrand::TorusIntegrandDescriptor;
 use crate::integrand::{Complex, Envelope, TorusIntegrand};
+use crate::params::Key;
 use crate::special::bessel::{j1, j1_squared_envelope};
 use crate::theory::IntegrandClass;
 use std::f64::consts::{PI, TAU};
@@ -34,6 +36,9 @@ impl Disk {
 }
 
 impl TorusIntegrand for Disk {
+    fn name(&self) -> &'static str {
+        DESCRIPTOR.name
+    }
     fn spec(&self) -> String {
         format!("disk:r={},cx={},cy={}", self.r, self.c[0], self.c[1])
     }
@@ -91,3 +96,31 @@ impl TorusIntegrand for Disk {
         IntegrandClass::WorstCase
     }
 }
+
+/// The registry entry: Fig. 6(b), the worst case of §6.
+pub const DESCRIPTOR: TorusIntegrandDescriptor = TorusIntegrandDescriptor {
+    name: "disk",
+    summary: "indicator of a disk of radius r centred at (cx, cy); F^ from r J1(2 pi r |w|)/|w|",
+    keys: &[
+        Key {
+            name: "r",
+            default: "0.25",
+            allowed: "0 < r <= 0.5",
+        },
+        Key {
+            name: "cx",
+            default: "0.5",
+            allowed: "",
+        },
+        Key {
+            name: "cy",
+            default: "0.5",
+            allowed: "",
+        },
+    ],
+    build: |spec| {
+        let r = spec.f64("r", 0.25)?;
+        let c = [spec.f64("cx", 0.5)?, spec.f64("cy", 0.5)?];
+        Ok(Box::new(Disk::new(r, c)?))
+    },
+};

@@ -1,7 +1,9 @@
 //! A Gaussian made periodic on T²: smooth, with super-exponential spectral decay.
 
 use crate::error::{Error, Result};
+use crate::integrand::TorusIntegrandDescriptor;
 use crate::integrand::{Complex, Envelope, TorusIntegrand};
+use crate::params::Key;
 use crate::theory::IntegrandClass;
 use std::f64::consts::{PI, TAU};
 
@@ -87,6 +89,9 @@ impl Gaussian {
 }
 
 impl TorusIntegrand for Gaussian {
+    fn name(&self) -> &'static str {
+        DESCRIPTOR.name
+    }
     fn spec(&self) -> String {
         format!(
             "gaussian:sigma={},cx={},cy={}",
@@ -127,3 +132,31 @@ impl TorusIntegrand for Gaussian {
         IntegrandClass::Smooth
     }
 }
+
+/// The registry entry: Fig. 6(a), smooth (§6).
+pub const DESCRIPTOR: TorusIntegrandDescriptor = TorusIntegrandDescriptor {
+    name: "gaussian",
+    summary: "periodic Gaussian of unit mass, width sigma, centred at (cx, cy); F^ = exp(-2 pi^2 sigma^2 |w|^2)",
+    keys: &[
+        Key {
+            name: "sigma",
+            default: "0.25",
+            allowed: "sigma > 0",
+        },
+        Key {
+            name: "cx",
+            default: "0.5",
+            allowed: "",
+        },
+        Key {
+            name: "cy",
+            default: "0.5",
+            allowed: "",
+        },
+    ],
+    build: |spec| {
+        let sigma = spec.f64("sigma", 0.25)?;
+        let c = [spec.f64("cx", 0.5)?, spec.f64("cy", 0.5)?];
+        Ok(Box::new(Gaussian::new(sigma, c)?))
+    },
+};

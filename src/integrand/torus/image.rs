@@ -10,6 +10,7 @@
 
 use super::Pixels;
 use crate::error::Result;
+use crate::integrand::TorusIntegrandDescriptor;
 use crate::integrand::{Complex, Envelope, TorusIntegrand};
 use crate::io::hdr::{BUILTIN_NAME, is_builtin, load_image};
 use crate::theory::IntegrandClass;
@@ -64,6 +65,9 @@ impl Image {
 }
 
 impl TorusIntegrand for Image {
+    fn name(&self) -> &'static str {
+        DESCRIPTOR.name
+    }
     fn spec(&self) -> String {
         format!("image:path={}", self.path)
     }
@@ -92,3 +96,16 @@ impl TorusIntegrand for Image {
         self.pixels.concentration()
     }
 }
+
+/// The registry entry: Fig. 6(c), a real integrand.
+pub const DESCRIPTOR: TorusIntegrandDescriptor = TorusIntegrandDescriptor {
+    name: "image",
+    summary: "luminance of an HDR image as pixels on T^2 (top row = largest y); F^ = DFT x sinc",
+    keys: &[crate::io::PATH_KEY],
+    build: |spec| {
+        let path = spec.string("path", crate::io::BUILTIN_NAME)?;
+        Ok(Box::new(
+            Image::load(&path).map_err(|e| e.in_key("integrand key image:path"))?,
+        ))
+    },
+};

@@ -1,8 +1,8 @@
 //! Integrands on T², one file each.
 
-mod disk;
-mod gaussian;
-mod image;
+pub mod disk;
+pub mod gaussian;
+pub mod image;
 mod pixels;
 
 pub use disk::Disk;

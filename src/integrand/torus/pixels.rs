@@ -102,6 +102,9 @@ impl Pixels {
 }
 
 impl TorusIntegrand for Pixels {
+    fn name(&self) -> &'static str {
+        "pixels"
+    }
     fn spec(&self) -> String {
         format!("pixels:{}:{}x{}", self.label, self.w, self.h)
     }

@@ -86,11 +86,17 @@ use super::SphereSampler;
 use crate::domain::PointSet;
 use crate::domain::sphere::{Rotation, normalize, uniform_point};
 use crate::error::{Error, Result};
+use crate::params::Spec;
 use crate::rng::{Stream, permutation};
 use crate::sampler::cache::shared;
 use crate::sampler::check_positive;
+use crate::sampler::descriptor::{
+    Cost, Descriptor, Dims, Key, SlopeCheck, SlopeRule, SphereDescriptor,
+};
 use crate::spectrum::periodogram::frac_product;
 use crate::theory::Profile;
+use crate::theory::bounds::PaperBounds;
+use crate::theory::profile::SpectralProfile;
 use std::f64::consts::{PI, TAU};
 
 /// The generator's version in the realization caches: change it whenever
@@ -140,6 +146,9 @@ impl Default for SphereCcvt {
 }
 
 impl SphereSampler for SphereCcvt {
+    fn name(&self) -> &'static str {
+        DESCRIPTOR.name
+    }
     fn spec(&self) -> String {
         let mut s = format!("ccvt:capacity={}", self.capacity);
         if self.discrete == Discrete::Uniform {
@@ -745,6 +754,62 @@ const MAX_KARCHER_STEPS: usize = 32;
 const KARCHER_TOLERANCE: f64 = 1e-7;
 /// Rings of grid cells searched for the nearest open site before scanning them all.
 const RING_SEARCH: usize = 3;
+
+/// The registry entry: Fig. 5(j), quadratic bounds.
+pub const DESCRIPTOR: SphereDescriptor = Descriptor {
+    name: "ccvt",
+    summary: "capacity-constrained Voronoi tessellation, geodesic (Balzer et al. 2009; paper §8)",
+    keys: &[
+        Key {
+            name: "capacity",
+            default: "64",
+            allowed: "discrete points per site, an integer from 2 to 4096",
+        },
+        Key {
+            name: "iterations",
+            default: "1000",
+            allowed: "the pass budget, an integer from 1 to 1000000",
+        },
+    ],
+    valid_n: "any N >= 1 with capacity*N <= 2^24",
+    dims: Dims::Only(2),
+    cost: Cost::Optimizing,
+    paper: Some(|| {
+        PaperBounds::new(
+            "5(j)",
+            SpectralProfile::sphere_quadratic(2.85f64.sqrt(), 0.05),
+            SpectralProfile::sphere_quadratic(0.05f64.sqrt(), 2.0),
+        )
+    }),
+    slope: SlopeCheck {
+        rule: SlopeRule::UpperBoundOnly,
+        reason: "Fig. 5 bounds CCVT's spectrum above by a quadratic ramp, which bounds the \
+                 variance's decay from one side; ours falls faster at low l than the paper's \
+                 (its discrete points are a rotated Fibonacci lattice, not white noise: no \
+                 1/capacity floor), so on Y_4^0 the slope is about −3.4, not −2",
+    },
+    build: |spec| {
+        let int_key = |spec: &mut Spec, key: &str, default: usize, lo: usize, hi: usize| {
+            let v = spec.f64(key, default as f64)?;
+            if v.fract() == 0.0 && v >= lo as f64 && v <= hi as f64 {
+                Ok(v as usize)
+            } else {
+                Err(Error::param(
+                    format!("sampler key ccvt:{key}"),
+                    v,
+                    format!("an integer from {lo} to {hi}"),
+                ))
+            }
+        };
+        let capacity = int_key(spec, "capacity", DEFAULT_CAPACITY, 2, 4096)?;
+        let iterations = int_key(spec, "iterations", DEFAULT_ITERATIONS, 1, 1_000_000)?;
+        Ok(Box::new(SphereCcvt {
+            capacity,
+            iterations,
+            ..SphereCcvt::default()
+        }))
+    },
+};
 
 #[cfg(test)]
 mod tests {

@@ -7,6 +7,7 @@ use crate::domain::PointSet;
 use crate::error::Result;
 use crate::rng::Stream;
 use crate::sampler::check_positive;
+use crate::sampler::descriptor::{Cost, Descriptor, Dims, SlopeCheck, SphereDescriptor};
 use crate::spectrum::periodogram::frac_product;
 use std::f64::consts::TAU;
 
@@ -18,6 +19,9 @@ const INV_PHI: f64 = 0.618_033_988_749_894_9;
 pub struct Fibonacci;
 
 impl SphereSampler for Fibonacci {
+    fn name(&self) -> &'static str {
+        DESCRIPTOR.name
+    }
     fn spec(&self) -> String {
         "fibonacci".into()
     }
@@ -43,3 +47,16 @@ impl SphereSampler for Fibonacci {
         true
     }
 }
+
+/// The registry entry.
+pub const DESCRIPTOR: SphereDescriptor = Descriptor {
+    name: "fibonacci",
+    summary: "spherical Fibonacci lattice (Marques et al. 2013)",
+    keys: &[],
+    valid_n: "any N >= 1",
+    dims: Dims::Only(2),
+    cost: Cost::Fast,
+    paper: None,
+    slope: SlopeCheck::RATE,
+    build: |_| Ok(Box::new(Fibonacci)),
+};

@@ -17,6 +17,9 @@ pub struct Folded<S> {
 }
 
 impl<S: SphereSampler> SphereSampler for Folded<S> {
+    fn name(&self) -> &'static str {
+        self.inner.name()
+    }
     fn spec(&self) -> String {
         format!("{}+fold", self.inner.spec())
     }

@@ -1,4 +1,4 @@
-//! HEALPix samplers (Górski et al. 2005, ApJ 622:759): 12·4^depth equal-area
+//! HEALPix pixel centres, and what both HEALPix samplers share (Górski et al. 2005, ApJ 622:759): 12·4^depth equal-area
 //! pixels, through CDS's `cdshealpix` (nested scheme). `sph_coo(depth, hash,
 //! dx, dy)` maps a point of a pixel's unit square to the sphere through the
 //! HEALPix projection, which is equal-area, so uniform (dx, dy) is uniform on
@@ -8,8 +8,10 @@ use super::SphereSampler;
 use crate::domain::PointSet;
 use crate::domain::sphere::from_lonlat;
 use crate::error::{Error, Result};
-use crate::rng::{Stream, uniform};
+use crate::params::Spec;
+use crate::rng::Stream;
 use crate::sampler::MAX_N;
+use crate::sampler::descriptor::{Cost, Descriptor, Dims, Key, SlopeCheck, SphereDescriptor};
 
 /// The depth with 12·4^depth = n, or an error naming the nearest valid N.
 pub fn healpix_depth(n: usize, depth: Option<u8>, name: &str) -> Result<u8> {
@@ -51,14 +53,10 @@ pub struct HealpixRegular {
     pub depth: Option<u8>,
 }
 
-/// One uniform point in each HEALPix pixel.
-#[derive(Debug, Clone, Copy)]
-pub struct HealpixJittered {
-    /// The depth, when fixed by the spec.
-    pub depth: Option<u8>,
-}
-
 impl SphereSampler for HealpixRegular {
+    fn name(&self) -> &'static str {
+        DESCRIPTOR.name
+    }
     fn spec(&self) -> String {
         match self.depth {
             Some(d) => format!("healpix-regular:depth={d}"),
@@ -86,32 +84,39 @@ impl SphereSampler for HealpixRegular {
     }
 }
 
-impl SphereSampler for HealpixJittered {
-    fn spec(&self) -> String {
-        match self.depth {
-            Some(d) => format!("healpix-jittered:depth={d}"),
-            None => "healpix-jittered".into(),
-        }
-    }
-    fn check_n(&self, n: usize) -> Result<()> {
-        healpix_depth(n, self.depth, "healpix-jittered").map(|_| ())
-    }
-    fn profile(&self) -> Option<crate::theory::Profile> {
-        // §7.3 and Fig. 5: jittered sampling on S² has a quadratic profile.
-        Some(crate::theory::Profile::Polynomial { b: 2.0 })
-    }
-    fn sample(&self, n: usize, rng: &mut Stream) -> Result<PointSet> {
-        let depth = healpix_depth(n, self.depth, "healpix-jittered")?;
-        let layer = cdshealpix::nested::get(depth);
-        let mut p = PointSet::with_capacity(3, n);
-        for hash in 0..n as u64 {
-            let (dx, dy) = (uniform(rng), uniform(rng));
-            let (lon, lat) = layer.sph_coo(hash, dx, dy);
-            p.coords.extend(from_lonlat(lon, lat));
-        }
-        Ok(p)
-    }
-    fn homogeneous(&self) -> bool {
-        false
+/// The key `depth` of both HEALPix samplers.
+pub const DEPTH_KEY: Key = Key {
+    name: "depth",
+    default: "from --n",
+    allowed: "an integer from 0 to 10: N = 12*4^depth",
+};
+
+/// The key `depth` of a HEALPix spec: None when absent (N decides).
+pub(crate) fn depth_key(spec: &mut Spec) -> Result<Option<u8>> {
+    match spec.f64("depth", -1.0)? {
+        -1.0 => Ok(None),
+        d if (0.0..=10.0).contains(&d) && d.fract() == 0.0 => Ok(Some(d as u8)),
+        d => Err(Error::param(
+            format!("sampler key {}:depth", spec.name),
+            d,
+            "an integer from 0 to 10",
+        )),
     }
 }
+
+/// The registry entry.
+pub const DESCRIPTOR: SphereDescriptor = Descriptor {
+    name: "healpix-regular",
+    summary: "HEALPix pixel centres",
+    keys: &[DEPTH_KEY],
+    valid_n: "N = 12*4^depth",
+    dims: Dims::Only(2),
+    cost: Cost::Fast,
+    paper: None,
+    slope: SlopeCheck::RATE,
+    build: |spec| {
+        Ok(Box::new(HealpixRegular {
+            depth: depth_key(spec)?,
+        }))
+    },
+};

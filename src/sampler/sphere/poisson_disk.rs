@@ -20,7 +20,11 @@ use crate::error::{Error, Result};
 use crate::rng::Stream;
 use crate::sampler::cache::shared;
 use crate::sampler::check_positive;
+use crate::sampler::descriptor::{Cost, Descriptor, Dims, SphereDescriptor};
+use crate::sampler::torus::poisson_disk::{FLOOR_UNDER_RAMP, RHO_KEY, rho_key};
 use crate::theory::Profile;
+use crate::theory::bounds::PaperBounds;
+use crate::theory::profile::SpectralProfile;
 use std::collections::HashMap;
 
 /// The generator's version in the realization caches: change it whenever
@@ -45,6 +49,9 @@ pub fn theta_max(n: usize) -> f64 {
 }
 
 impl SphereSampler for SpherePoissonDisk {
+    fn name(&self) -> &'static str {
+        DESCRIPTOR.name
+    }
     fn spec(&self) -> String {
         format!("poisson-disk:rho={}", self.rho)
     }
@@ -120,3 +127,26 @@ impl SpherePoissonDisk {
         Ok(PointSet::from_points(kept))
     }
 }
+
+/// The registry entry: Fig. 5(g), constant bounds 0.055 and 1.8.
+pub const DESCRIPTOR: SphereDescriptor = Descriptor {
+    name: "poisson-disk",
+    summary: "Poisson disk: dense uniform candidates, geodesic rejection (paper §8)",
+    keys: &[RHO_KEY],
+    valid_n: "any N >= 1 that fits at rho",
+    dims: Dims::Only(2),
+    cost: Cost::Fast,
+    paper: Some(|| {
+        PaperBounds::new(
+            "5(g)",
+            SpectralProfile::constant(0.055),
+            SpectralProfile::constant(1.8),
+        )
+    }),
+    slope: FLOOR_UNDER_RAMP,
+    build: |spec| {
+        Ok(Box::new(SpherePoissonDisk {
+            rho: rho_key(spec)?,
+        }))
+    },
+};

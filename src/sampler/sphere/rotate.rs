@@ -16,6 +16,9 @@ pub struct Rotated<S> {
 }
 
 impl<S: SphereSampler> SphereSampler for Rotated<S> {
+    fn name(&self) -> &'static str {
+        self.inner.name()
+    }
     fn spec(&self) -> String {
         format!("{}+rotate", self.inner.spec())
     }

@@ -6,12 +6,18 @@ use crate::domain::sphere::uniform_point;
 use crate::error::Result;
 use crate::rng::Stream;
 use crate::sampler::check_positive;
+use crate::sampler::descriptor::{Cost, Descriptor, Dims, SlopeCheck, SphereDescriptor};
+use crate::theory::bounds::PaperBounds;
+use crate::theory::profile::SpectralProfile;
 
 /// White noise; its mean angular spectrum is 1 for every l ≥ 1.
 #[derive(Debug, Clone, Copy)]
 pub struct SphereWhite;
 
 impl SphereSampler for SphereWhite {
+    fn name(&self) -> &'static str {
+        DESCRIPTOR.name
+    }
     fn spec(&self) -> String {
         "white".into()
     }
@@ -36,3 +42,22 @@ impl SphereSampler for SphereWhite {
         Some(crate::theory::Profile::Constant)
     }
 }
+
+/// The registry entry: Fig. 5(a), constant bounds 0.7 and 1.3.
+pub const DESCRIPTOR: SphereDescriptor = Descriptor {
+    name: "white",
+    summary: "white noise: N independent uniform directions",
+    keys: &[],
+    valid_n: "any N >= 1",
+    dims: Dims::Only(2),
+    cost: Cost::Fast,
+    paper: Some(|| {
+        PaperBounds::new(
+            "5(a)",
+            SpectralProfile::constant(0.7),
+            SpectralProfile::constant(1.3),
+        )
+    }),
+    slope: SlopeCheck::RATE,
+    build: |_| Ok(Box::new(SphereWhite)),
+};

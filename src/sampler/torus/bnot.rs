@@ -47,8 +47,11 @@ use crate::domain::torus::wrap;
 use crate::error::{Error, Result};
 use crate::rng::{Stream, uniform};
 use crate::sampler::cache::shared;
+use crate::sampler::descriptor::{Cost, Descriptor, Dims, Key, SlopeCheck, TorusDescriptor};
 use crate::sampler::{TorusSampler, check_positive, spec_with};
 use crate::theory::Profile;
+use crate::theory::bounds::PaperBounds;
+use crate::theory::profile::SpectralProfile;
 
 /// The generator's version in the realization caches: change it whenever
 /// a change of the algorithm changes the points it makes.
@@ -295,6 +298,9 @@ impl Bnot {
 }
 
 impl TorusSampler for Bnot {
+    fn name(&self) -> &'static str {
+        DESCRIPTOR.name
+    }
     fn spec(&self) -> String {
         let d = Bnot::default();
         spec_with(
@@ -327,6 +333,48 @@ impl TorusSampler for Bnot {
         Some(Profile::Polynomial { b: 4.0 })
     }
 }
+
+/// The registry entry: Fig. 4(j), ramps of degree 4.
+pub const DESCRIPTOR: TorusDescriptor = Descriptor {
+    name: "bnot",
+    summary: "blue noise through optimal transport (de Goes et al. 2012): capacity-constrained power diagrams, d = 2",
+    keys: &[
+        Key {
+            name: "iterations",
+            default: "400",
+            allowed: "Newton steps, an integer from 1 to 1000000",
+        },
+        Key {
+            name: "tol",
+            default: "1e-9",
+            allowed: "the largest cell-area error, relative to 1/N, 0 < tol < 1",
+        },
+        Key {
+            name: "move_tol",
+            default: "0.01",
+            allowed: "Lloyd's RMS move, in units of the spacing, 0 < move_tol < 1",
+        },
+    ],
+    valid_n: "any N >= 1",
+    dims: Dims::Only(2),
+    cost: Cost::Optimizing,
+    paper: Some(|| {
+        PaperBounds::new(
+            "4(j)",
+            SpectralProfile::ramp(3.5, 0.3, 4.0),
+            SpectralProfile::ramp(1.0, 3.0, 4.0),
+        )
+    }),
+    slope: SlopeCheck::RATE,
+    build: |spec, _| {
+        let d = Bnot::default();
+        Ok(Box::new(Bnot {
+            iterations: spec.count("iterations", d.iterations, 1_000_000)?,
+            tol: spec.within("tol", d.tol, 0.0, 1.0)?,
+            move_tol: spec.within("move_tol", d.move_tol, 0.0, 1.0)?,
+        }))
+    },
+};
 
 #[cfg(test)]
 mod tests {

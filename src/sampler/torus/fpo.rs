@@ -32,9 +32,14 @@ use crate::domain::torus::wrap;
 use crate::error::{Error, Result};
 use crate::rng::{Stream, uniform};
 use crate::sampler::cache::shared;
+use crate::sampler::descriptor::{
+    Cost, Descriptor, Dims, Key, SlopeCheck, SlopeRule, TorusDescriptor,
+};
 use crate::sampler::torus::poisson_disk::r_max;
 use crate::sampler::{TorusSampler, check_positive, spec_with};
 use crate::theory::Profile;
+use crate::theory::bounds::PaperBounds;
+use crate::theory::profile::SpectralProfile;
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
@@ -259,6 +264,9 @@ impl Fpo {
 }
 
 impl TorusSampler for Fpo {
+    fn name(&self) -> &'static str {
+        DESCRIPTOR.name
+    }
     fn spec(&self) -> String {
         let d = Fpo::default();
         spec_with(
@@ -289,3 +297,46 @@ impl TorusSampler for Fpo {
         Some(Profile::Constant)
     }
 }
+
+/// The registry entry: Fig. 4(g), constant bounds 0.006935 and 3.78.
+pub const DESCRIPTOR: TorusDescriptor = Descriptor {
+    name: "fpo",
+    summary: "farthest-point optimization (Schlömer et al. 2011), d = 2",
+    keys: &[
+        Key {
+            name: "iterations",
+            default: "200",
+            allowed: "passes, an integer from 1 to 1000000",
+        },
+        Key {
+            name: "tol",
+            default: "1e-4",
+            allowed: "the smallest rise of the mean min distance per pass, 0 < tol < 1",
+        },
+    ],
+    valid_n: "any N >= 1",
+    dims: Dims::Only(2),
+    cost: Cost::Optimizing,
+    paper: Some(|| {
+        PaperBounds::new(
+            "4(g)",
+            SpectralProfile::constant(0.006935),
+            SpectralProfile::constant(3.78),
+        )
+    }),
+    slope: SlopeCheck {
+        rule: SlopeRule::NotChecked,
+        reason: "its constant floor (~0.007, Fig. 4's γ_l = 0.006935) is reached only beyond \
+                 ~0.3√N; below N ≈ 256 the lowest frequencies sit on the ramp of a nearly \
+                 hexagonal set, so at the quick recipe's N the rate is not yet −1 (the Gaussian \
+                 fits −0.52 ± 0.14, the disk −1.29 ± 0.07) and no slope check would be honest; \
+                 the E–10 ratios are checked",
+    },
+    build: |spec, _| {
+        let d = Fpo::default();
+        Ok(Box::new(Fpo {
+            iterations: spec.count("iterations", d.iterations, 1_000_000)?,
+            tol: spec.within("tol", d.tol, 0.0, 1.0)?,
+        }))
+    },
+};

@@ -5,9 +5,12 @@ use crate::domain::PointSet;
 use crate::domain::torus::in_stratum;
 use crate::error::Result;
 use crate::rng::{Stream, uniform};
+use crate::sampler::descriptor::{Cost, Descriptor, Dims, SlopeCheck, TorusDescriptor};
 use crate::sampler::{TorusSampler, perfect_power_root};
 use crate::spectrum::{JitteredSpectrum, SpectrumModel};
 use crate::theory::Profile;
+use crate::theory::bounds::PaperBounds;
+use crate::theory::profile::SpectralProfile;
 
 /// Jittered sampling, N = k^d. Its strata are fixed, so it is not homogeneous
 /// (§3.1); its mean periodogram is E–40, 1 − Π sinc²(πω_i/k).
@@ -18,6 +21,9 @@ pub struct Jittered {
 }
 
 impl TorusSampler for Jittered {
+    fn name(&self) -> &'static str {
+        DESCRIPTOR.name
+    }
     fn spec(&self) -> String {
         format!("jittered:dim={}", self.dim)
     }
@@ -54,3 +60,23 @@ impl TorusSampler for Jittered {
         Some(Profile::Polynomial { b: 2.0 })
     }
 }
+
+/// The registry entry: Fig. 4(a), bounded by ramps of degree 2 with α = √3/π.
+pub const DESCRIPTOR: TorusDescriptor = Descriptor {
+    name: "jittered",
+    summary: "jittered (stratified): one uniform point in each of k^d cells",
+    keys: &[],
+    valid_n: "N = k^d",
+    dims: Dims::Any,
+    cost: Cost::Fast,
+    paper: Some(|| {
+        let alpha = 3f64.sqrt() / std::f64::consts::PI;
+        PaperBounds::new(
+            "4(a)",
+            SpectralProfile::ramp(alpha, 0.5, 2.0),
+            SpectralProfile::ramp(alpha, 1.0, 2.0),
+        )
+    }),
+    slope: SlopeCheck::RATE,
+    build: |_, dim| Ok(Box::new(Jittered { dim })),
+};

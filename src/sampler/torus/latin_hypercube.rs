@@ -4,6 +4,7 @@ use crate::domain::PointSet;
 use crate::domain::torus::in_stratum;
 use crate::error::Result;
 use crate::rng::{Stream, permutation, uniform};
+use crate::sampler::descriptor::{Cost, Descriptor, Dims, SlopeCheck, TorusDescriptor};
 use crate::sampler::{TorusSampler, check_positive};
 use crate::spectrum::{LatinHypercubeSpectrum, SpectrumModel};
 use crate::theory::Profile;
@@ -18,6 +19,9 @@ pub struct LatinHypercube {
 }
 
 impl TorusSampler for LatinHypercube {
+    fn name(&self) -> &'static str {
+        DESCRIPTOR.name
+    }
     fn spec(&self) -> String {
         format!("latin-hypercube:dim={}", self.dim)
     }
@@ -52,3 +56,16 @@ impl TorusSampler for LatinHypercube {
         Some(Profile::Constant)
     }
 }
+
+/// The registry entry.
+pub const DESCRIPTOR: TorusDescriptor = Descriptor {
+    name: "latin-hypercube",
+    summary: "Latin hypercube (N-rooks): one point in each of N slabs along every axis",
+    keys: &[],
+    valid_n: "any N >= 1",
+    dims: Dims::Any,
+    cost: Cost::Fast,
+    paper: None,
+    slope: SlopeCheck::RATE,
+    build: |_, dim| Ok(Box::new(LatinHypercube { dim })),
+};

@@ -2,12 +2,12 @@
 
 pub mod bnot;
 pub mod fpo;
-mod jittered;
-mod latin_hypercube;
+pub mod jittered;
+pub mod latin_hypercube;
 pub mod poisson_disk;
-mod regular;
+pub mod regular;
 pub mod step;
-mod white;
+pub mod white;
 
 pub use bnot::Bnot;
 pub use fpo::Fpo;
@@ -17,3 +17,18 @@ pub use poisson_disk::PoissonDisk;
 pub use regular::Regular;
 pub use step::Step;
 pub use white::White;
+
+use crate::sampler::descriptor::TorusDescriptor;
+
+/// The torus samplers, in the order `mcvar list`, the recipes and the report
+/// show them. A new sampler is a file above and one line here.
+pub const REGISTRY: &[TorusDescriptor] = &[
+    white::DESCRIPTOR,
+    regular::DESCRIPTOR,
+    jittered::DESCRIPTOR,
+    latin_hypercube::DESCRIPTOR,
+    poisson_disk::DESCRIPTOR,
+    bnot::DESCRIPTOR,
+    fpo::DESCRIPTOR,
+    step::DESCRIPTOR,
+];

@@ -29,10 +29,16 @@
 use crate::domain::PointSet;
 use crate::domain::torus::torus_delta;
 use crate::error::{Error, Result};
+use crate::params::Spec;
 use crate::rng::{Stream, below, uniform};
 use crate::sampler::cache::shared;
+use crate::sampler::descriptor::{
+    Cost, Descriptor, Dims, Key, SlopeCheck, SlopeRule, TorusDescriptor,
+};
 use crate::sampler::{TorusSampler, check_positive};
 use crate::theory::Profile;
+use crate::theory::bounds::PaperBounds;
+use crate::theory::profile::SpectralProfile;
 
 /// The generator's version in the realization caches: change it whenever
 /// a change of the algorithm changes the points it makes.
@@ -194,6 +200,9 @@ pub fn maximal(r: f64, rng: &mut Stream) -> PointSet {
 }
 
 impl TorusSampler for PoissonDisk {
+    fn name(&self) -> &'static str {
+        DESCRIPTOR.name
+    }
     fn spec(&self) -> String {
         format!("poisson-disk:rho={}", self.rho)
     }
@@ -234,3 +243,54 @@ impl PoissonDisk {
         Ok(PointSet::from_points(pts))
     }
 }
+
+/// The registry entry: Fig. 4(d), constant bounds 1/20 and 1.75.
+pub const DESCRIPTOR: TorusDescriptor = Descriptor {
+    name: "poisson-disk",
+    summary: "Poisson disk by exact RSA (Gamito & Maddock 2009), d = 2",
+    keys: &[RHO_KEY],
+    valid_n: "any N >= 1 that fits at rho",
+    dims: Dims::Only(2),
+    cost: Cost::Fast,
+    paper: Some(|| {
+        PaperBounds::new(
+            "4(d)",
+            SpectralProfile::constant(1.0 / 20.0),
+            SpectralProfile::constant(1.75),
+        )
+    }),
+    slope: FLOOR_UNDER_RAMP,
+    build: |spec, _| {
+        Ok(Box::new(PoissonDisk {
+            rho: rho_key(spec)?,
+        }))
+    },
+};
+
+/// The key `rho` = r/r_max of both Poisson-disk samplers (T² and S²).
+pub const RHO_KEY: Key = Key {
+    name: "rho",
+    default: "0.7",
+    allowed: "the radius as a fraction of the densest packing's, 0 < rho < 1",
+};
+
+/// The key `rho` of a Poisson-disk spec (default 0.7), checked to lie in (0, 1).
+pub(crate) fn rho_key(spec: &mut Spec) -> Result<f64> {
+    let rho = spec.f64("rho", 0.7)?;
+    if !(rho > 0.0 && rho < 1.0) {
+        return Err(Error::param(
+            "sampler key poisson-disk:rho",
+            rho,
+            "a relative radius with 0 < rho < 1",
+        ));
+    }
+    Ok(rho)
+}
+
+/// How both Poisson-disk samplers' slopes are judged.
+pub const FLOOR_UNDER_RAMP: SlopeCheck = SlopeCheck {
+    rule: SlopeRule::FloorUnderRamp { steeper_by: 0.35 },
+    reason: "its constant profile is a floor of ~0.08 under a ramp up to ~√N: until the \
+             integrand's spectrum sits in the floor, the ramp makes the variance fall faster \
+             than N^−1 (−1.19 to −1.27 over the quick recipe's N), towards −1 from below",
+};

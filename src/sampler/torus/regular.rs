@@ -3,6 +3,7 @@
 use crate::domain::PointSet;
 use crate::error::Result;
 use crate::rng::Stream;
+use crate::sampler::descriptor::{Cost, Descriptor, Dims, SlopeCheck, TorusDescriptor};
 use crate::sampler::{TorusSampler, perfect_power_root};
 use crate::spectrum::{RegularSpectrum, SpectrumModel};
 use crate::theory::Profile;
@@ -25,6 +26,9 @@ pub(crate) fn cell_digits(mut index: usize, k: usize, digits: &mut [usize]) {
 }
 
 impl TorusSampler for Regular {
+    fn name(&self) -> &'static str {
+        DESCRIPTOR.name
+    }
     fn spec(&self) -> String {
         format!("regular:dim={}", self.dim)
     }
@@ -52,6 +56,9 @@ impl TorusSampler for Regular {
             k: k as u64,
         }))
     }
+    fn deterministic(&self) -> bool {
+        true
+    }
     fn homogeneous(&self) -> bool {
         false
     }
@@ -61,3 +68,16 @@ impl TorusSampler for Regular {
         Some(Profile::Step { alpha: 1.0 })
     }
 }
+
+/// The registry entry.
+pub const DESCRIPTOR: TorusDescriptor = Descriptor {
+    name: "regular",
+    summary: "regular grid of cell centres (i + 1/2)/k",
+    keys: &[],
+    valid_n: "N = k^d",
+    dims: Dims::Any,
+    cost: Cost::Fast,
+    paper: None,
+    slope: SlopeCheck::RATE,
+    build: |_, dim| Ok(Box::new(Regular { dim })),
+};

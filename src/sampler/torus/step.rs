@@ -96,11 +96,14 @@ use crate::domain::torus::wrap;
 use crate::error::{Error, Result};
 use crate::rng::{Stream, uniform};
 use crate::sampler::cache::shared;
+use crate::sampler::descriptor::{Cost, Descriptor, Dims, Key, SlopeCheck, TorusDescriptor};
 use crate::sampler::{TorusSampler, check_positive};
 use crate::special::bessel::{j0_zero, j1};
 use crate::special::quadrature::gauss_legendre;
 use crate::spectrum::periodogram::phases;
 use crate::theory::Profile;
+use crate::theory::bounds::PaperBounds;
+use crate::theory::profile::SpectralProfile;
 use std::collections::VecDeque;
 use std::f64::consts::PI;
 
@@ -788,6 +791,9 @@ fn max_norm(v: &[[f64; 2]]) -> f64 {
 }
 
 impl TorusSampler for Step {
+    fn name(&self) -> &'static str {
+        DESCRIPTOR.name
+    }
     fn spec(&self) -> String {
         if self.iterations == DEFAULT_ITERATIONS {
             format!("step:alpha={}", self.alpha)
@@ -1043,6 +1049,52 @@ pub(crate) fn check_alpha(alpha: f64) -> Result<()> {
         ))
     }
 }
+
+/// The registry entry: Fig. 4(m), compared with its target step (α = 1/√π).
+pub const DESCRIPTOR: TorusDescriptor = Descriptor {
+    name: "step",
+    summary: "step blue noise (Heck, Schloemer & Deussen 2013), d = 2: P = 0 below alpha*sqrt(N)",
+    keys: &[
+        Key {
+            name: "alpha",
+            default: "1/sqrt(pi)",
+            allowed: "the edge in units of sqrt(N), 0 < alpha <= 1/sqrt(pi)",
+        },
+        Key {
+            name: "iterations",
+            default: "3000",
+            allowed: "L-BFGS iterations, a whole number from 1 to 10000000",
+        },
+    ],
+    valid_n: "any N >= 1",
+    dims: Dims::Only(2),
+    cost: Cost::Optimizing,
+    paper: Some(|| {
+        let s = SpectralProfile::step(1.0 / std::f64::consts::PI.sqrt(), 1.0);
+        PaperBounds {
+            approximation: true,
+            ..PaperBounds::new("4(m)", s, s)
+        }
+    }),
+    slope: SlopeCheck::RATE,
+    build: |spec, _| {
+        let alpha = spec.f64("alpha", DEFAULT_ALPHA)?;
+        let iterations = spec.f64("iterations", DEFAULT_ITERATIONS as f64)?;
+        check_alpha(alpha)?;
+        if !(iterations >= 1.0 && iterations <= MAX_ITERATIONS as f64 && iterations.fract() == 0.0)
+        {
+            return Err(Error::param(
+                "sampler key step:iterations",
+                iterations,
+                format!("a whole number of iterations from 1 to {MAX_ITERATIONS}"),
+            ));
+        }
+        Ok(Box::new(Step {
+            alpha,
+            iterations: iterations as usize,
+        }))
+    },
+};
 
 #[cfg(test)]
 mod tests {

@@ -3,6 +3,7 @@
 use crate::domain::PointSet;
 use crate::error::Result;
 use crate::rng::{Stream, uniform};
+use crate::sampler::descriptor::{Cost, Descriptor, Dims, SlopeCheck, TorusDescriptor};
 use crate::sampler::{TorusSampler, check_positive};
 use crate::spectrum::{SpectrumModel, WhiteSpectrum};
 use crate::theory::Profile;
@@ -15,6 +16,9 @@ pub struct White {
 }
 
 impl TorusSampler for White {
+    fn name(&self) -> &'static str {
+        DESCRIPTOR.name
+    }
     fn spec(&self) -> String {
         format!("white:dim={}", self.dim)
     }
@@ -40,3 +44,16 @@ impl TorusSampler for White {
         Some(Profile::Constant)
     }
 }
+
+/// The registry entry: white noise, §7's constant profile γ = 1.
+pub const DESCRIPTOR: TorusDescriptor = Descriptor {
+    name: "white",
+    summary: "white noise: N independent uniform points",
+    keys: &[],
+    valid_n: "any N >= 1",
+    dims: Dims::Any,
+    cost: Cost::Fast,
+    paper: None,
+    slope: SlopeCheck::RATE,
+    build: |_, dim| Ok(Box::new(White { dim })),
+};

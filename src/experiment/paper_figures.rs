@@ -1,0 +1,484 @@
+//! The paper's figures from finished studies: one SVG and one CSV per panel
+//! row of Figs. 2, 4, 5 and 6, the bounds of Figs. 4 and 5 beside ours, and
+//! the crossing points of §8. Which samplers have a Fig. 4/5 panel, and its
+//! bounds, their descriptors say ([`crate::sampler::descriptor`]); studies
+//! are found by the descriptor names they carry, not by spec strings.
+
+use crate::domain::{Domain, SphereDomain};
+use crate::error::Result;
+use crate::experiment::cornell::CornellStudy;
+use crate::experiment::figures::SpectrumPanel;
+use crate::experiment::figures::{
+    Crossing, comparison_chart, comparison_chart_with_predictions, crossing, sampler_row,
+    sphere_profile, torus_profile,
+};
+use crate::experiment::{Recipe, Study};
+use crate::integrand::sphere::sphere_integrand;
+use crate::integrand::sphere::{cap, envmap, sh};
+use crate::integrand::torus::{disk, gaussian, image};
+use crate::integrand::torus_integrand;
+use crate::plot::{Chart, write_csv, write_svg, write_svg_grid};
+use crate::plot::{Series, Style};
+use crate::sampler::descriptor::{Descriptor, SphereDescriptor, TorusDescriptor};
+use crate::sampler::{sphere, torus};
+use crate::theory::bounds::{Family, PaperBounds, fit_bounds};
+use crate::theory::profile::{Space, SpectralProfile};
+use crate::variance::{variance_under, variance_under_sphere_integrand};
+use serde::Serialize;
+use std::path::Path;
+
+/// Fig. 4's torus samplers, in the paper's order (by panel: 4(a), 4(d), …):
+/// the descriptors with a panel.
+pub fn fig4() -> Vec<&'static TorusDescriptor> {
+    by_panel(torus::REGISTRY)
+}
+
+/// Fig. 5's sphere samplers, in the paper's order.
+pub fn fig5() -> Vec<&'static SphereDescriptor> {
+    by_panel(sphere::REGISTRY)
+}
+
+fn by_panel<B>(registry: &'static [Descriptor<B>]) -> Vec<&'static Descriptor<B>> {
+    let mut v: Vec<(&'static str, &'static Descriptor<B>)> = registry
+        .iter()
+        .filter_map(|d| d.paper.map(|p| (p().panel, d)))
+        .collect();
+    v.sort_by_key(|(panel, _)| *panel);
+    v.into_iter().map(|(_, d)| d).collect()
+}
+
+/// Which figures.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Figure {
+    /// Theoretical profiles and rates (§7).
+    Fig2,
+    /// Torus samplers: spectrum, Gaussian, disk.
+    Fig4,
+    /// Sphere samplers: spectrum, Y_4^0, cap.
+    Fig5,
+    /// Every sampler on each integrand, the Cornell box, and the crossing points.
+    Fig6,
+    /// Only Fig. 6(f): the Cornell box's ambient occlusion, MSE against N.
+    CornellAo,
+    /// All of them.
+    All,
+}
+
+impl Figure {
+    /// True when asking for `self` writes `f` (all writes every figure;
+    /// Fig. 6 includes its Cornell panel).
+    pub fn includes(self, f: Figure) -> bool {
+        self == Figure::All || self == f || (self == Figure::Fig6 && f == Figure::CornellAo)
+    }
+}
+
+fn write(dir: &Path, name: &str, charts: &[Chart]) -> Result<()> {
+    write_svg(charts, &dir.join(format!("{name}.svg")), 520, 420)?;
+    write_csv(charts, &dir.join(format!("{name}.csv")))
+}
+
+fn write_grid(dir: &Path, name: &str, charts: &[Chart], cols: usize) -> Result<()> {
+    write_svg_grid(charts, cols, &dir.join(format!("{name}.svg")), 520, 420)?;
+    write_csv(charts, &dir.join(format!("{name}.csv")))
+}
+
+/// MSE against N of every sampler's Cornell image in `mode`.
+fn cornell_chart(title: &str, cornell: &[CornellStudy], mode: &str) -> Chart {
+    Chart {
+        title: title.to_string(),
+        x_label: "N (secondary rays per pixel)".into(),
+        y_label: "MSE".into(),
+        series: cornell
+            .iter()
+            .filter(|c| c.curve.mode == mode)
+            .map(|c| Series {
+                name: c.curve.sampler.clone(),
+                points: c.curve.rows.iter().map(|r| (r.n as f64, r.mse)).collect(),
+                style: if c.sampler_name == sphere::white::DESCRIPTOR.name {
+                    Style::Dashed
+                } else {
+                    Style::LineMarkers
+                },
+            })
+            .collect(),
+    }
+}
+
+/// The study of sampler `sampler` on integrand `integrand` in `domain`.
+pub fn find<'a>(
+    studies: &'a [Study],
+    domain: Domain,
+    sampler: &str,
+    integrand: &str,
+) -> Option<&'a Study> {
+    studies
+        .iter()
+        .find(|s| s.domain == domain && s.sampler_name == sampler && s.integrand_name == integrand)
+}
+
+/// A bound family with the paper's α, from one of the paper's profiles.
+fn family_of(p: &SpectralProfile) -> Family {
+    match *p {
+        SpectralProfile::Constant { .. } => Family::Constant,
+        SpectralProfile::Step { alpha, .. } => Family::Step { alpha: Some(alpha) },
+        SpectralProfile::Ramp { alpha, b, .. } => Family::Ramp {
+            b,
+            alpha: Some(alpha),
+        },
+    }
+}
+
+/// The paper's bounds of Figs. 4 and 5 beside ours, fitted to our measured
+/// spectrum with the paper's family and α, and whether the measured variance
+/// lies between the variance bounds each gives.
+#[derive(Debug, Clone, Serialize)]
+pub struct BoundsReport {
+    /// The figure panel, e.g. "4(a)".
+    pub panel: &'static str,
+    /// The sampler's spec.
+    pub sampler: String,
+    /// Its descriptor name.
+    #[serde(skip)]
+    pub sampler_name: &'static str,
+    /// The paper's (lower, upper).
+    pub paper: (SpectralProfile, SpectralProfile),
+    /// Ours, fitted at the measured N.
+    pub ours: (SpectralProfile, SpectralProfile),
+    /// Per integrand: how many N have the measured variance within 3
+    /// standard errors of [lower, upper], under our bounds and the paper's, of how many.
+    pub inside: Vec<(String, usize, usize, usize)>,
+}
+
+fn profile_series(
+    panel: &SpectrumPanel,
+    p: &SpectralProfile,
+    name: String,
+    style: Style,
+) -> Series {
+    let space = panel.measured.space;
+    let n = panel.measured.n;
+    let sq = n.sqrt();
+    Series {
+        name,
+        points: panel
+            .measured
+            .points
+            .iter()
+            .map(|&(f, _)| (f / sq, p.eval(f, n, space)))
+            .collect(),
+        style,
+    }
+}
+
+/// The bounds of one sampler's row: series for the three charts and the report.
+fn bounds_for(
+    sampler_name: &'static str,
+    pb: &PaperBounds,
+    panel: &SpectrumPanel,
+    studies: &[&Study],
+) -> Result<(Vec<Vec<Series>>, BoundsReport)> {
+    let (panel_name, paper) = (pb.panel, (pb.lower, pb.upper));
+    let lower = match fit_bounds(family_of(&paper.0), &panel.measured) {
+        Ok(b) => b.lower,
+        Err(_) => fit_bounds(Family::Constant, &panel.measured)?.lower,
+    };
+    // A step cannot lie above a spectrum that is positive below its edge
+    // (Fig. 4(m) compares step noise with its target, not a bound): there
+    // the upper bound is the constant one.
+    let upper = match fit_bounds(family_of(&paper.1), &panel.measured) {
+        Ok(b) => b.upper,
+        Err(_) => fit_bounds(Family::Constant, &panel.measured)?.upper,
+    };
+    let mut per_chart = vec![vec![
+        profile_series(panel, &lower, "our lower bound".into(), Style::Line),
+        profile_series(panel, &upper, "our upper bound".into(), Style::Line),
+        profile_series(panel, &paper.0, "paper's lower bound".into(), Style::Dashed),
+        profile_series(panel, &paper.1, "paper's upper bound".into(), Style::Dashed),
+    ]];
+    let mut inside = Vec::new();
+    for s in studies {
+        let var = |p: &SpectralProfile, n: f64| -> Result<f64> {
+            match panel.measured.space {
+                Space::Sphere => {
+                    let f = sphere_integrand(&s.integrand, SphereDomain::Sphere)?;
+                    variance_under_sphere_integrand(p, n, f.as_ref())
+                }
+                Space::Torus { .. } => {
+                    let f = torus_integrand(&s.integrand)?;
+                    Ok(variance_under(p, n, f.as_ref()))
+                }
+            }
+        };
+        let mut series = Vec::new();
+        let mut counts = [0usize; 2];
+        let rows: Vec<_> = s
+            .rows
+            .iter()
+            .filter(|r| !r.measured.resolution_limited)
+            .collect();
+        for (k, (lo, hi, name)) in [(&lower, &upper, "our"), (&paper.0, &paper.1, "paper's")]
+            .into_iter()
+            .enumerate()
+        {
+            let mut lo_pts = Vec::new();
+            let mut hi_pts = Vec::new();
+            for r in &rows {
+                let n = r.measured.n as f64;
+                let (a, b) = (var(lo, n)?, var(hi, n)?);
+                lo_pts.push((n, a));
+                hi_pts.push((n, b));
+                let (v, se) = (r.measured.variance, r.measured.variance_se);
+                if v >= a - 3.0 * se && v <= b + 3.0 * se {
+                    counts[k] += 1;
+                }
+            }
+            let style = if k == 0 { Style::Line } else { Style::Dashed };
+            series.push(Series {
+                name: format!("{name} lower bound"),
+                points: lo_pts,
+                style,
+            });
+            series.push(Series {
+                name: format!("{name} upper bound"),
+                points: hi_pts,
+                style,
+            });
+        }
+        inside.push((s.integrand.clone(), counts[0], counts[1], rows.len()));
+        per_chart.push(series);
+    }
+    let report = BoundsReport {
+        panel: panel_name,
+        sampler: panel.sampler.clone(),
+        sampler_name,
+        paper,
+        ours: (lower, upper),
+        inside,
+    };
+    Ok((per_chart, report))
+}
+
+/// One crossing point of §8.
+#[derive(Debug, Clone, Serialize)]
+pub struct CrossingReport {
+    /// The sampler that overtakes.
+    pub sampler: String,
+    /// The one it overtakes.
+    pub other: String,
+    /// Its descriptor name.
+    #[serde(skip)]
+    pub other_name: &'static str,
+    /// The integrand.
+    pub integrand: String,
+    /// Where, by log-log interpolation between measured N.
+    pub crossing: Crossing,
+    /// What the paper says.
+    pub paper: &'static str,
+}
+
+/// Writes the requested figures of the torus and sphere studies into `dir`.
+pub fn write_figures(
+    which: Figure,
+    dir: &Path,
+    studies: &[Study],
+    cornell: &[CornellStudy],
+    recipe: &Recipe,
+    sphere_recipe: &Recipe,
+) -> Result<(Vec<CrossingReport>, Vec<BoundsReport>)> {
+    let mut reports = Vec::new();
+    if which.includes(Figure::Fig2) {
+        let curves = crate::experiment::figures::theory_curves();
+        write(
+            dir,
+            "fig2",
+            &crate::experiment::figures::theory_charts(&curves),
+        )?;
+        std::fs::write(
+            dir.join("fig2.json"),
+            serde_json::to_string_pretty(&curves).expect("curves serialize"),
+        )
+        .map_err(|e| crate::Error::Output {
+            path: dir.join("fig2.json").display().to_string(),
+            message: e.to_string(),
+        })?;
+    }
+    if which.includes(Figure::Fig4) {
+        for d in fig4() {
+            let (Some(g), Some(f)) = (
+                find(studies, Domain::Torus, d.name, gaussian::DESCRIPTOR.name),
+                find(studies, Domain::Torus, d.name, disk::DESCRIPTOR.name),
+            ) else {
+                continue;
+            };
+            let profile = torus_profile(d.name, 1024, &recipe.for_sampler(d.slow()))?;
+            let mut extra = vec![Vec::new(); 3];
+            if let Some(pb) = d.paper.map(|p| p()) {
+                let (series, report) = bounds_for(d.name, &pb, &profile, &[g, f])?;
+                extra = series;
+                reports.push(report);
+            }
+            write(
+                dir,
+                &format!("fig4-{}", d.name),
+                &sampler_row(&profile, &[g, f], |i| extra[i].clone()),
+            )?;
+        }
+    }
+    if which.includes(Figure::Fig5) {
+        for d in fig5() {
+            let (Some(y), Some(c)) = (
+                find(studies, Domain::Sphere, d.name, sh::DESCRIPTOR.name),
+                find(studies, Domain::Sphere, d.name, cap::DESCRIPTOR.name),
+            ) else {
+                continue;
+            };
+            let profile = sphere_profile(d.name, 768, &sphere_recipe.for_sampler(d.slow()))?;
+            let mut extra = vec![Vec::new(); 3];
+            if let Some(pb) = d.paper.map(|p| p()) {
+                let (series, report) = bounds_for(d.name, &pb, &profile, &[y, c])?;
+                extra = series;
+                reports.push(report);
+            }
+            write(
+                dir,
+                &format!("fig5-{}", d.name),
+                &sampler_row(&profile, &[y, c], |i| extra[i].clone()),
+            )?;
+        }
+    }
+    if which.includes(Figure::CornellAo) && !cornell.is_empty() {
+        write(
+            dir,
+            "cornell",
+            &[
+                cornell_chart(
+                    "Cornell box AO: sphere samples, visible half",
+                    cornell,
+                    "sphere",
+                ),
+                cornell_chart("Cornell box AO: hemisphere samples", cornell, "hemisphere"),
+            ],
+        )?;
+    }
+    let mut crossings = Vec::new();
+    if which.includes(Figure::Fig6) {
+        let of = |domain: Domain, integrand: &str| -> Vec<&Study> {
+            studies
+                .iter()
+                .filter(|s| s.domain == domain && s.integrand_name == integrand)
+                .collect()
+        };
+        let panel = |domain: Domain, integrand: &str, title: &str| {
+            comparison_chart(title, &of(domain, integrand))
+        };
+        // The HDR map's sun makes measured variances heavy-tailed (few
+        // trials sample it): its panels add the E–10 / S–24 predictions.
+        let predicted = |domain: Domain, integrand: &str, title: &str| {
+            comparison_chart_with_predictions(title, &of(domain, integrand))
+        };
+        let (t, s2, h2) = (Domain::Torus, Domain::Sphere, Domain::Hemisphere);
+        let (gauss, disk, image) = (
+            gaussian::DESCRIPTOR.name,
+            disk::DESCRIPTOR.name,
+            image::DESCRIPTOR.name,
+        );
+        let (sh, cap, envmap) = (
+            sh::DESCRIPTOR.name,
+            cap::DESCRIPTOR.name,
+            envmap::DESCRIPTOR.name,
+        );
+        let blank = Chart {
+            title: String::new(),
+            x_label: String::new(),
+            y_label: String::new(),
+            series: Vec::new(),
+        };
+        // The paper's layout: the torus on top, the (hemi)sphere below.
+        let charts = vec![
+            panel(t, gauss, "(a) Gaussian on T²"),
+            panel(t, disk, "(b) disk on T²"),
+            predicted(t, image, "(c) HDR image on T² (dashed: E–10)"),
+            blank,
+            panel(s2, sh, "(d) Y_4^0 on S²"),
+            panel(s2, cap, "(e) cap on S²"),
+            predicted(s2, envmap, "HDR environment map on S² (dashed: S–24)"),
+            cornell_chart(
+                "(f) Cornell box AO (sphere samples, visible half)",
+                cornell,
+                "sphere",
+            ),
+        ];
+        write_grid(dir, "fig6", &charts, 4)?;
+        write(
+            dir,
+            "fig6-hemisphere",
+            &[
+                panel(h2, sh, "Y_4^0 on H²"),
+                panel(h2, cap, "cap on H²"),
+                predicted(h2, envmap, "HDR map on H², the sky (dashed: S–24)"),
+            ],
+        )?;
+        let jittered = torus::jittered::DESCRIPTOR.name;
+        for claim in super::report::CROSSING_CLAIMS {
+            for integrand in [gauss, disk] {
+                if let (Some(j), Some(o)) = (
+                    find(studies, t, jittered, integrand),
+                    find(studies, t, claim.other.name, integrand),
+                ) {
+                    crossings.push(CrossingReport {
+                        sampler: j.sampler.clone(),
+                        other: o.sampler.clone(),
+                        other_name: claim.other.name,
+                        integrand: j.integrand.clone(),
+                        crossing: crossing(j, o),
+                        paper: claim.paper,
+                    });
+                }
+            }
+        }
+    }
+    Ok((crossings, reports))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The paper's Figs. 4 and 5 (their captions): the panels' samplers in
+    /// the paper's order, each with the caption's panel letter.
+    #[test]
+    fn the_paper_panels_are_the_descriptors_with_bounds() {
+        let t: Vec<(&str, &str)> = fig4()
+            .iter()
+            .map(|d| (d.name, d.paper.unwrap()().panel))
+            .collect();
+        assert_eq!(
+            t,
+            vec![
+                ("jittered", "4(a)"),
+                ("poisson-disk", "4(d)"),
+                ("fpo", "4(g)"),
+                ("bnot", "4(j)"),
+                ("step", "4(m)"),
+            ]
+        );
+        let s: Vec<(&str, &str)> = fig5()
+            .iter()
+            .map(|d| (d.name, d.paper.unwrap()().panel))
+            .collect();
+        assert_eq!(
+            s,
+            vec![
+                ("white", "5(a)"),
+                ("healpix-jittered", "5(d)"),
+                ("poisson-disk", "5(g)"),
+                ("ccvt", "5(j)"),
+            ]
+        );
+        // Fig. 4(a)'s caption: α = √3/π.
+        let j = torus::jittered::DESCRIPTOR.paper.unwrap()();
+        assert_eq!(j.upper.alpha(), Some(3f64.sqrt() / std::f64::consts::PI));
+        // Fig. 4(m) compares step noise with its target, not bounds.
+        assert!(torus::step::DESCRIPTOR.paper.unwrap()().approximation);
+    }
+}
