@@ -28,7 +28,7 @@
 //!   kernel", SIAM J. Sci. Comput. 41(5) (2019): the NUFFT periodogram.
 //!
 //! ## Module map
-//! `domain` (T^d) → `sampler` → `spectrum`, `integrand` → `variance` →
+//! `domain` (T^d) and `optim` (L-BFGS, line search) → `sampler` → `spectrum`, `integrand` → `variance` →
 //! `theory` → `experiment` → the `mcvar` binary's `cli`.
 
 #![warn(missing_docs)]
@@ -38,6 +38,7 @@ pub mod error;
 pub mod experiment;
 pub mod integrand;
 pub mod io;
+pub mod optim;
 pub mod params;
 pub mod plot;
 pub mod rng;

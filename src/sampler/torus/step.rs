@@ -56,8 +56,8 @@
 //! # Optimization
 //!
 //! The start is white noise from the stream (2N uniform variates: x, y of
-//! each point), as in Heck et al. E is minimized by L-BFGS (memory 8;
-//! Nocedal & Wright, *Numerical Optimization*, Alg. 7.4) with a backtracking
+//! each point), as in Heck et al. E is minimized by L-BFGS ([`crate::optim`];
+//! memory 8; Nocedal & Wright, *Numerical Optimization*, Alg. 7.4) with a backtracking
 //! Armijo line search (c1 = 10⁻⁴, halving), the step capped so that no point
 //! moves more than s/2 per iteration; the first step, and the step after a
 //! failed line search, is steepest descent. Heck et al. move the points along
@@ -94,6 +94,7 @@
 use crate::domain::PointSet;
 use crate::domain::torus::wrap;
 use crate::error::{Error, Result};
+use crate::optim::{self, Armijo, Options, Status, Stop, minimize};
 use crate::rng::{Stream, uniform};
 use crate::sampler::cache::shared;
 use crate::sampler::{TorusSampler, check_positive};
@@ -101,7 +102,6 @@ use crate::special::bessel::{j0_zero, j1};
 use crate::special::quadrature::gauss_legendre;
 use crate::spectrum::periodogram::phases;
 use crate::theory::Profile;
-use std::collections::VecDeque;
 use std::f64::consts::PI;
 
 /// The generator's version in the realization caches: change it whenever
@@ -770,21 +770,19 @@ impl Objective {
     }
 }
 
-/// An L-BFGS curvature pair: step s_k, gradient change y_k, 1/(s_k·y_k).
-type Curvature = (Vec<[f64; 2]>, Vec<[f64; 2]>, f64);
-
-fn dot(a: &[[f64; 2]], b: &[[f64; 2]]) -> f64 {
-    a.iter()
-        .zip(b)
-        .map(|(x, y)| x[0] * y[0] + x[1] * y[1])
-        .sum()
-}
-
-fn max_norm(v: &[[f64; 2]]) -> f64 {
-    v.iter()
-        .map(|x| x[0] * x[0] + x[1] * x[1])
-        .fold(0.0f64, f64::max)
-        .sqrt()
+impl optim::Objective<2> for Objective {
+    type State = State;
+    fn value(&mut self, pts: &[[f64; 2]], state: &mut State) -> f64 {
+        self.eval(pts, state);
+        state.energy
+    }
+    fn gradient(&mut self, pts: &[[f64; 2]], state: &State, grad: &mut [[f64; 2]]) {
+        Objective::gradient(self, pts, state, grad);
+    }
+    /// Points move on the torus: modulo 1.
+    fn retract(&self, p: [f64; 2]) -> [f64; 2] {
+        [wrap(p[0]), wrap(p[1])]
+    }
 }
 
 impl TorusSampler for Step {
@@ -871,136 +869,42 @@ impl Step {
             rdf,
             evaluations: 0,
         };
-        let mut state = State::default();
-        obj.eval(&pts, &mut state);
-        let initial_energy = state.energy;
-        let mut grad = vec![[0.0f64; 2]; n];
-        obj.gradient(&pts, &state, &mut grad);
-        let mut history: VecDeque<Curvature> = VecDeque::new();
-        let mut energies = vec![state.energy];
-        let mut dir = vec![[0.0f64; 2]; n];
-        let mut trial = pts.clone();
-        let mut trial_state = State::default();
-        let mut new_grad = vec![[0.0f64; 2]; n];
-        let mut iter = 0;
-        loop {
-            let e = state.energy;
-            if energies.len() > tu.window {
-                let old = energies[energies.len() - 1 - tu.window];
-                if old - e <= tu.tol * e {
-                    break;
-                }
-            }
-            if iter == self.iterations {
-                return Err(Error::param(
-                    "sampler key step:iterations",
+        let opts = Options {
+            memory: tu.memory,
+            max_move: tu.max_move * s,
+            descent_fraction: 0.25,
+            stop: Stop {
+                tol: tu.tol,
+                window: tu.window,
+            },
+            armijo: Armijo::default(),
+            budget: self.iterations,
+        };
+        let min = minimize(&mut obj, &mut pts, &opts);
+        if min.status == Status::BudgetExhausted {
+            let (e, initial_energy) = (min.value, min.initial_value);
+            return Err(Error::param(
+                "sampler key step:iterations",
+                self.iterations,
+                format!(
+                    "the optimization did not converge within {} iterations at N = {n} (energy {e:.3e}, from {initial_energy:.3e} at the start, still falling by more than {}% per {} iterations); raise the budget, e.g. step:iterations={} (at most {MAX_ITERATIONS})",
                     self.iterations,
-                    format!(
-                        "the optimization did not converge within {} iterations at N = {n} (energy {e:.3e}, from {initial_energy:.3e} at the start, still falling by more than {}% per {} iterations); raise the budget, e.g. step:iterations={} (at most {MAX_ITERATIONS})",
-                        self.iterations,
-                        100.0 * tu.tol,
-                        tu.window,
-                        (2 * self.iterations).clamp(DEFAULT_ITERATIONS, MAX_ITERATIONS)
-                    ),
-                ));
-            }
-            iter += 1;
-            // L-BFGS two-loop recursion: dir = −H·grad (Nocedal & Wright, Alg. 7.4).
-            dir.copy_from_slice(&grad);
-            let mut a = Vec::with_capacity(history.len());
-            for (sv, yv, rho) in history.iter().rev() {
-                let ai = rho * dot(sv, &dir);
-                for (d, y) in dir.iter_mut().zip(yv) {
-                    d[0] -= ai * y[0];
-                    d[1] -= ai * y[1];
-                }
-                a.push(ai);
-            }
-            if let Some((_, yv, rho)) = history.back() {
-                let gamma = 1.0 / (rho * dot(yv, yv));
-                for d in dir.iter_mut() {
-                    d[0] *= gamma;
-                    d[1] *= gamma;
-                }
-            }
-            for ((sv, yv, rho), ai) in history.iter().zip(a.iter().rev()) {
-                let b = rho * dot(yv, &dir);
-                for (d, x) in dir.iter_mut().zip(sv) {
-                    d[0] += (ai - b) * x[0];
-                    d[1] += (ai - b) * x[1];
-                }
-            }
-            for d in dir.iter_mut() {
-                d[0] = -d[0];
-                d[1] = -d[1];
-            }
-            let mut slope = dot(&dir, &grad);
-            if history.is_empty() || slope >= 0.0 {
-                // Steepest descent, the fastest point moving a quarter of max_move.
-                history.clear();
-                let gmax = max_norm(&grad);
-                if gmax == 0.0 {
-                    break;
-                }
-                let c = 0.25 * tu.max_move * s / gmax;
-                for (d, g) in dir.iter_mut().zip(&grad) {
-                    *d = [-c * g[0], -c * g[1]];
-                }
-                slope = dot(&dir, &grad);
-            }
-            let dmax = max_norm(&dir);
-            let mut step = (tu.max_move * s / dmax).min(1.0);
-            let mut accepted = false;
-            for _ in 0..40 {
-                for ((t, p), d) in trial.iter_mut().zip(&pts).zip(&dir) {
-                    *t = [wrap(p[0] + step * d[0]), wrap(p[1] + step * d[1])];
-                }
-                obj.eval(&trial, &mut trial_state);
-                // Armijo's condition.
-                if trial_state.energy <= e + 1e-4 * step * slope {
-                    accepted = true;
-                    break;
-                }
-                step *= 0.5;
-            }
-            if !accepted {
-                if history.is_empty() {
-                    // No decrease even along −∇E: converged to rounding.
-                    break;
-                }
-                // Forget the curvature pairs and retry along −∇E.
-                history.clear();
-                continue;
-            }
-            obj.gradient(&trial, &trial_state, &mut new_grad);
-            let sv: Vec<[f64; 2]> = dir.iter().map(|d| [step * d[0], step * d[1]]).collect();
-            let yv: Vec<[f64; 2]> = new_grad
-                .iter()
-                .zip(&grad)
-                .map(|(a, b)| [a[0] - b[0], a[1] - b[1]])
-                .collect();
-            let sy = dot(&sv, &yv);
-            if sy > 1e-12 * (dot(&sv, &sv) * dot(&yv, &yv)).sqrt() {
-                if history.len() == tu.memory {
-                    history.pop_front();
-                }
-                history.push_back((sv, yv, 1.0 / sy));
-            }
-            std::mem::swap(&mut pts, &mut trial);
-            std::mem::swap(&mut state, &mut trial_state);
-            std::mem::swap(&mut grad, &mut new_grad);
-            energies.push(state.energy);
+                    100.0 * tu.tol,
+                    tu.window,
+                    (2 * self.iterations).clamp(DEFAULT_ITERATIONS, MAX_ITERATIONS)
+                ),
+            ));
         }
         let mut out = vec![[0.0; 2]; n];
         for (p, &i) in pts.iter().zip(&order) {
             out[i as usize] = *p;
         }
         let report = Report {
-            iterations: iter,
+            iterations: min.iterations,
             evaluations: obj.evaluations,
-            initial_energy,
-            final_energy: state.energy,
-            final_rdf_energy: state.e_rdf,
+            initial_energy: min.initial_value,
+            final_energy: min.state.energy,
+            final_rdf_energy: min.state.e_rdf,
             cutoff: obj.rdf.cutoff_spacings(),
         };
         Ok((to_set(&out), report))
@@ -1047,6 +951,7 @@ pub(crate) fn check_alpha(alpha: f64) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::optim::lbfgs::max_norm;
     use crate::rng::stream;
     use crate::special::bessel::j0;
 
