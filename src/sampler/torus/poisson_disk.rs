@@ -27,6 +27,7 @@
 //! many points that is.
 
 use crate::domain::PointSet;
+use crate::domain::grid::TorusGrid;
 use crate::domain::torus::torus_delta;
 use crate::error::{Error, Result};
 use crate::rng::{Stream, below, uniform};
@@ -54,19 +55,20 @@ pub fn r_max(n: usize) -> f64 {
     (2.0 / (3f64.sqrt() * n as f64)).sqrt()
 }
 
-struct Grid {
-    k: usize,
+/// The accepted points in a toroidal cell grid of at most one point per cell.
+struct Accepted {
+    grid: TorusGrid,
     r: f64,
     cells: Vec<Option<[f64; 2]>>,
     points: Vec<[f64; 2]>,
 }
 
-impl Grid {
+impl Accepted {
     fn new(r: f64) -> Self {
         // k cells per axis with 1/k ≤ r/√2, so a cell holds at most one point.
         let k = ((std::f64::consts::SQRT_2 / r).ceil() as usize).max(1);
-        Grid {
-            k,
+        Accepted {
+            grid: TorusGrid::new(k),
             r,
             cells: vec![None; k * k],
             points: Vec::new(),
@@ -74,32 +76,19 @@ impl Grid {
     }
 
     fn cell_of(&self, p: [f64; 2]) -> (usize, usize) {
-        let i = ((p[0] * self.k as f64) as usize).min(self.k - 1);
-        let j = ((p[1] * self.k as f64) as usize).min(self.k - 1);
-        (i, j)
+        self.grid.cell(p)
     }
 
     /// Points in the cells within `reach` cells of (i, j), toroidally.
     fn near(&self, i: usize, j: usize, reach: usize, mut f: impl FnMut([f64; 2]) -> bool) -> bool {
-        let k = self.k as isize;
-        let reach = reach.min(self.k / 2) as isize;
-        for di in -reach..=reach {
-            for dj in -reach..=reach {
-                let ii = (i as isize + di).rem_euclid(k) as usize;
-                let jj = (j as isize + dj).rem_euclid(k) as usize;
-                if let Some(q) = self.cells[ii * self.k + jj] {
-                    if f(q) {
-                        return true;
-                    }
-                }
-            }
-        }
-        false
+        self.grid
+            .near(i, j, reach)
+            .any(|c| self.cells[c].is_some_and(&mut f))
     }
 
     fn reach(&self) -> usize {
         // |x_q − x_p| < r puts q at most ⌊r·k⌋ + 1 cells from p along an axis.
-        (self.r * self.k as f64).floor() as usize + 1
+        (self.r * self.grid.k() as f64).floor() as usize + 1
     }
 
     fn conflicts(&self, p: [f64; 2]) -> bool {
@@ -124,8 +113,7 @@ impl Grid {
     }
 
     fn insert(&mut self, p: [f64; 2]) {
-        let (i, j) = self.cell_of(p);
-        self.cells[i * self.k + j] = Some(p);
+        self.cells[self.grid.index(p)] = Some(p);
         self.points.push(p);
     }
 }
@@ -138,8 +126,8 @@ fn dist2(a: [f64; 2], b: [f64; 2]) -> f64 {
 
 /// Runs RSA at radius r until `limit` points or coverage.
 fn rsa(r: f64, limit: usize, rng: &mut Stream) -> Vec<[f64; 2]> {
-    let mut g = Grid::new(r);
-    let k = g.k;
+    let mut g = Accepted::new(r);
+    let k = g.grid.k();
     let mut side = 1.0 / k as f64;
     // Active cells by their lower-left corners.
     let mut active: Vec<[f64; 2]> = (0..k * k)

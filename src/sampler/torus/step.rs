@@ -92,6 +92,7 @@
 //! from 1.2ν0 to 2ν0.
 
 use crate::domain::PointSet;
+use crate::domain::grid::{HALF_SHELL, TorusGrid};
 use crate::domain::torus::wrap;
 use crate::error::{Error, Result};
 use crate::optim::{self, Armijo, Options, Status, Stop, minimize};
@@ -416,7 +417,9 @@ const LOW_MAX: f64 = 12.0;
 const MIN_ZERO: usize = 6;
 
 /// The toroidal difference a − b in [−1/2, 1/2] of coordinates in [0, 1),
-/// without branches.
+/// without branches. Not [`torus_delta`](crate::domain::torus::torus_delta),
+/// which takes d = 1/2 to −1/2 (its range is [−1/2, 1/2)) and branches: the
+/// pairs' unit vectors would change sign at exactly half a period.
 #[inline]
 fn delta(a: f64, b: f64) -> f64 {
     let d = a - b;
@@ -473,15 +476,12 @@ impl Neighbours {
         let reach = self.cut + self.skin;
         let reach2 = reach * reach;
         // Cells of side ≥ reach: the neighbours of a point lie in its 3×3 block.
-        let k = (1.0 / reach).floor() as usize;
-        let cells: Vec<usize> = pts.iter().map(|&p| cell_of(p, k)).collect();
-        let (cstart, order) = counting_sort(&cells, k * k);
+        let grid = TorusGrid::new((1.0 / reach).floor() as usize);
+        let lists = grid.lists(pts);
         let mut found: Vec<(u32, u32)> = Vec::new();
-        let ki = k as isize;
-        for cx in 0..ki {
-            for cy in 0..ki {
-                let c = (cx * ki + cy) as usize;
-                let own = &order[cstart[c]..cstart[c + 1]];
+        for cx in 0..grid.k() {
+            for cy in 0..grid.k() {
+                let own = lists.cell(cx * grid.k() + cy);
                 let mut visit = |i: u32, j: u32| {
                     let (a, b) = (pts[i as usize], pts[j as usize]);
                     let (dx, dy) = (delta(a[0], b[0]), delta(a[1], b[1]));
@@ -494,10 +494,9 @@ impl Neighbours {
                         visit(i, j);
                     }
                 }
-                for (ox, oy) in [(1, 0), (-1, 1), (0, 1), (1, 1)] {
-                    let nc = ((cx + ox).rem_euclid(ki) * ki + (cy + oy).rem_euclid(ki)) as usize;
+                for (ox, oy) in HALF_SHELL {
                     for &i in own {
-                        for &j in &order[cstart[nc]..cstart[nc + 1]] {
+                        for &j in lists.cell(grid.offset(cx, cy, ox, oy)) {
                             visit(i, j);
                         }
                     }
@@ -563,31 +562,6 @@ impl Neighbours {
         }
         out.list.truncate(len);
     }
-}
-
-/// The cell of p in a k × k grid.
-fn cell_of(p: [f64; 2], k: usize) -> usize {
-    let cx = ((p[0] * k as f64) as usize).min(k - 1);
-    let cy = ((p[1] * k as f64) as usize).min(k - 1);
-    cx * k + cy
-}
-
-/// Stable counting sort of indices by key: (start of each key, order).
-fn counting_sort(keys: &[usize], nkeys: usize) -> (Vec<usize>, Vec<u32>) {
-    let mut start = vec![0usize; nkeys + 1];
-    for &c in keys {
-        start[c + 1] += 1;
-    }
-    for c in 0..nkeys {
-        start[c + 1] += start[c];
-    }
-    let mut fill = start.clone();
-    let mut order = vec![0u32; keys.len()];
-    for (i, &c) in keys.iter().enumerate() {
-        order[fill[c]] = i as u32;
-        fill[c] += 1;
-    }
-    (start, order)
 }
 
 /// The spectral term E_S = λ · mean of P(ω) over 0 < |ω| ≤ ν_L (a half plane
@@ -849,8 +823,7 @@ impl Step {
         // Work in a spatial order (cells of about two spacings) for locality;
         // the result is put back in the order of the draws.
         let kc = ((n as f64).sqrt() / 2.0).floor().max(1.0) as usize;
-        let keys: Vec<usize> = pts.iter().map(|&p| cell_of(p, kc)).collect();
-        let (_, order) = counting_sort(&keys, kc * kc);
+        let order = TorusGrid::new(kc).lists(&pts).order;
         let mut pts: Vec<[f64; 2]> = order.iter().map(|&i| pts[i as usize]).collect();
         let rdf = Rdf::new(self.alpha, n, tu);
         let nu0 = self.alpha * (n as f64).sqrt();
