@@ -1,0 +1,384 @@
+//! The NUFFT plan (see [`super`]): the kernel chosen to meet the tolerance
+//! (N5), the pruned FFT of the fine grid (step 2), the deconvolution (N3,
+//! step 3) and the periodogram (step 4). After Barnett, Magland &
+//! af Klinteberg 2019, \[Barnett2019\].
+
+use super::kernel::{Kernel, MAX_WIDTH, paper_width};
+use super::spread::{Spreader, bin_order, spread};
+use crate::domain::PointSet;
+use crate::error::{Error, Result};
+use crate::special::quadrature::gauss_legendre;
+use crate::spectrum::SpectrumGrid;
+use crate::spectrum::mean::check_grid;
+use rustfft::num_complex::Complex64;
+use rustfft::{Fft, FftPlanner};
+use std::sync::{Arc, OnceLock};
+
+/// The smallest tolerance accepted: near the double-precision floor of the FFT.
+pub const MIN_TOLERANCE: f64 = 1e-12;
+/// The largest tolerance accepted.
+pub const MAX_TOLERANCE: f64 = 1e-3;
+/// The largest fine grid a plan allocates: n^d ≤ 2^27 values (1 GiB of f64).
+pub const MAX_FINE_GRID: usize = 1 << 27;
+/// Lines per batched FFT call.
+const BATCH: usize = 16;
+/// The share of ε the sampled aliasing error may take (N5); the rest is for
+/// floating-point rounding.
+const ALIASING_SHARE: f64 = 0.9;
+/// Headroom for η between the sampled offsets (its x-dependence has about
+/// 1.25 periods per cell, so 64 samples find its maximum to 0.2%).
+const SAMPLING_MARGIN: f64 = 1.05;
+/// Spreading is compensated (Kahan) when plain summation's worst case
+/// N·u·amplification exceeds this share of ε.
+const ROUNDING_SHARE: f64 = 0.05;
+
+/// Checks ε ∈ [1e-12, 1e-3].
+pub fn check_tolerance(tolerance: f64) -> Result<()> {
+    if (MIN_TOLERANCE..=MAX_TOLERANCE).contains(&tolerance) {
+        Ok(())
+    } else {
+        Err(Error::param(
+            "--tolerance",
+            format!("{tolerance:e}"),
+            "a number from 1e-12 to 1e-3",
+        ))
+    }
+}
+
+/// A reusable type-1 NUFFT plan for periodograms in dimension d up to K, to
+/// tolerance ε (see the module doc for what ε guarantees). Cloning is cheap
+/// (the kernel and FFT plan are shared) and gives an independent workspace.
+#[derive(Clone)]
+pub struct Nufft {
+    dim: usize,
+    k: usize,
+    tolerance: f64,
+    kernel: Arc<Kernel>,
+    /// (1 + η)^d − 1: the measured per-point error (N5).
+    bound: f64,
+    /// (max_ω c(ω)·Σ_t φ_t)^d: the growth of a relative rounding error of the
+    /// fine grid into S̃/N.
+    amp: f64,
+    fft: Arc<dyn Fft<f64>>,
+    scratch: Vec<Complex64>,
+    fine: Vec<f64>,
+    stage: Vec<Complex64>,
+    stage2: Vec<Complex64>,
+    batch: Vec<Complex64>,
+    /// Kahan compensation of `fine`, when spreading is compensated.
+    comp: Vec<f64>,
+    spreader: Spreader,
+}
+
+impl Nufft {
+    /// A plan for dimension `dim` ≥ 1, largest frequency `k` ≥ 1 and
+    /// tolerance ε ∈ [1e-12, 1e-3]. Errors name `--tolerance`, `--max-freq`
+    /// or `--dim`; a fine grid over [`MAX_FINE_GRID`] is a `--max-freq` error.
+    pub fn new(dim: usize, k: u64, tolerance: f64) -> Result<Self> {
+        check_tolerance(tolerance)?;
+        if dim == 0 {
+            return Err(Error::param("--dim", 0, "at least 1"));
+        }
+        check_grid(dim, k)?;
+        let ku = k as usize;
+        let mut w = paper_width(tolerance);
+        // φ is smooth inside (−1, 1) with a √-type edge of size e^{−β}; 4w + 40
+        // nodes resolve cos(πωwz/n) (at most w/8 periods) to rounding.
+        static RULE: OnceLock<(Vec<f64>, Vec<f64>)> = OnceLock::new();
+        let rule = RULE.get_or_init(|| gauss_legendre(4 * MAX_WIDTH + 40));
+        let (kernel, bound, amp) = loop {
+            let kernel = Kernel::new(ku, w, rule);
+            let (eta, amp) = kernel.per_point_error();
+            let bound = (1.0 + eta).powi(dim as i32) - 1.0;
+            if bound * SAMPLING_MARGIN <= ALIASING_SHARE * tolerance {
+                break (kernel, bound, amp.powi(dim as i32));
+            }
+            if w == MAX_WIDTH {
+                return Err(Error::param(
+                    "--tolerance",
+                    tolerance,
+                    format!("not reached in dimension {dim} (per-point error {bound:.1e})"),
+                ));
+            }
+            w += 1;
+        };
+        let n = kernel.n;
+        let cells = (n as u128).pow(dim as u32);
+        if cells > MAX_FINE_GRID as u128 {
+            return Err(Error::param(
+                "--max-freq",
+                k,
+                format!(
+                    "the NUFFT's fine grid {n}^{dim} exceeds {MAX_FINE_GRID} values; use the exact estimator"
+                ),
+            ));
+        }
+        let fft = FftPlanner::new().plan_fft_forward(n);
+        let scratch = vec![Complex64::default(); fft.get_inplace_scratch_len()];
+        Ok(Nufft {
+            dim,
+            k: ku,
+            tolerance,
+            bound,
+            amp,
+            fft,
+            scratch,
+            fine: Vec::new(),
+            stage: Vec::new(),
+            stage2: Vec::new(),
+            batch: vec![Complex64::default(); BATCH * n],
+            comp: Vec::new(),
+            spreader: Spreader::default(),
+            kernel: Arc::new(kernel),
+        })
+    }
+
+    /// The tolerance ε asked for.
+    pub fn tolerance(&self) -> f64 {
+        self.tolerance
+    }
+
+    /// The dimension d.
+    pub fn dim(&self) -> usize {
+        self.dim
+    }
+
+    /// The largest frequency K.
+    pub fn max_freq(&self) -> u64 {
+        self.k as u64
+    }
+
+    /// Whether sets of `n` points are spread with Kahan-compensated sums:
+    /// when plain summation's worst case, n·u·(max_ω c(ω)Σ_tφ_t)^d relative
+    /// to N (n coincident points), could exceed 5% of ε.
+    pub fn compensated(&self, n: usize) -> bool {
+        n as f64 * f64::EPSILON * 0.5 * self.amp > ROUNDING_SHARE * self.tolerance
+    }
+
+    /// The kernel width w in fine grid points.
+    pub fn width(&self) -> usize {
+        self.kernel.w
+    }
+
+    /// The fine grid size n per axis.
+    pub fn fine_size(&self) -> usize {
+        self.kernel.n
+    }
+
+    /// The measured per-point error (1 + η)^d − 1 ≤ ε/2 (N5): the sums' error
+    /// is at most this times N, plus rounding.
+    pub fn per_point_bound(&self) -> f64 {
+        self.bound
+    }
+
+    /// The periodogram of one point set.
+    pub fn compute(&mut self, points: &PointSet) -> SpectrumGrid {
+        let mut grid = SpectrumGrid::zeros(self.dim, self.k as u64, points.len());
+        self.accumulate(points, &mut grid);
+        grid
+    }
+
+    /// Adds the periodogram of `points` to `grid` and counts one realization.
+    pub fn accumulate(&mut self, points: &PointSet, grid: &mut SpectrumGrid) {
+        assert_eq!(points.dim, self.dim, "point dimension");
+        assert_eq!(grid.k as usize, self.k, "grid size");
+        let n = points.len();
+        grid.realizations += 1;
+        if n == 0 {
+            return;
+        }
+        self.transform(points);
+        let inv_n = 1.0 / n as f64;
+        let total = grid.power.len();
+        let dc = total / 2;
+        let (side, k) = (grid.side(), self.k);
+        self.for_each_sum(|idx, s| {
+            let p = s.norm_sqr() * inv_n;
+            if idx == dc {
+                grid.power[idx] += n as f64;
+            } else if idx % side == k {
+                // ω_d = 0: −ω is visited too.
+                grid.power[idx] += p;
+            } else {
+                grid.power[idx] += p;
+                grid.power[total - 1 - idx] += p;
+            }
+        });
+    }
+
+    /// The Fourier sums S̃(ω) themselves, as (re, im), on the grid ‖ω‖∞ ≤ K in
+    /// [`SpectrumGrid`] order.
+    pub fn fourier_sums(&mut self, points: &PointSet) -> Vec<[f64; 2]> {
+        assert_eq!(points.dim, self.dim, "point dimension");
+        let side = 2 * self.k + 1;
+        let total = side.pow(self.dim as u32);
+        let mut out = vec![[0.0; 2]; total];
+        if points.is_empty() {
+            return out;
+        }
+        self.transform(points);
+        let k = self.k;
+        self.for_each_sum(|idx, s| {
+            out[idx] = [s.re, s.im];
+            if idx % side != k {
+                out[total - 1 - idx] = [s.re, -s.im];
+            }
+        });
+        out
+    }
+
+    /// Steps 1–2: spread, then the pruned FFT into `self.stage`, laid out as
+    /// [2K+1]^{d−1} × [K+1] (ω_i + K on the first axes, ω_d on the last).
+    fn transform(&mut self, points: &PointSet) {
+        // Recursive summation into one cell errs by up to (m − 1)·u relative
+        // for m contributions, m ≤ N (all points in one place).
+        if self.compensated(points.len()) {
+            self.spread::<true>(points);
+        } else {
+            self.spread::<false>(points);
+        }
+        self.fft_last_axis();
+        let n = self.kernel.n;
+        let (d, k) = (self.dim, self.k);
+        let m = 2 * k + 1;
+        // Shape [n]^{a+1} × [2K+1]^{d−2−a} × [K+1] before axis a.
+        for a in (0..d - 1).rev() {
+            let outer = n.pow(a as u32);
+            let inner = m.pow((d - 2 - a) as u32) * (k + 1);
+            self.stage2.resize(outer * m * inner, Complex64::default());
+            for o in 0..outer {
+                for j0 in (0..inner).step_by(BATCH) {
+                    let nb = BATCH.min(inner - j0);
+                    for t in 0..n {
+                        let src = &self.stage[(o * n + t) * inner + j0..][..nb];
+                        for (b, &v) in src.iter().enumerate() {
+                            self.batch[b * n + t] = v;
+                        }
+                    }
+                    self.fft
+                        .process_with_scratch(&mut self.batch[..nb * n], &mut self.scratch);
+                    for wi in 0..m {
+                        let t = (wi as i64 - k as i64).rem_euclid(n as i64) as usize;
+                        let dst = &mut self.stage2[(o * m + wi) * inner + j0..][..nb];
+                        for (b, v) in dst.iter_mut().enumerate() {
+                            *v = self.batch[b * n + t];
+                        }
+                    }
+                }
+            }
+            std::mem::swap(&mut self.stage, &mut self.stage2);
+        }
+    }
+
+    /// Step 1: the fine grid b(l) (N2); with `COMP`, Kahan-compensated.
+    fn spread<const COMP: bool>(&mut self, points: &PointSet) {
+        let cells = self.kernel.n.pow(self.dim as u32);
+        self.fine.clear();
+        self.fine.resize(cells, 0.0);
+        if COMP {
+            self.comp.clear();
+            self.comp.resize(cells, 0.0);
+        }
+        bin_order(points, self.kernel.n, &mut self.spreader);
+        spread::<COMP>(
+            &self.kernel,
+            points,
+            &mut self.fine,
+            &mut self.comp,
+            &mut self.spreader,
+        );
+        if COMP {
+            for (f, c) in self.fine.iter_mut().zip(&self.comp) {
+                *f -= c;
+            }
+        }
+    }
+
+    /// Step 2 on the last axis: real rows two to a complex FFT, keeping
+    /// ω_d = 0..=K, into `self.stage` ([n]^{d−1} × [K+1]).
+    #[inline(never)]
+    fn fft_last_axis(&mut self) {
+        let (d, n, k) = (self.dim, self.kernel.n, self.k);
+        let rows = n.pow(d as u32 - 1);
+        let keep = k + 1;
+        self.stage.resize(rows * keep, Complex64::default());
+        let pairs = rows.div_ceil(2);
+        for p0 in (0..pairs).step_by(BATCH) {
+            let nb = BATCH.min(pairs - p0);
+            for b in 0..nb {
+                let r = 2 * (p0 + b);
+                let re = &self.fine[r * n..(r + 1) * n];
+                let slot = &mut self.batch[b * n..(b + 1) * n];
+                if r + 1 < rows {
+                    let im = &self.fine[(r + 1) * n..(r + 2) * n];
+                    for ((s, &a), &c) in slot.iter_mut().zip(re).zip(im) {
+                        *s = Complex64::new(a, c);
+                    }
+                } else {
+                    for (s, &a) in slot.iter_mut().zip(re) {
+                        *s = Complex64::new(a, 0.0);
+                    }
+                }
+            }
+            self.fft
+                .process_with_scratch(&mut self.batch[..nb * n], &mut self.scratch);
+            for b in 0..nb {
+                let r = 2 * (p0 + b);
+                let z = &self.batch[b * n..(b + 1) * n];
+                if r + 1 < rows {
+                    // Z = A + iB with A, B the transforms of the two real rows:
+                    // A(ω) = (Z(ω) + conj Z(−ω))/2, B(ω) = (Z(ω) − conj Z(−ω))/(2i).
+                    for om in 0..keep {
+                        let zp = z[om];
+                        let zm = z[(n - om) % n].conj();
+                        let sum = zp + zm;
+                        let diff = zp - zm;
+                        self.stage[r * keep + om] = Complex64::new(0.5 * sum.re, 0.5 * sum.im);
+                        self.stage[(r + 1) * keep + om] =
+                            Complex64::new(0.5 * diff.im, -0.5 * diff.re);
+                    }
+                } else {
+                    self.stage[r * keep..(r + 1) * keep].copy_from_slice(&z[..keep]);
+                }
+            }
+        }
+    }
+
+    /// Step 3: calls `f(index, S̃(ω))` for every ω with ω_d ≥ 0 (N3), the
+    /// index in [`SpectrumGrid`] order.
+    fn for_each_sum(&self, mut f: impl FnMut(usize, Complex64)) {
+        let (d, k) = (self.dim, self.k);
+        let m = 2 * k + 1;
+        let keep = k + 1;
+        let corr = &self.kernel.corr;
+        let rows = m.pow(d as u32 - 1);
+        for r in 0..rows {
+            let mut c = 1.0;
+            let mut rest = r;
+            for _ in 0..d - 1 {
+                let wi = (rest % m) as i64 - k as i64;
+                rest /= m;
+                c *= corr[wi.unsigned_abs() as usize];
+            }
+            let base = r * m + k;
+            let row = &self.stage[r * keep..(r + 1) * keep];
+            for (om, (&b, &co)) in row.iter().zip(corr).enumerate() {
+                f(base + om, b * (c * co));
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn compensation_switches_on_where_plain_sums_could_cost_tolerance() {
+        let lo = Nufft::new(2, 32, 1e-3).unwrap();
+        let hi = Nufft::new(2, 32, 1e-12).unwrap();
+        assert!(!lo.compensated(1 << 20));
+        assert!(hi.compensated(1000));
+        assert!(!hi.compensated(1));
+    }
+}

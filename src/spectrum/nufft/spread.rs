@@ -1,0 +1,233 @@
+//! Step 1 of the NUFFT (see [`super`]): spreading every point onto the
+//! periodic fine grid with the tensor product of its axes' kernel weights
+//! (N2), in the order of the points' fine-grid bins, optionally as Kahan
+//! sums; the adds run four wide where the CPU has AVX (the same operations,
+//! so the same bits). After Barnett, Magland & af Klinteberg 2019,
+//! \[Barnett2019\], §3.1.
+
+use super::kernel::{Kernel, weights_m, weights_w};
+use crate::domain::PointSet;
+
+/// x mod 1 in [0, 1).
+#[inline(always)]
+fn unit(x: f64) -> f64 {
+    if (0.0..1.0).contains(&x) {
+        x
+    } else {
+        let r = x - x.floor();
+        if r < 1.0 { r } else { 0.0 }
+    }
+}
+
+/// Fine cells per bin on the leading axes and on the last (contiguous) axis:
+/// points are spread bin by bin, so that consecutive stencils share cache lines.
+const BIN_LEAD: usize = 4;
+const BIN_LAST: usize = 16;
+
+/// Work buffers of the spreading.
+#[derive(Default, Clone)]
+pub(super) struct Spreader {
+    /// The points' indices, in bin order (a stable counting sort).
+    order: Vec<u32>,
+    keys: Vec<u32>,
+    counts: Vec<u32>,
+    wts: Vec<f64>,
+    l0: Vec<usize>,
+    outer_w: Vec<f64>,
+    outer_o: Vec<usize>,
+    tmp_w: Vec<f64>,
+    tmp_o: Vec<usize>,
+}
+
+/// Step 1 for width W: adds every point's stencil (N2) to `fine`, in point
+/// order; with COMP, as Kahan sums whose compensations are in `comp`.
+#[inline(always)]
+fn spread_w<const W: usize, const COMP: bool>(
+    kernel: &Kernel,
+    points: &PointSet,
+    fine: &mut [f64],
+    comp: &mut [f64],
+    sp: &mut Spreader,
+) {
+    let (d, n) = (points.dim, kernel.n);
+    let rows = W.pow(d as u32 - 1);
+    sp.wts.resize(d * W, 0.0);
+    sp.l0.resize(d, 0);
+    for b in [&mut sp.outer_w, &mut sp.tmp_w] {
+        b.resize(rows, 0.0);
+    }
+    for b in [&mut sp.outer_o, &mut sp.tmp_o] {
+        b.resize(rows, 0);
+    }
+    for &j in &sp.order {
+        let p = &points.coords[j as usize * d..(j as usize + 1) * d];
+        let mut i = 0;
+        while i + 1 < d {
+            let (v, l0) = weights_m::<W, 2>(kernel, [unit(p[i]), unit(p[i + 1])]);
+            sp.wts[i * W..(i + 1) * W].copy_from_slice(&v[0]);
+            sp.wts[(i + 1) * W..(i + 2) * W].copy_from_slice(&v[1]);
+            sp.l0[i] = l0[0];
+            sp.l0[i + 1] = l0[1];
+            i += 2;
+        }
+        if i < d {
+            let (v, l0) = weights_w::<W>(kernel, unit(p[i]));
+            sp.wts[i * W..(i + 1) * W].copy_from_slice(&v);
+            sp.l0[i] = l0;
+        }
+        // The tensor product of the first d − 1 axes' weights, with the
+        // fine row each term lands in.
+        sp.outer_w[0] = 1.0;
+        sp.outer_o[0] = 0;
+        let mut len = 1;
+        for i in 0..d - 1 {
+            let wi = &sp.wts[i * W..(i + 1) * W];
+            let l0 = sp.l0[i];
+            for j in 0..len {
+                let (ow, oo) = (sp.outer_w[j], sp.outer_o[j] * n);
+                for (t, &v) in wi.iter().enumerate() {
+                    let l = l0 + t;
+                    let l = if l >= n { l - n } else { l };
+                    sp.tmp_w[j * W + t] = ow * v;
+                    sp.tmp_o[j * W + t] = oo + l;
+                }
+            }
+            len *= W;
+            std::mem::swap(&mut sp.outer_w, &mut sp.tmp_w);
+            std::mem::swap(&mut sp.outer_o, &mut sp.tmp_o);
+        }
+        // A local copy: the compiler cannot tell that `fine` and `sp.wts` do not
+        // overlap, and would reload the weights after every store.
+        let last: [f64; W] = sp.wts[(d - 1) * W..].try_into().expect("W weights");
+        let l = sp.l0[d - 1];
+        for (&ow, &oo) in sp.outer_w[..len].iter().zip(&sp.outer_o[..len]) {
+            let start = oo * n;
+            if l + W <= n {
+                let dst: &mut [f64; W] = (&mut fine[start + l..start + l + W])
+                    .try_into()
+                    .expect("W cells");
+                if COMP {
+                    let c: &mut [f64; W] = (&mut comp[start + l..start + l + W])
+                        .try_into()
+                        .expect("W cells");
+                    for t in 0..W {
+                        kahan(&mut dst[t], &mut c[t], ow * last[t]);
+                    }
+                } else {
+                    for t in 0..W {
+                        dst[t] += ow * last[t];
+                    }
+                }
+            } else {
+                // The stencil wraps around the end of the row.
+                for (t, &v) in last.iter().enumerate() {
+                    let li = l + t;
+                    let li = start + if li >= n { li - n } else { li };
+                    if COMP {
+                        kahan(&mut fine[li], &mut comp[li], ow * v);
+                    } else {
+                        fine[li] += ow * v;
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Fills `sp.order` with the points' indices sorted by the bin of their
+/// fine cell (stable, so the order depends on the points alone).
+pub(super) fn bin_order(points: &PointSet, n: usize, sp: &mut Spreader) {
+    let d = points.dim;
+    let len = points.len();
+    let mut nbins = 1usize;
+    for i in 0..d {
+        let b = if i + 1 == d { BIN_LAST } else { BIN_LEAD };
+        nbins *= n.div_ceil(b);
+    }
+    sp.keys.clear();
+    for p in points.points() {
+        let mut key = 0usize;
+        for (i, &x) in p.iter().enumerate() {
+            let b = if i + 1 == d { BIN_LAST } else { BIN_LEAD };
+            let cell = ((unit(x) * n as f64) as usize).min(n - 1);
+            key = key * n.div_ceil(b) + cell / b;
+        }
+        sp.keys.push(key as u32);
+    }
+    sp.counts.clear();
+    sp.counts.resize(nbins + 1, 0);
+    for &k in &sp.keys {
+        sp.counts[k as usize + 1] += 1;
+    }
+    for b in 0..nbins {
+        sp.counts[b + 1] += sp.counts[b];
+    }
+    sp.order.clear();
+    sp.order.resize(len, 0);
+    for (j, &k) in sp.keys.iter().enumerate() {
+        let slot = &mut sp.counts[k as usize];
+        sp.order[*slot as usize] = j as u32;
+        *slot += 1;
+    }
+}
+
+/// s += y as a Kahan sum with compensation c (the value is s − c).
+#[inline(always)]
+fn kahan(s: &mut f64, c: &mut f64, y: f64) {
+    let y = y - *c;
+    let t = *s + y;
+    *c = (t - *s) - y;
+    *s = t;
+}
+
+/// Step 1 for the plan's width, compiled for the baseline target.
+#[inline(always)]
+fn spread_any<const COMP: bool>(
+    kernel: &Kernel,
+    points: &PointSet,
+    fine: &mut [f64],
+    comp: &mut [f64],
+    sp: &mut Spreader,
+) {
+    macro_rules! go {
+        ($($w:literal)*) => {
+            match kernel.w {
+                $($w => spread_w::<$w, COMP>(kernel, points, fine, comp, sp),)*
+                _ => unreachable!("kernel width"),
+            }
+        };
+    }
+    go!(2 3 4 5 6 7 8 9 10 11 12 13 14 15 16)
+}
+
+/// [`spread_any`] compiled with AVX enabled: four-wide f64 arithmetic. The
+/// operations are the same (no FMA contraction), so the bits are too.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+unsafe fn spread_avx<const COMP: bool>(
+    kernel: &Kernel,
+    points: &PointSet,
+    fine: &mut [f64],
+    comp: &mut [f64],
+    sp: &mut Spreader,
+) {
+    spread_any::<COMP>(kernel, points, fine, comp, sp)
+}
+
+/// Step 1, on the widest vector unit the CPU has.
+pub(super) fn spread<const COMP: bool>(
+    kernel: &Kernel,
+    points: &PointSet,
+    fine: &mut [f64],
+    comp: &mut [f64],
+    sp: &mut Spreader,
+) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx") {
+        // SAFETY: the CPU supports AVX (checked just above), the only
+        // requirement of `spread_avx`.
+        unsafe { spread_avx::<COMP>(kernel, points, fine, comp, sp) };
+        return;
+    }
+    spread_any::<COMP>(kernel, points, fine, comp, sp)
+}
