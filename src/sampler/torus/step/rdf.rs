@@ -1,5 +1,5 @@
 //! E_g, the smoothed-RDF mismatch of step noise (see [`super`], "Energy"):
-//! its discretization on histogram nodes, the smoothed target ḡ = E[ĝ], the
+//! its discretization on histogram nodes, the smoothed target ḡ = E\[ĝ\], the
 //! cut-off at a zero of J0, and the exact gradient through ∂E_g/∂h_m.
 
 use super::pairs::Pairs;
