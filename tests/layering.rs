@@ -14,6 +14,7 @@ const LAYERS: &[&str] = &[
     "io",
     "plot",
     "domain",
+    "optim",
     "spectrum",
     "theory",
     "integrand",
