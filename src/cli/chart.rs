@@ -18,7 +18,21 @@ pub enum Which {
     SpeedAccuracy,
 }
 
+/// Charts: speed-accuracy (estimators and samplers, time against error)
+///
+/// speed-accuracy writes OUT_DIR/speed-accuracy.svg (and .csv, .json, .txt):
+/// the periodogram estimators' time against their error versus the naive sum,
+/// and each sampler's time per realization against its variance on the disk
+/// (T²) and the cap (S²) at each N, with dashed lines of equal variance ×
+/// time: a sampler below another's line wins at equal time, not only at equal
+/// N. Without --quick it adds N = 16384, K = 128 and larger N. A dated run's
+/// numbers: benches/README.md.
+///
+/// Example:
+///
+///     mcvar chart speed-accuracy --quick   # about 15 s with a warm point-set cache
 #[derive(clap::Args)]
+#[command(verbatim_doc_comment)]
 pub struct Args {
     /// Which chart.
     which: Which,

@@ -16,7 +16,22 @@ pub enum Format {
     Json,
 }
 
+/// List the samplers and integrands with their parameters
+///
+/// Prints, per domain, every sampler with a one-line summary, its keys and
+/// their defaults, and which N it accepts, and every integrand with its keys.
+/// Use a name as --sampler NAME or --integrand NAME:key=value,... in the other
+/// commands. --format json gives the same as {torus, sphere} objects with
+/// samplers {name, summary, valid_n} and integrands {name, summary, keys}.
+///
+/// Example:
+///
+///     $ mcvar list | head -3
+///     torus samplers (--sampler NAME, --dim D):
+///       white            white noise: N independent uniform points [any N >= 1]
+///       regular          regular grid of cell centres (i + 1/2)/k [N = k^d]
 #[derive(clap::Args)]
+#[command(verbatim_doc_comment)]
 pub struct Args {
     /// Output format.
     #[arg(long, value_enum, default_value = "txt")]

@@ -13,9 +13,21 @@ mod variance;
 
 use clap::{Parser, Subcommand, ValueEnum};
 
-/// Variance analysis for Monte Carlo integration (Pilleboue et al. 2015).
+/// Variance analysis for Monte Carlo integration (Pilleboue et al. 2015)
+///
+/// Samplers and integrands are named NAME[:key=value,...], e.g. --integrand
+/// disk:r=0.3; `mcvar list` shows every name, its keys and the N it accepts.
+/// Bad input gets one line on stderr naming the parameter and what is allowed,
+/// and exit code 2; a failure to write results exits with 1.
+///
+/// Every number depends only on the seed, the sampler, N and the realization:
+/// it is bitwise the same for any RAYON_NUM_THREADS. The optimizing samplers'
+/// point sets are cached in $MCVAR_CACHE_DIR (default $XDG_CACHE_HOME/mcvar or
+/// ~/.cache/mcvar; MCVAR_CACHE_DIR=off turns the disk cache off); the cache
+/// changes times only and is safe to delete. `mcvar <command> --help`
+/// documents each command; paper/reference.md its outputs.
 #[derive(Parser)]
-#[command(name = "mcvar", version, about, long_about = None)]
+#[command(name = "mcvar", version, about, verbatim_doc_comment)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -44,21 +56,15 @@ impl Domain {
     }
 }
 
+/// The subcommands; each one's help is the doc comment of its `Args`.
 #[derive(Subcommand)]
 enum Command {
-    /// List the samplers and integrands with their parameters.
     List(list::Args),
-    /// Generate point sets.
     Sample(sample::Args),
-    /// Mean periodogram and radial mean spectrum of a sampler or of point sets in a file.
     Spectrum(spectrum::Args),
-    /// Measured variance beside the variance predicted by E-10, and the convergence slope.
     Variance(variance::Args),
-    /// Run the convergence study of every sampler on every integrand.
     Reproduce(reproduce::Args),
-    /// Render a scene (the Cornell box of §8) with a sphere sampler, as a PNG, with its MSE.
     Render(render::Args),
-    /// Charts: speed-accuracy (estimators and samplers, time against error).
     Chart(chart::Args),
 }
 

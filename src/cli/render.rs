@@ -23,7 +23,27 @@ pub enum Mode {
     Hemisphere,
 }
 
+/// Render a scene (the Cornell box of §8) with a sphere sampler, as a PNG, with its MSE
+///
+/// The ambient-occlusion image of the Cornell box of §8 (Fig. 6(f); geometry
+/// from paper/data/cornell-box.txt) as an 8-bit sRGB grayscale PNG, with its
+/// MSE against the jittered reference (default 32768 rays per pixel) and the
+/// render time. One primary ray per pixel centre (64 × 64 by default); pixels
+/// that look past the box are black and left out of the MSE. --mode sphere is
+/// the paper's (a sphere pattern, rotated at random per pixel, its visible
+/// half kept); hemisphere uses the folded pattern. Pixels share a pool of R
+/// realizations (p mod R), each with its own rotation; the default occlusion
+/// radius is infinite (only the open front lets rays escape, so the whole box
+/// is noisy). The reference is cached on disk next to the point-set cache.
+/// examples/cornell_table.rs prints the MSE table and slopes of every sphere
+/// sampler.
+///
+/// Example:
+///
+///     $ mcvar render cornell --sampler ccvt --n 48 --mode hemisphere --width 32 --height 32 --out ccvt48.png
+///     cornell ccvt hemisphere N=48 32x32: MSE 8.1916e-4 ± 4.0e-5 against the reference (32768 rays per pixel, 0.00 s); render 0.06 s; wrote ccvt48.png
 #[derive(clap::Args)]
+#[command(verbatim_doc_comment)]
 pub struct Args {
     /// The scene.
     #[arg(value_enum)]

@@ -16,7 +16,54 @@ use mcvar::{Error, Result};
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
+/// Run the convergence study of every sampler on every integrand
+///
+/// Every sampler on every integrand of each domain, homogenized (shifted on
+/// the torus, rotated on S² and H²), then the paper's figures from it (default
+/// all), per panel row an SVG with its CSV:
+///   fig2        the §7 profiles' model variances, best and worst case, on T²
+///               and S²;
+///   fig4        per torus sampler: mean spectrum with the paper's and our
+///               fitted bounds | Gaussian | disk, each variance with its bounds;
+///   fig5        the same on S²: Y_4^0 and the cap;
+///   fig6        the paper's two rows: every sampler on the Gaussian, the disk
+///               and (c) the HDR image on T²; on Y_4^0, the cap and the
+///               environment map on S²; (f) the Cornell box's ambient
+///               occlusion, MSE against N. fig6-hemisphere.svg is the same on
+///               H²; the HDR panels add the E–10 / S–24 predictions as dashed
+///               lines. Also cornell.svg (the Cornell curves in both modes)
+///               with cornell/reference.png and each sampler's image at
+///               N = 192;
+///   cornell-ao  only the Cornell box (fig6 includes it);
+/// and figures.json: every slope, the §8 crossing points, every bound pair
+/// with how many N have the measured variance inside it. `all` also writes
+/// report.md: each numbered claim of the paper beside ours with a verdict.
+///
+/// --quick: torus N = 16, 64, …, 4096 and sphere N = 12, 48, …, 3072, 1000
+/// trials (the optimizing samplers N ≤ 1024 and ≤ 768, 64 trials), the
+/// Cornell box at 32 × 32 pixels and N = 12…768; the golden test runs the same
+/// studies. Without it, the paper's scale: N up to 65536 (torus) and 12288
+/// (sphere), 1000 trials (the optimizing samplers to 4096 and 3072), the
+/// Cornell box at 64 × 64 and N up to 3072. How long each takes:
+/// benches/README.md.
+///
+/// It prints the table and writes summary.json, results.csv, studies.jsonl and
+/// table.txt under out/reproduce-quick/ (out/reproduce-full/, or --out-dir
+/// DIR); the CSV and JSONL lines are appended as each study finishes. Every
+/// finished (sampler, integrand, N) cell is also kept in DIR/cells/, so an
+/// interrupted run, started again with the same folder, resumes where it
+/// stopped and ends with the same numbers, bit for bit (the Cornell box's MSE
+/// rows are kept the same way); --fresh recomputes every cell. --only runs the
+/// named samplers only. The table's columns and markers (*, !, fp-limit) and
+/// the JSON files' fields: paper/reference.md.
+///
+/// Examples:
+///
+///     mcvar reproduce --quick                        # the main job
+///     mcvar reproduce fig4 --quick --only jittered,bnot
+///     mcvar reproduce cornell-ao --quick --out-dir out/cornell
 #[derive(clap::Args)]
+#[command(verbatim_doc_comment)]
 pub struct Args {
     /// Which figures to write besides the table (fig2, fig4, fig5, fig6, all).
     #[arg(value_enum, default_value = "all")]

@@ -19,7 +19,44 @@ pub enum Format {
     Json,
 }
 
+/// Generate point sets
+///
+/// Writes M realizations of N points of a sampler (names and keys: `mcvar
+/// list`). Realization r is drawn from the stream (seed, sampler, N, r), the
+/// same one `mcvar variance` uses for trial r, so any realization can be
+/// regenerated alone. On the torus, --shift homogenizes each realization by a
+/// uniform random toroidal shift (§3.1).
+///
+/// On --domain sphere|hemisphere the points are unit vectors `x y z`; the
+/// samplers are white, healpix-regular, healpix-jittered (N = 12·4^depth, or
+/// key depth), fibonacci, poisson-disk and ccvt. --rotate applies a uniform
+/// random rotation (Haar measure) to each realization; the hemisphere folds
+/// each point onto z ≥ 0 by the antipodal map.
+///
+/// txt output: one point per line, coordinates separated by spaces, a line
+/// `#` between realizations, as utk and psa write it (`mcvar spectrum
+/// --input` reads it). json: domain, sampler (its canonical spec), n, dim,
+/// seed, and realizations, a list of point lists.
+///
+/// Examples:
+///
+///     $ mcvar sample --sampler jittered --n 4 --realizations 2 --seed 1
+///     0.4593119081861255 0.1337422474200886
+///     0.0165570054887082 0.8316842397882327
+///     0.5762345874202119 0.2111961225454675
+///     0.6623842364991128 0.7406349115217569
+///     #
+///     0.4008018266860936 0.13544531686075356
+///     0.2827575915077378 0.8621735803756785
+///     0.9609500803432157 0.1842556015548773
+///     0.9436002226277374 0.786296594393302
+///
+///     $ mcvar sample --domain sphere --sampler healpix-jittered --n 12 --rotate | head -3
+///     0.3924865301407481 -0.48222343722287153 0.7832080695773218
+///     0.3966794912831991 -0.7214126356638038 -0.5676347331690569
+///     0.6615892316429031 0.288399417681625 -0.6921888936230144
 #[derive(clap::Args)]
+#[command(verbatim_doc_comment)]
 pub struct Args {
     /// The domain.
     #[arg(long, value_enum, default_value = "torus")]

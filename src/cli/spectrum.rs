@@ -25,7 +25,72 @@ pub enum Format {
     Csv,
 }
 
+/// Mean periodogram and radial mean spectrum of a sampler or of point sets in a file
+///
+/// Torus: the mean periodogram P_S(ω) = |Σ_k e^{−2πiω·s_k}|²/N on the integer
+/// grid ‖ω‖∞ ≤ K (--max-freq), averaged over realizations, and its radial
+/// mean. --input reads the txt format of `mcvar sample` (coordinates are
+/// taken modulo 1; all realizations must have the same N). --closed-form
+/// tabulates the sampler's exact mean spectrum instead (white: 1; jittered:
+/// E–40; the grid: N on kZ^d; Latin hypercube: see
+/// src/spectrum/latin_hypercube.rs), with realizations 0.
+///
+/// --estimator exact is the direct sum; nufft the type-1 non-uniform FFT of
+/// Barnett, Magland & af Klinteberg (2019), exponential-of-semicircle kernel,
+/// written on rustfft (src/spectrum/nufft.rs). Its tolerance EPS is a
+/// worst-case bound on the Fourier sums, max_ω |S̃(ω) − S(ω)| ≤ EPS·N, so
+/// |P̃ − P| ≤ EPS(2√(N·P) + EPS·N); the plan widens its kernel until its own
+/// measured per-point error meets EPS, and switches to compensated sums where
+/// rounding would not. auto (the default, EPS 1e-9) picks by a cost model
+/// fitted on this machine (src/spectrum/estimator.rs). Measured errors and
+/// times: benches/README.md.
+///
+/// Sphere and hemisphere: --lmax L instead of --max-freq, and the mean angular
+/// spectrum P̆_S(l) = (4π/(N(2l+1))) Σ_m |Σ_k Y_l^m(s_k)|², l = 0..L
+/// (P̆_S(0) = N, white noise 1), by the direct SH sum or the addition theorem,
+/// whichever costs less. On H² it is the spectrum of the symmetrized set
+/// {±s_k}, halved so that white noise is again 1: even l only.
+///
+/// csv output: the radial mean, `frequency,power,count`; on the sphere
+/// `l,power`. json output (one line), torus:
+///   domain, source (the sampler's spec or the input file), seed (null for
+///   files), n, dim, realizations, max_freq (K), dc (P_S(0) = N);
+///   power: the mean periodogram as nested arrays of depth d, each of length
+///   2K+1, indexed [ω_1+K][ω_2+K]…; in 2-D a (2K+1)×(2K+1) array
+///   [ωx+K][ωy+K]. The DC entry holds N;
+///   radial: a list of {frequency, power, count}: bin j = round(|ω|) holds
+///   j − ½ ≤ |ω| < j + ½, for j = 1..K (shells beyond K leave the grid); DC is
+///   excluded; power is the mean over the bin's count frequencies.
+/// Sphere and hemisphere: domain, source, seed, n, realizations, lmax, and
+/// angular: the list of P̆_S(l) for l = 0..L, normalized so that white noise
+/// gives 1 (P̆_S(0) = N).
+///
+/// Examples:
+///
+///     $ mcvar spectrum --sampler jittered --n 64 --realizations 100 --max-freq 8 --format csv
+///     frequency,power,count
+///     1,7.139897997154852e-2,8
+///     2,2.0011991430546186e-1,12
+///     3,3.898465067926896e-1,16
+///     4,5.883054417663991e-1,32
+///     5,7.940035986024283e-1,28
+///     6,8.997851387377885e-1,40
+///     7,9.758925733067059e-1,40
+///     8,1.0060712169957944e0,48
+///
+///     $ mcvar spectrum --domain sphere --sampler healpix-jittered --n 192 --realizations 100 --lmax 8 --format csv
+///     l,power
+///     0,1.9200000000000003e2
+///     1,9.78013469089696e-3
+///     2,3.489053690393846e-2
+///     3,7.230170112980158e-2
+///     4,1.076812980900802e-1
+///     5,1.4958948482464476e-1
+///     6,2.1027095260802203e-1
+///     7,2.885021006508179e-1
+///     8,3.4398207903062283e-1
 #[derive(clap::Args)]
+#[command(verbatim_doc_comment)]
 pub struct Args {
     /// The domain.
     #[arg(long, value_enum, default_value = "torus")]

@@ -29,7 +29,66 @@ pub enum Predict {
     None,
 }
 
+/// Measured variance beside the variance predicted by E-10, and the convergence slope
+///
+/// Measures Var(I_N) over --trials trials (default 1000) at each N, beside
+/// E–10's prediction on the torus (S–24 on S², its analogue on H²), and fits
+/// the slope of log variance against log N. Samplers are shifted by default
+/// (§3.1); --no-shift runs them as they are, to study the non-homogeneous
+/// case, where E–10 does not hold and the output says so. --predict measured
+/// uses a mean periodogram of --spectrum-realizations (100) realizations up to
+/// --max-freq (64) instead of the closed form. --target-fraction (1e-3) sets
+/// the truncation target of the E–10 sum.
+///
+/// On --domain sphere|hemisphere the integrands are sh (real Y_lm, keys l, m;
+/// even l on H²) and cap (key theta, the half-angle in degrees about +z; at
+/// most 90 on H²); samplers are rotated unless --no-rotate; the prediction
+/// uses white noise's exact spectrum or a spectrum measured from
+/// --spectrum-realizations realizations (one for fixed patterns) up to --lmax
+/// (default 4⌈√N⌉ + 16).
+///
+/// --integrand image[:path=FILE] (torus) and envmap[:path=FILE] (sphere,
+/// hemisphere) are the Rec. 709 luminance of a Radiance .hdr or OpenEXR file
+/// as piecewise-constant pixels (default: the shipped
+/// paper/data/venice_sunset_1k.hdr, compiled into the binary; paths cannot
+/// contain commas); a missing, truncated or corrupt file, another format or a
+/// zero-size image is a one-line error naming the file, exit code 2. `rare`
+/// in the flag column marks the rows where the trials expect too few samples
+/// of the map's sun, and a note under the table says so.
+///
+/// Table columns and flags: paper/reference.md. --format json writes one
+/// Study (rustdoc of mcvar::experiment::Study; field list in
+/// paper/reference.md).
+///
+/// Examples:
+///
+///     $ mcvar variance --sampler jittered --integrand disk --n 16,64,256,1024
+///     # jittered:dim=2+shift on disk:r=0.25,cx=0.5,cy=0.5 (exact integral 0.19634954084936207)
+///            n           mean     variance       var_se       flag    predicted    ratio      z
+///           16   0.1988750000    3.8354e-3      1.73e-4               3.9931e-3    1.041   -0.9
+///           64   0.1971250000    4.9526e-4      2.02e-5               5.0673e-4    1.023   -0.6
+///          256   0.1958203125    6.5390e-5      2.97e-6               6.3572e-5    0.972    0.6
+///         1024   0.1962548828    7.8659e-6      3.37e-7               7.9537e-6    1.011   -0.3
+///     slope -1.485 (se 0.010, measurement se 0.014)
+///
+///     $ mcvar variance --domain hemisphere --sampler healpix-jittered --integrand cap:theta=45 --n 48,192,768
+///     # healpix-jittered+rotate+fold on cap:theta=45 (exact integral 1.84030236902122)
+///            n           mean     variance       var_se       flag    predicted    ratio      z
+///           48   1.8391406993    4.9046e-2      2.30e-3               5.1028e-2    1.040   -0.8
+///          192   1.8415623436    5.9055e-3      2.65e-4               6.3801e-3    1.080   -1.7
+///          768   1.8397379291    8.2710e-4      3.96e-5               7.9473e-4    0.961    0.8
+///     slope -1.472 (se 0.031, measurement se 0.024)
+///
+///     $ mcvar variance --integrand image --sampler jittered --n 16,256,4096
+///     # jittered:dim=2+shift on image:path=builtin:venice_sunset_1k.hdr (exact integral 0.4251250931227776)
+///            n           mean     variance       var_se       flag    predicted    ratio      z
+///           16   0.4234730233    6.7298e-3      3.45e-4       rare    6.8018e-1  101.070 -1954.2
+///          256   0.4224498435    1.7416e-2      1.69e-2       rare    4.2075e-2    2.416   -1.5
+///         4096   0.4219658766    1.4787e-3      5.77e-4       rare    2.5765e-3    1.742   -1.9
+///     # rare: half of ∫F² sits on a tiny part of the domain, and the trials expect only 0.03 points in it at N = 16 (under 30 at the rows marked): ...
+///     slope -0.273 (se 0.356, measurement se 0.071)
 #[derive(clap::Args)]
+#[command(verbatim_doc_comment)]
 pub struct Args {
     /// The domain.
     #[arg(long, value_enum, default_value = "torus")]
