@@ -177,14 +177,18 @@ impl Row {
     }
 }
 
-/// A convergence study's results.
+/// A convergence study's results: what `mcvar variance --format json` writes,
+/// and each entry of `studies` in `mcvar reproduce`'s summary.json and
+/// studies.jsonl. Fields that are None are written as null, except the
+/// optional fields of a [`Row`] and its [`Prediction`], which are left out.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Study {
     /// `torus`, `sphere` or `hemisphere`.
     pub domain: String,
-    /// The sampler's canonical spec (`+shift` when homogenized).
+    /// The sampler's canonical spec with its wrappers: `+shift` when
+    /// homogenized on the torus, `+rotate` on S² and H², `+fold` on H².
     pub sampler: String,
-    /// The integrand's canonical spec.
+    /// The integrand's canonical spec, with every parameter.
     pub integrand: String,
     /// Whether the sampler as run is homogeneous; E–10 holds only when it is.
     pub homogeneous: bool,

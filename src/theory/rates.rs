@@ -39,7 +39,8 @@ pub enum IntegrandClass {
     BandLimited,
 }
 
-/// An asymptotic variance rate.
+/// An asymptotic variance rate. In JSON: `{"kind": "power", "exponent": e}`,
+/// `{"kind": "faster_than_any_power"}` or `{"kind": "zero_beyond_finite_n"}`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 #[serde(tag = "kind", content = "exponent", rename_all = "snake_case")]
 pub enum Rate {

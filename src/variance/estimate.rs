@@ -27,7 +27,7 @@ pub struct Measurement {
     pub bias: f64,
     /// The standard error of the mean, s/√T.
     pub bias_se: f64,
-    /// The sample variance s² of I_N.
+    /// The unbiased sample variance s² of I_N.
     pub variance: f64,
     /// The standard error of s² (from the fourth central moment).
     pub variance_se: f64,

@@ -45,7 +45,7 @@ pub const TRUSTED_FRACTION: f64 = 0.1;
 pub struct Prediction {
     /// The predicted Var(I_N).
     pub variance: f64,
-    /// The truncation ‖ω‖∞ ≤ K used.
+    /// The truncation ‖ω‖∞ ≤ K used (the K summed to); on S² and H² the lmax.
     pub max_freq: u64,
     /// An upper bound on |true − predicted| from truncation.
     pub truncation_bound: f64,
