@@ -61,7 +61,7 @@ pub struct Recipe {
     pub rotate: bool,
     /// On S² and H²: the largest degree of measured spectra; None: 4⌈√N⌉ + 16.
     pub spectrum_lmax: Option<usize>,
-    /// The schedule of the optimizing samplers ([`crate::sampler::SamplerInfo::slow`]),
+    /// The schedule of the optimizing samplers ([`crate::sampler::descriptor::Cost::Optimizing`]),
     /// in place of `n`, `trials` and `spectrum_realizations`; None: the same as the others.
     pub slow: Option<Schedule>,
     /// Where finished cells are kept, so that an interrupted run resumes
@@ -197,10 +197,13 @@ impl Row {
     }
 }
 
-/// A convergence study's results.
+/// A convergence study's results: what `mcvar variance --format json` writes,
+/// and each entry of `studies` in `mcvar reproduce`'s summary.json and
+/// studies.jsonl. Fields that are None are written as null, except the
+/// optional fields of a [`Row`] and its [`Prediction`], which are left out.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Study {
-    /// Where it ran.
+    /// Where it ran: `torus`, `sphere` or `hemisphere`.
     pub domain: Domain,
     /// The sampler's descriptor name ([`TorusSampler::name`]): the typed
     /// handle figures and the report find a study by.
@@ -209,9 +212,10 @@ pub struct Study {
     /// The integrand's descriptor name ([`TorusIntegrand::name`]).
     #[serde(skip)]
     pub integrand_name: &'static str,
-    /// The sampler's canonical spec (`+shift` when homogenized).
+    /// The sampler's canonical spec with its wrappers: `+shift` when
+    /// homogenized on the torus, `+rotate` on S² and H², `+fold` on H².
     pub sampler: String,
-    /// The integrand's canonical spec.
+    /// The integrand's canonical spec, with every parameter.
     pub integrand: String,
     /// Whether the sampler as run is homogeneous; E–10 holds only when it is.
     pub homogeneous: bool,
