@@ -6,21 +6,23 @@
 //! Run: `cargo bench --bench sphere`; single core: `RAYON_NUM_THREADS=1 cargo bench --bench sphere`.
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use mcvar::params::Spec;
 use mcvar::rng::stream;
-use mcvar::sampler::sphere::{REGISTRY as SPHERE_SAMPLERS, sphere_sampler};
+use mcvar::sampler::sphere::{REGISTRY as SPHERE_SAMPLERS, Rotated, SphereSampler, sphere_sampler};
 use mcvar::spectrum::angular::{addition, direct};
 use std::hint::black_box;
 
 fn samplers(c: &mut Criterion) {
-    // Time the generators, not the disk cache: a later run would read the
-    // sets an earlier one wrote.
-    // SAFETY: the first bench runs before any other thread reads the environment.
-    unsafe { std::env::set_var("MCVAR_CACHE_DIR", "off") };
+    // Time the generators, not the caches: a descriptor builds the sampler
+    // itself (the registry's sphere_sampler would wrap the optimizing ones
+    // in the point-set cache), rotated as in the studies.
     let mut g = c.benchmark_group("sampler/sphere");
     g.sample_size(20);
     for info in SPHERE_SAMPLERS {
         let name = info.name;
-        let s = sphere_sampler(name, true, false).unwrap();
+        let s = Rotated {
+            inner: (info.build)(&mut Spec::named("sampler", name)).unwrap(),
+        };
         // N = 1024 and 4096 where the pattern takes any N; HEALPix depths 3
         // and 4 (768 and 3072) otherwise.
         let sizes = if s.check_n(1024).is_ok() {

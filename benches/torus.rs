@@ -5,6 +5,7 @@
 //! (the periodogram kernels are single-threaded either way).
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use mcvar::params::Spec;
 use mcvar::rng::stream;
 use mcvar::sampler::torus::REGISTRY as TORUS_SAMPLERS;
 use mcvar::sampler::torus_sampler;
@@ -14,15 +15,15 @@ use mcvar::spectrum::periodogram::Periodogram;
 use std::hint::black_box;
 
 fn samplers(c: &mut Criterion) {
-    // Time the generators, not the disk cache: a later run would read the
-    // sets an earlier one wrote.
-    // SAFETY: the first bench runs before any other thread reads the environment.
-    unsafe { std::env::set_var("MCVAR_CACHE_DIR", "off") };
+    // Time the generators, not the caches: a descriptor builds the sampler
+    // itself (the registry's torus_sampler would wrap the optimizing ones in
+    // the point-set cache, and a later run would read the sets an earlier
+    // one wrote).
     let mut g = c.benchmark_group("sampler/torus");
     g.sample_size(20);
     for info in TORUS_SAMPLERS {
         let name = info.name;
-        let s = torus_sampler(name, 2).unwrap();
+        let s = (info.build)(&mut Spec::named("sampler", name), 2).unwrap();
         // N = 1024 and 4096 = 64²: valid for every sampler.
         for n in [1024usize, 4096] {
             g.throughput(Throughput::Elements(n as u64));

@@ -1,10 +1,11 @@
 //! Median single-thread time per realization of every sampler at N = 1024
-//! and 4096, caches bypassed (streams starting at word 2 are never cached).
+//! and 4096, caches bypassed: each sampler is built from its descriptor,
+//! not through the registry's cache wrapper.
 //! Run: `cargo run --release --example sampler_times [runs]`.
+use mcvar::params::Spec;
 use mcvar::rng::stream;
-use mcvar::sampler::sphere::{REGISTRY as SPHERE_SAMPLERS, sphere_sampler};
+use mcvar::sampler::sphere::{REGISTRY as SPHERE_SAMPLERS, Rotated, SphereSampler};
 use mcvar::sampler::torus::REGISTRY as TORUS_SAMPLERS;
-use mcvar::sampler::torus_sampler;
 use std::time::Instant;
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -30,14 +31,12 @@ fn main() {
         )
     };
     for info in TORUS_SAMPLERS {
-        let s = torus_sampler(info.name, 2).unwrap();
+        let s = (info.build)(&mut Spec::named("sampler", info.name), 2).unwrap();
         let t: Vec<String> = [1024usize, 4096]
             .iter()
             .map(|&n| {
                 let secs = time(&|r| {
-                    let mut rng = stream(9, "times", n as u64, r);
-                    rng.set_word_pos(2);
-                    s.sample(n, &mut rng).unwrap();
+                    s.sample(n, &mut stream(9, "times", n as u64, r)).unwrap();
                 });
                 format!("{secs:.3e} s")
             })
@@ -48,7 +47,9 @@ fn main() {
         );
     }
     for info in SPHERE_SAMPLERS {
-        let s = sphere_sampler(info.name, true, false).unwrap();
+        let s = Rotated {
+            inner: (info.build)(&mut Spec::named("sampler", info.name)).unwrap(),
+        };
         let sizes = if s.check_n(1024).is_ok() {
             [1024usize, 4096]
         } else {
@@ -58,9 +59,7 @@ fn main() {
             .iter()
             .map(|&n| {
                 let secs = time(&|r| {
-                    let mut rng = stream(9, "times", n as u64, r);
-                    rng.set_word_pos(2);
-                    s.sample(n, &mut rng).unwrap();
+                    s.sample(n, &mut stream(9, "times", n as u64, r)).unwrap();
                 });
                 format!("N={n}: {secs:.3e} s")
             })

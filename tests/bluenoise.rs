@@ -69,21 +69,47 @@ fn every_optimizer_gives_n_points_in_the_torus_deterministically() {
 
 #[test]
 fn cached_sets_are_the_ones_the_code_makes() {
-    // `sample` goes through the memory and disk caches; a direct run of the
-    // generator must give the same bits, so a stale cache would show here.
+    // The registry wraps every sampler whose descriptor names a cache
+    // version in the point-set cache (memory and disk); the sampler built
+    // from its descriptor is the generator alone. Both must give the same
+    // bits, the second call from the memory cache too, and a wrapper drawing
+    // after the points (the shift) must draw the same: a stale or misplaced
+    // cache would show here.
+    use mcvar::params::Spec;
+    use mcvar::sampler::sphere::{self, Rotated, SphereSampler, sphere_sampler};
+    use mcvar::sampler::{Shifted, torus, torus_sampler};
     let n = 128;
-    let b = Bnot::default();
-    let f = Fpo::default();
-    for r in 0..2 {
-        let key = |s: &dyn TorusSampler| stream(4, &s.stream_tag(), n as u64, r);
-        assert_eq!(
-            b.sample(n, &mut key(&b)).unwrap(),
-            b.generate_with_report(n, &mut key(&b)).unwrap().0
-        );
-        assert_eq!(
-            f.sample(n, &mut key(&f)).unwrap(),
-            f.generate_with_report(n, &mut key(&f)).unwrap().0
-        );
+    for d in torus::REGISTRY.iter().filter(|d| d.cache.is_some()) {
+        let cached = Shifted {
+            inner: torus_sampler(d.name, 2).unwrap(),
+        };
+        let pure = Shifted {
+            inner: (d.build)(&mut Spec::named("sampler", d.name), 2).unwrap(),
+        };
+        for r in [0, 1, 0] {
+            let key = || stream(4, &pure.stream_tag(), n as u64, r);
+            assert_eq!(
+                cached.sample(n, &mut key()).unwrap(),
+                pure.sample(n, &mut key()).unwrap(),
+                "{} realization {r}",
+                d.name
+            );
+        }
+    }
+    for d in sphere::REGISTRY.iter().filter(|d| d.cache.is_some()) {
+        let cached = sphere_sampler(d.name, true, false).unwrap();
+        let pure = Rotated {
+            inner: (d.build)(&mut Spec::named("sampler", d.name)).unwrap(),
+        };
+        for r in [0, 1, 0] {
+            let key = || stream(4, &pure.stream_tag(), 192, r);
+            assert_eq!(
+                cached.sample(192, &mut key()).unwrap(),
+                pure.sample(192, &mut key()).unwrap(),
+                "{} realization {r}",
+                d.name
+            );
+        }
     }
 }
 

@@ -153,6 +153,16 @@ proptest! {
     }
 }
 
+/// |bias| within 4.5 of its standard errors.
+fn assert_unbiased(m: &mcvar::variance::Measurement, label: &str) {
+    assert!(
+        m.bias.abs() < 4.5 * m.bias_se.max(1e-15),
+        "{label}: bias {} ± {}",
+        m.bias,
+        m.bias_se
+    );
+}
+
 /// Unbiasedness under homogenization: the mean of I_N over 400 trials lies
 /// within 4.5 standard errors of ∫F, for every sampler (torus: shifted, on the
 /// disk; S²: rotated, on the cap; H²: rotated and folded, on the cap of
@@ -168,13 +178,7 @@ fn every_sampler_is_unbiased_under_its_homogenization() {
         };
         let n = valid_n(|n| s.check_n(n).is_ok(), 64);
         let m = measure(&s, disk.as_ref(), n, 400, 31).unwrap();
-        assert!(
-            m.bias.abs() < 4.5 * m.bias_se.max(1e-15),
-            "{}: bias {} ± {}",
-            s.spec(),
-            m.bias,
-            m.bias_se
-        );
+        assert_unbiased(&m, &s.spec());
     }
     for (domain, f) in [
         (SphereDomain::Sphere, "cap:theta=60"),
@@ -185,13 +189,7 @@ fn every_sampler_is_unbiased_under_its_homogenization() {
             let s = sphere_sampler(d.name, true, domain == SphereDomain::Hemisphere).unwrap();
             let n = valid_n(|n| s.check_n(n).is_ok(), 48);
             let m = measure_sphere(s.as_ref(), f.as_ref(), n, 400, 31).unwrap();
-            assert!(
-                m.bias.abs() < 4.5 * m.bias_se.max(1e-15),
-                "{}: bias {} ± {}",
-                s.spec(),
-                m.bias,
-                m.bias_se
-            );
+            assert_unbiased(&m, &s.spec());
         }
     }
 }

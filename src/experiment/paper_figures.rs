@@ -258,6 +258,31 @@ fn bounds_for(
     Ok((per_chart, report))
 }
 
+/// One sampler's row of Fig. 4 or 5 (`figure`-NAME.svg): its spectrum and
+/// its two studies, with the caption's bounds beside ours where the paper
+/// gives them (their report is pushed to `reports`).
+fn sampler_row_with_bounds(
+    dir: &Path,
+    figure: &str,
+    name: &'static str,
+    paper: Option<fn() -> PaperBounds>,
+    profile: &SpectrumPanel,
+    studies: [&Study; 2],
+    reports: &mut Vec<BoundsReport>,
+) -> Result<()> {
+    let mut extra = vec![Vec::new(); 3];
+    if let Some(pb) = paper.map(|p| p()) {
+        let (series, report) = bounds_for(name, &pb, profile, &studies)?;
+        extra = series;
+        reports.push(report);
+    }
+    write(
+        dir,
+        &format!("{figure}-{name}"),
+        &sampler_row(profile, &studies, |i| extra[i].clone()),
+    )
+}
+
 /// One crossing point of §8.
 #[derive(Debug, Clone, Serialize)]
 pub struct CrossingReport {
@@ -311,17 +336,7 @@ pub fn write_figures(
                 continue;
             };
             let profile = torus_profile(d.name, 1024, &recipe.for_sampler(d.slow()))?;
-            let mut extra = vec![Vec::new(); 3];
-            if let Some(pb) = d.paper.map(|p| p()) {
-                let (series, report) = bounds_for(d.name, &pb, &profile, &[g, f])?;
-                extra = series;
-                reports.push(report);
-            }
-            write(
-                dir,
-                &format!("fig4-{}", d.name),
-                &sampler_row(&profile, &[g, f], |i| extra[i].clone()),
-            )?;
+            sampler_row_with_bounds(dir, "fig4", d.name, d.paper, &profile, [g, f], &mut reports)?;
         }
     }
     if which.includes(Figure::Fig5) {
@@ -333,17 +348,7 @@ pub fn write_figures(
                 continue;
             };
             let profile = sphere_profile(d.name, 768, &sphere_recipe.for_sampler(d.slow()))?;
-            let mut extra = vec![Vec::new(); 3];
-            if let Some(pb) = d.paper.map(|p| p()) {
-                let (series, report) = bounds_for(d.name, &pb, &profile, &[y, c])?;
-                extra = series;
-                reports.push(report);
-            }
-            write(
-                dir,
-                &format!("fig5-{}", d.name),
-                &sampler_row(&profile, &[y, c], |i| extra[i].clone()),
-            )?;
+            sampler_row_with_bounds(dir, "fig5", d.name, d.paper, &profile, [y, c], &mut reports)?;
         }
     }
     if which.includes(Figure::CornellAo) && !cornell.is_empty() {

@@ -1,5 +1,11 @@
 //! Caches of realizations for the patterns that are slow to make (Poisson
-//! disk, BNOT, FPO, step noise, CCVT): one in memory, one on disk.
+//! disk, BNOT, FPO, step noise, CCVT): one in memory, one on disk, and
+//! [`Cached`], the wrapper (like [`super::Shifted`]) through which they are
+//! used. A sampler's own `sample()` is pure; the registry
+//! ([`super::torus_sampler`], [`super::sphere::sphere_sampler`]) wraps those
+//! whose descriptor names a cache version, in that one place. A bench or a
+//! test that wants the generator itself builds the sampler from its
+//! descriptor's `build`, or uses the struct, and no cache is in the way.
 //!
 //! A realization is a function of its stream alone, and a stream is named by
 //! its ChaCha key (seed, tag, N, realization: see [`crate::rng`]); the tag is
@@ -23,9 +29,13 @@
 //! concurrent runs never read half a file. A cache that cannot be written
 //! costs time only: the realization is still returned.
 
+use super::TorusSampler;
+use super::sphere::SphereSampler;
 use crate::domain::PointSet;
 use crate::error::Result;
 use crate::rng::{Stream, fnv1a64};
+use crate::spectrum::SpectrumModel;
+use crate::theory::Profile;
 use std::collections::HashMap;
 use std::path::PathBuf;
 use std::sync::Mutex;
@@ -196,6 +206,84 @@ impl RealizationCache {
         if !ok {
             let _ = std::fs::remove_file(&tmp);
         }
+    }
+}
+
+/// A sampler whose realizations come from [`shared`] when they are there:
+/// the same bits as the inner sampler's (see the module docs), sooner.
+#[derive(Debug, Clone)]
+pub struct Cached<S> {
+    /// The sampler.
+    pub inner: S,
+    /// Its generator's version ([`super::descriptor::Descriptor::cache`]).
+    pub version: &'static str,
+}
+
+impl<S: TorusSampler> TorusSampler for Cached<S> {
+    fn name(&self) -> &'static str {
+        self.inner.name()
+    }
+    fn spec(&self) -> String {
+        self.inner.spec()
+    }
+    fn dim(&self) -> usize {
+        self.inner.dim()
+    }
+    fn check_n(&self, n: usize) -> Result<()> {
+        self.inner.check_n(n)
+    }
+    fn sample(&self, n: usize, rng: &mut Stream) -> Result<PointSet> {
+        self.inner.check_n(n)?;
+        shared().get_or_make(n, rng, self.version, |rng| self.inner.sample(n, rng))
+    }
+    fn spectrum_model(&self, n: usize) -> Option<Box<dyn SpectrumModel>> {
+        self.inner.spectrum_model(n)
+    }
+    fn deterministic(&self) -> bool {
+        self.inner.deterministic()
+    }
+    fn homogeneous(&self) -> bool {
+        self.inner.homogeneous()
+    }
+    fn profile(&self) -> Option<Profile> {
+        self.inner.profile()
+    }
+    fn stream_tag(&self) -> String {
+        self.inner.stream_tag()
+    }
+}
+
+impl<S: SphereSampler> SphereSampler for Cached<S> {
+    fn name(&self) -> &'static str {
+        self.inner.name()
+    }
+    fn spec(&self) -> String {
+        self.inner.spec()
+    }
+    fn check_n(&self, n: usize) -> Result<()> {
+        self.inner.check_n(n)
+    }
+    fn sample(&self, n: usize, rng: &mut Stream) -> Result<PointSet> {
+        self.inner.check_n(n)?;
+        shared().get_or_make(n, rng, self.version, |rng| self.inner.sample(n, rng))
+    }
+    fn homogeneous(&self) -> bool {
+        self.inner.homogeneous()
+    }
+    fn deterministic_spectrum(&self) -> bool {
+        self.inner.deterministic_spectrum()
+    }
+    fn is_white(&self) -> bool {
+        self.inner.is_white()
+    }
+    fn domain(&self) -> crate::domain::SphereDomain {
+        self.inner.domain()
+    }
+    fn profile(&self) -> Option<Profile> {
+        self.inner.profile()
+    }
+    fn stream_tag(&self) -> String {
+        self.inner.stream_tag()
     }
 }
 

@@ -119,6 +119,11 @@ pub struct Descriptor<B> {
     pub dims: Dims,
     /// Its cost class.
     pub cost: Cost,
+    /// The generator's version in the realization caches, for the samplers
+    /// worth caching (the registry wraps them in [`super::cache::Cached`]);
+    /// None: not cached. A sampler changes it whenever a change of its
+    /// algorithm changes the points it makes.
+    pub cache: Option<&'static str>,
     /// Its panel of Fig. 4 (torus) or Fig. 5 (sphere) with the caption's
     /// bounds, if the paper has one.
     pub paper: Option<fn() -> PaperBounds>,

@@ -99,7 +99,13 @@ pub fn torus_sampler(text: &str, dim: usize) -> Result<Box<dyn TorusSampler>> {
             format!("{} is implemented in d = {only}", d.name),
         ));
     }
-    Ok(sampler)
+    Ok(match d.cache {
+        Some(version) => Box::new(cache::Cached {
+            inner: sampler,
+            version,
+        }),
+        None => sampler,
+    })
 }
 
 /// `name`, or `name:key=value,...` listing the keys whose values differ

@@ -107,16 +107,8 @@ pub const DESCRIPTOR: TorusIntegrandDescriptor = TorusIntegrandDescriptor {
             default: "0.25",
             allowed: "0 < r <= 0.5",
         },
-        Key {
-            name: "cx",
-            default: "0.5",
-            allowed: "",
-        },
-        Key {
-            name: "cy",
-            default: "0.5",
-            allowed: "",
-        },
+        super::CX,
+        super::CY,
     ],
     build: |spec| {
         let r = spec.f64("r", 0.25)?;

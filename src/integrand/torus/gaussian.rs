@@ -143,16 +143,8 @@ pub const DESCRIPTOR: TorusIntegrandDescriptor = TorusIntegrandDescriptor {
             default: "0.25",
             allowed: "sigma > 0",
         },
-        Key {
-            name: "cx",
-            default: "0.5",
-            allowed: "",
-        },
-        Key {
-            name: "cy",
-            default: "0.5",
-            allowed: "",
-        },
+        super::CX,
+        super::CY,
     ],
     build: |spec| {
         let sigma = spec.f64("sigma", 0.25)?;

@@ -88,7 +88,6 @@ use crate::domain::sphere::{Rotation, normalize, uniform_point};
 use crate::error::{Error, Result};
 use crate::params::Spec;
 use crate::rng::{Stream, permutation};
-use crate::sampler::cache::shared;
 use crate::sampler::check_positive;
 use crate::sampler::descriptor::{
     Cost, Descriptor, Dims, Key, SlopeCheck, SlopeRule, SphereDescriptor,
@@ -173,7 +172,7 @@ impl SphereSampler for SphereCcvt {
     }
     fn sample(&self, n: usize, rng: &mut Stream) -> Result<PointSet> {
         self.check_n(n)?;
-        shared().get_or_make(n, rng, VERSION, |rng| self.generate(n, rng))
+        self.generate(n, rng)
     }
     fn homogeneous(&self) -> bool {
         true
@@ -774,6 +773,7 @@ pub const DESCRIPTOR: SphereDescriptor = Descriptor {
     valid_n: "any N >= 1 with capacity*N <= 2^24",
     dims: Dims::Only(2),
     cost: Cost::Optimizing,
+    cache: Some(VERSION),
     paper: Some(|| {
         PaperBounds::new(
             "5(j)",

@@ -56,6 +56,7 @@ pub const DESCRIPTOR: SphereDescriptor = Descriptor {
     valid_n: "any N >= 1",
     dims: Dims::Only(2),
     cost: Cost::Fast,
+    cache: None,
     paper: None,
     slope: SlopeCheck::RATE,
     build: |_| Ok(Box::new(Fibonacci)),

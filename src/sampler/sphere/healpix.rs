@@ -112,6 +112,7 @@ pub const DESCRIPTOR: SphereDescriptor = Descriptor {
     valid_n: "N = 12*4^depth",
     dims: Dims::Only(2),
     cost: Cost::Fast,
+    cache: None,
     paper: None,
     slope: SlopeCheck::RATE,
     build: |spec| {

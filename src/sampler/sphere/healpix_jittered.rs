@@ -61,6 +61,7 @@ pub const DESCRIPTOR: SphereDescriptor = Descriptor {
     valid_n: "N = 12*4^depth",
     dims: Dims::Only(2),
     cost: Cost::Fast,
+    cache: None,
     paper: Some(|| {
         PaperBounds::new(
             "5(d)",

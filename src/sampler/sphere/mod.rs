@@ -144,6 +144,13 @@ pub fn sphere_sampler(
     };
     let base = (d.build)(&mut spec)?;
     spec.finish(&key_names(d.keys))?;
+    let base: Box<dyn SphereSampler> = match d.cache {
+        Some(version) => Box::new(super::cache::Cached {
+            inner: base,
+            version,
+        }),
+        None => base,
+    };
     let rotated: Box<dyn SphereSampler> = if rotate {
         Box::new(Rotated { inner: base })
     } else {

@@ -18,7 +18,6 @@ use crate::domain::PointSet;
 use crate::domain::sphere::uniform_point;
 use crate::error::{Error, Result};
 use crate::rng::Stream;
-use crate::sampler::cache::shared;
 use crate::sampler::check_positive;
 use crate::sampler::descriptor::{Cost, Descriptor, Dims, SphereDescriptor};
 use crate::sampler::torus::poisson_disk::{FLOOR_UNDER_RAMP, RHO_KEY, rho_key};
@@ -60,7 +59,7 @@ impl SphereSampler for SpherePoissonDisk {
     }
     fn sample(&self, n: usize, rng: &mut Stream) -> Result<PointSet> {
         self.check_n(n)?;
-        shared().get_or_make(n, rng, VERSION, |rng| self.generate(n, rng))
+        self.generate(n, rng)
     }
     fn homogeneous(&self) -> bool {
         true
@@ -136,6 +135,7 @@ pub const DESCRIPTOR: SphereDescriptor = Descriptor {
     valid_n: "any N >= 1 that fits at rho",
     dims: Dims::Only(2),
     cost: Cost::Fast,
+    cache: Some(VERSION),
     paper: Some(|| {
         PaperBounds::new(
             "5(g)",

@@ -51,6 +51,7 @@ pub const DESCRIPTOR: SphereDescriptor = Descriptor {
     valid_n: "any N >= 1",
     dims: Dims::Only(2),
     cost: Cost::Fast,
+    cache: None,
     paper: Some(|| {
         PaperBounds::new(
             "5(a)",

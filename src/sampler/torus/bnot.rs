@@ -46,7 +46,6 @@ use crate::domain::power_diagram::{Cell, power_diagram};
 use crate::domain::torus::wrap;
 use crate::error::{Error, Result};
 use crate::rng::{Stream, uniform};
-use crate::sampler::cache::shared;
 use crate::sampler::descriptor::{Cost, Descriptor, Dims, Key, SlopeCheck, TorusDescriptor};
 use crate::sampler::{TorusSampler, check_positive, spec_with};
 use crate::theory::Profile;
@@ -320,9 +319,7 @@ impl TorusSampler for Bnot {
     }
     fn sample(&self, n: usize, rng: &mut Stream) -> Result<PointSet> {
         self.check_n(n)?;
-        shared().get_or_make(n, rng, VERSION, |rng| {
-            self.generate_with_report(n, rng).map(|r| r.0)
-        })
+        self.generate_with_report(n, rng).map(|r| r.0)
     }
     fn homogeneous(&self) -> bool {
         // White-noise start and a translation-equivariant iteration.
@@ -342,7 +339,7 @@ pub const DESCRIPTOR: TorusDescriptor = Descriptor {
         Key {
             name: "iterations",
             default: "400",
-            allowed: "Newton steps, an integer from 1 to 1000000",
+            allowed: "outer (Lloyd) iterations, an integer from 1 to 1000000",
         },
         Key {
             name: "tol",
@@ -358,6 +355,7 @@ pub const DESCRIPTOR: TorusDescriptor = Descriptor {
     valid_n: "any N >= 1",
     dims: Dims::Only(2),
     cost: Cost::Optimizing,
+    cache: Some(VERSION),
     paper: Some(|| {
         PaperBounds::new(
             "4(j)",

@@ -31,7 +31,6 @@ use crate::domain::power_diagram::{Cell, SELF_EDGE, Scratch, SiteGrid, power_cel
 use crate::domain::torus::wrap;
 use crate::error::{Error, Result};
 use crate::rng::{Stream, uniform};
-use crate::sampler::cache::shared;
 use crate::sampler::descriptor::{
     Cost, Descriptor, Dims, Key, SlopeCheck, SlopeRule, TorusDescriptor,
 };
@@ -285,9 +284,7 @@ impl TorusSampler for Fpo {
     }
     fn sample(&self, n: usize, rng: &mut Stream) -> Result<PointSet> {
         self.check_n(n)?;
-        shared().get_or_make(n, rng, VERSION, |rng| {
-            self.generate_with_report(n, rng).map(|r| r.0)
-        })
+        self.generate_with_report(n, rng).map(|r| r.0)
     }
     fn homogeneous(&self) -> bool {
         true
@@ -306,7 +303,7 @@ pub const DESCRIPTOR: TorusDescriptor = Descriptor {
         Key {
             name: "iterations",
             default: "200",
-            allowed: "passes, an integer from 1 to 1000000",
+            allowed: "full passes over the points, an integer from 1 to 1000000",
         },
         Key {
             name: "tol",
@@ -317,6 +314,7 @@ pub const DESCRIPTOR: TorusDescriptor = Descriptor {
     valid_n: "any N >= 1",
     dims: Dims::Only(2),
     cost: Cost::Optimizing,
+    cache: Some(VERSION),
     paper: Some(|| {
         PaperBounds::new(
             "4(g)",

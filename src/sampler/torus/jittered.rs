@@ -69,6 +69,7 @@ pub const DESCRIPTOR: TorusDescriptor = Descriptor {
     valid_n: "N = k^d",
     dims: Dims::Any,
     cost: Cost::Fast,
+    cache: None,
     paper: Some(|| {
         let alpha = 3f64.sqrt() / std::f64::consts::PI;
         PaperBounds::new(

@@ -65,6 +65,7 @@ pub const DESCRIPTOR: TorusDescriptor = Descriptor {
     valid_n: "any N >= 1",
     dims: Dims::Any,
     cost: Cost::Fast,
+    cache: None,
     paper: None,
     slope: SlopeCheck::RATE,
     build: |_, dim| Ok(Box::new(LatinHypercube { dim })),

@@ -32,7 +32,6 @@ use crate::domain::torus::torus_delta;
 use crate::error::{Error, Result};
 use crate::params::Spec;
 use crate::rng::{Stream, below, uniform};
-use crate::sampler::cache::shared;
 use crate::sampler::descriptor::{
     Cost, Descriptor, Dims, Key, SlopeCheck, SlopeRule, TorusDescriptor,
 };
@@ -202,7 +201,7 @@ impl TorusSampler for PoissonDisk {
     }
     fn sample(&self, n: usize, rng: &mut Stream) -> Result<PointSet> {
         self.check_n(n)?;
-        shared().get_or_make(n, rng, VERSION, |rng| self.generate(n, rng))
+        self.generate(n, rng)
     }
     fn homogeneous(&self) -> bool {
         true
@@ -240,6 +239,7 @@ pub const DESCRIPTOR: TorusDescriptor = Descriptor {
     valid_n: "any N >= 1 that fits at rho",
     dims: Dims::Only(2),
     cost: Cost::Fast,
+    cache: Some(VERSION),
     paper: Some(|| {
         PaperBounds::new(
             "4(d)",
@@ -259,7 +259,7 @@ pub const DESCRIPTOR: TorusDescriptor = Descriptor {
 pub const RHO_KEY: Key = Key {
     name: "rho",
     default: "0.7",
-    allowed: "the radius as a fraction of the densest packing's, 0 < rho < 1",
+    allowed: "r/r_max, r_max the spacing of the densest packing, 0 < rho < 1",
 };
 
 /// The key `rho` of a Poisson-disk spec (default 0.7), checked to lie in (0, 1).

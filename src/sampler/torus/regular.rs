@@ -77,6 +77,7 @@ pub const DESCRIPTOR: TorusDescriptor = Descriptor {
     valid_n: "N = k^d",
     dims: Dims::Any,
     cost: Cost::Fast,
+    cache: None,
     paper: None,
     slope: SlopeCheck::RATE,
     build: |_, dim| Ok(Box::new(Regular { dim })),

@@ -109,7 +109,6 @@ use crate::domain::grid::TorusGrid;
 use crate::error::{Error, Result};
 use crate::optim::{Armijo, Options, Status, Stop, minimize};
 use crate::rng::{Stream, uniform};
-use crate::sampler::cache::shared;
 use crate::sampler::descriptor::{Cost, Descriptor, Dims, Key, SlopeCheck, TorusDescriptor};
 use crate::sampler::{TorusSampler, check_positive};
 use crate::special::bessel::{j0_zero, j1};
@@ -251,7 +250,7 @@ impl TorusSampler for Step {
     }
     fn sample(&self, n: usize, rng: &mut Stream) -> Result<PointSet> {
         self.check_n(n)?;
-        shared().get_or_make(n, rng, VERSION, |rng| self.generate(n, rng))
+        self.generate(n, rng)
     }
     fn homogeneous(&self) -> bool {
         true
@@ -416,6 +415,7 @@ pub const DESCRIPTOR: TorusDescriptor = Descriptor {
     valid_n: "any N >= 1",
     dims: Dims::Only(2),
     cost: Cost::Optimizing,
+    cache: Some(VERSION),
     paper: Some(|| {
         let s = SpectralProfile::step(1.0 / std::f64::consts::PI.sqrt(), 1.0);
         PaperBounds {

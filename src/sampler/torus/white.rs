@@ -53,6 +53,7 @@ pub const DESCRIPTOR: TorusDescriptor = Descriptor {
     valid_n: "any N >= 1",
     dims: Dims::Any,
     cost: Cost::Fast,
+    cache: None,
     paper: None,
     slope: SlopeCheck::RATE,
     build: |_, dim| Ok(Box::new(White { dim })),
