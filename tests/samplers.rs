@@ -288,3 +288,46 @@ fn invalid_n_is_an_error_not_a_panic() {
         .to_string();
     assert!(e.contains("27 and 64"), "{e}");
 }
+
+/// Each descriptor's key defaults are the ones its build uses: the sampler
+/// built with every numeric key written out at its stated default is the
+/// one built with none (same canonical spec and the same first points).
+#[test]
+fn descriptor_key_defaults_are_the_built_defaults() {
+    let explicit = |name: &str, keys: &[mcvar::params::Key]| {
+        let set: Vec<String> = keys
+            .iter()
+            .filter(|k| k.default.parse::<f64>().is_ok())
+            .map(|k| format!("{}={}", k.name, k.default))
+            .collect();
+        format!("{name}:{}", set.join(","))
+    };
+    for d in torus::REGISTRY {
+        let a = torus_sampler(d.name, 2).unwrap();
+        let b = torus_sampler(&explicit(d.name, d.keys), 2).unwrap();
+        assert_eq!(a.spec(), b.spec(), "{}", d.name);
+        let n = valid_n(|n| a.check_n(n).is_ok(), 16);
+        let key = || stream(3, &a.stream_tag(), n as u64, 0);
+        assert_eq!(
+            a.sample(n, &mut key()).unwrap(),
+            b.sample(n, &mut key()).unwrap()
+        );
+    }
+    for d in sphere::REGISTRY {
+        let a = sphere_sampler(d.name, false, false).unwrap();
+        let b = sphere_sampler(&explicit(d.name, d.keys), false, false).unwrap();
+        assert_eq!(a.spec(), b.spec(), "{}", d.name);
+    }
+    for d in mcvar::integrand::TORUS_INTEGRANDS {
+        let a = torus_integrand(d.name).unwrap();
+        assert_eq!(
+            a.spec(),
+            torus_integrand(&explicit(d.name, d.keys)).unwrap().spec()
+        );
+    }
+    for d in mcvar::integrand::sphere::SPHERE_INTEGRANDS {
+        let a = sphere_integrand(d.name, SphereDomain::Sphere).unwrap();
+        let b = sphere_integrand(&explicit(d.name, d.keys), SphereDomain::Sphere).unwrap();
+        assert_eq!(a.spec(), b.spec(), "{}", d.name);
+    }
+}

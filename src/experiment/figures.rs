@@ -229,6 +229,7 @@ mod tests {
             domain: crate::domain::Domain::Torus,
             sampler_name: "test",
             integrand_name: "f",
+            concentration: None,
             sampler: name.into(),
             integrand: "f".into(),
             homogeneous: true,

@@ -293,6 +293,9 @@ pub struct CrossingReport {
     /// Its descriptor name.
     #[serde(skip)]
     pub other_name: &'static str,
+    /// Its largest N measured.
+    #[serde(skip)]
+    pub other_max_n: usize,
     /// The integrand.
     pub integrand: String,
     /// Where, by log-log interpolation between measured N.
@@ -434,6 +437,7 @@ pub fn write_figures(
                         sampler: j.sampler.clone(),
                         other: o.sampler.clone(),
                         other_name: claim.other.name,
+                        other_max_n: o.rows.last().map_or(0, |r| r.measured.n),
                         integrand: j.integrand.clone(),
                         crossing: crossing(j, o),
                         paper: claim.paper,

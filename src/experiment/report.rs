@@ -6,7 +6,7 @@
 use super::cornell::CornellStudy;
 use super::figures::Crossing;
 use super::paper_figures::{BoundsReport, CrossingReport, fig4, fig5};
-use super::study::Study;
+use super::study::{RARE_HITS, Study};
 use crate::sampler::descriptor::TorusDescriptor;
 use crate::sampler::torus;
 use crate::theory::Rate;
@@ -161,11 +161,11 @@ pub fn report_markdown(
             )
         });
         let rate = s.theory.and_then(|t| t.exponent());
-        let rare = !s.measurement_trusted();
+        let rare = format!(
+            "not comparable: at some N the trials expect fewer than {RARE_HITS} points on the sun, so the measured variance misses it (see the real integrands below)"
+        );
         let verdict = match (s.slope, rate) {
-            _ if rare => {
-                "not comparable: at some N the trials expect fewer than 30 points on the sun, so the measured variance misses it (see the real integrands below)"
-            }
+            _ if !s.measurement_trusted() => &rare,
             (Some(x), Some(r)) => {
                 match slope_verdict(x.value, r, slope_tolerance(&x, SLOPE_TOLERANCE)) {
                     SlopeVerdict::Agrees => "agrees",
@@ -208,15 +208,22 @@ pub fn report_markdown(
             Crossing::Never => "not within the measured N".into(),
         };
         let verdict = if c.other_name == torus::poisson_disk::DESCRIPTOR.name {
-            "earlier than the paper's: different parameters (our Poisson disk is ρ = 0.7, 81% of the jamming density; the paper's is denser, with a lower floor)".to_string()
+            use torus::poisson_disk::{DEFAULT_RHO, JAMMING_FRACTION, packing_fraction};
+            format!(
+                "earlier than the paper's: different parameters (our Poisson disk is ρ = {DEFAULT_RHO}, {:.0}% of the jamming density; the paper's is denser, with a lower floor)",
+                100.0 * packing_fraction(DEFAULT_RHO) / JAMMING_FRACTION
+            )
         } else {
             match (recipe_name, c.crossing) {
-                ("quick", Crossing::Never) => {
-                    "not decided: the quick recipe's FPO stops at N = 1024, before the paper's crossing".to_string()
-                }
+                ("quick", Crossing::Never) => format!(
+                    "not decided: the quick recipe's FPO stops at N = {}, before the paper's crossing",
+                    c.other_max_n
+                ),
                 _ => format!(
-                    "earlier than the paper's: our FPO's floor is the paper's ({}, table below), so the crossing is set by the integrand's spectrum, and the paper's integrand parameters are in its supplement, which we do not have (ours: σ = 0.25, r = 0.25)",
-                    floor_text(bounds, c.other_name)
+                    "earlier than the paper's: our FPO's floor is the paper's ({}, table below), so the crossing is set by the integrand's spectrum, and the paper's integrand parameters are in its supplement, which we do not have (ours: σ = {}, r = {})",
+                    floor_text(bounds, c.other_name),
+                    crate::integrand::torus::gaussian::DEFAULT_SIGMA,
+                    crate::integrand::torus::disk::DEFAULT_R,
                 ),
             }
         };
@@ -285,18 +292,41 @@ fn real_integrands_section(out: &mut String, studies: &[Study]) {
     let _ = writeln!(
         out,
         "\n## Real integrands: the HDR image on T², the environment map on S² and H² (Fig. 6(c))\n\n\
-         Luminance of `venice_sunset_1k.hdr` (1024 × 512). Its sun is one pixel holding 75% of ∫F² \
-         (96.8% in the brightest 10): a trial samples it with probability about N/(W·H) on T², so \
-         with N·trials well below W·H = 524288 most trials miss it and the measured variance is \
+         Tabulated integrands whose energy concentrates: half of ∫F² sits in a set of pixels \
+         (largest |F| first) covering a fraction m of the domain, the table below; for \
+         `venice_sunset_1k.hdr` that is its sun. A trial samples the set with probability about \
+         N·m, so with N·trials well below 1/m most trials miss it and the measured variance is \
          heavy-tailed, its slope noise. The E–10 / S–24 prediction sums the exact spectrum and is \
          the variance; its slope over the N where its truncation bound is at most 10% is the \
          `predicted slope` (- where the spectrum is measured and the bound is loose). §7's \
-         asymptotic rates need N ≫ W·H; below that the sun is smaller than a sample's cell, \
+         asymptotic rates need N ≫ 1/m; below that the set is smaller than a sample's cell, \
          so every sampler sees it as white noise does, about N^-1.\n"
     );
     let _ = writeln!(
         out,
-        "| domain | sampler | integrand | measured slope | predicted slope | pred/meas at the largest N | §7 rate (N ≫ W·H) |\n|---|---|---|---|---|---|---|"
+        "| domain | integrand | m | 1/m | its share of ∫F² |\n|---|---|---|---|---|"
+    );
+    let mut seen = Vec::new();
+    for s in &real {
+        let Some(c) = s.concentration else { continue };
+        if seen.contains(&(s.domain, &s.integrand)) {
+            continue;
+        }
+        seen.push((s.domain, &s.integrand));
+        let _ = writeln!(
+            out,
+            "| {} | {} | {:.3e} | {:.0} | {:.1}% |",
+            s.domain,
+            s.integrand,
+            c.measure,
+            1.0 / c.measure,
+            100.0 * c.share
+        );
+    }
+    let _ = writeln!(out);
+    let _ = writeln!(
+        out,
+        "| domain | sampler | integrand | measured slope | predicted slope | pred/meas at the largest N | §7 rate (N ≫ 1/m) |\n|---|---|---|---|---|---|---|"
     );
     for s in real {
         let last = s.rows.iter().rev().find(|r| !r.measured.resolution_limited);
@@ -460,4 +490,39 @@ pub fn findings_text(crossings: &[CrossingReport], bounds: &[BoundsReport]) -> S
         ));
     }
     text
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn slope_verdicts_by_hand() {
+        // |−1.45 − (−1.5)| = 0.05 < 0.1: agrees; −1.7 is 0.2 below: steeper.
+        assert_eq!(slope_verdict(-1.45, -1.5, 0.1), SlopeVerdict::Agrees);
+        assert_eq!(slope_verdict(-1.7, -1.5, 0.1), SlopeVerdict::Steeper);
+        assert_eq!(slope_verdict(-1.2, -1.5, 0.1), SlopeVerdict::Shallower);
+        // Twice the slope's own standard error widens the tolerance.
+        let s = Slope {
+            value: -1.7,
+            se: Some(0.15),
+            se_measurement: 0.0,
+            points: 4,
+        };
+        assert_eq!(slope_tolerance(&s, 0.1), 0.3);
+        assert_eq!(
+            slope_verdict(s.value, -1.5, slope_tolerance(&s, 0.1)),
+            SlopeVerdict::Agrees
+        );
+    }
+
+    #[test]
+    fn hexagonal_packing_is_the_unit_of_rho() {
+        // ρ = 1 is the densest packing: π/(2√3) = 0.9068996821 (Thue).
+        let p = torus::poisson_disk::packing_fraction(1.0);
+        assert!((p - 0.906_899_682_117_108_9).abs() < 1e-15);
+        // The report's "81% of the jamming density" at ρ = 0.7.
+        let f = torus::poisson_disk::packing_fraction(0.7) / torus::poisson_disk::JAMMING_FRACTION;
+        assert_eq!(format!("{:.0}", 100.0 * f), "81");
+    }
 }

@@ -212,6 +212,10 @@ pub struct Study {
     /// The integrand's descriptor name ([`TorusIntegrand::name`]).
     #[serde(skip)]
     pub integrand_name: &'static str,
+    /// Where the integrand's energy concentrates, for tabulated integrands
+    /// ([`crate::integrand::Concentration`]).
+    #[serde(skip)]
+    pub concentration: Option<crate::integrand::Concentration>,
     /// The sampler's canonical spec with its wrappers: `+shift` when
     /// homogenized on the torus, `+rotate` on S² and H², `+fold` on H².
     pub sampler: String,
@@ -301,16 +305,19 @@ pub fn run_study_with(
     let theory = sampler
         .profile()
         .map(|p| variance_rate(p, f.class(), sampler.dim()));
-    Ok(finish_study(
-        Domain::Torus,
-        (sampler.name(), sampler.spec()),
-        (f.name(), f.spec()),
-        sampler.homogeneous(),
-        f.integral(),
-        rows,
-        theory,
-        recipe,
-    ))
+    Ok(Study {
+        concentration: f.concentration(),
+        ..finish_study(
+            Domain::Torus,
+            (sampler.name(), sampler.spec()),
+            (f.name(), f.spec()),
+            sampler.homogeneous(),
+            f.integral(),
+            rows,
+            theory,
+            recipe,
+        )
+    })
 }
 
 /// The measured-spectrum degree for N points: the recipe's, or c⌈√N⌉ + 16
@@ -419,16 +426,19 @@ pub fn run_sphere_study_with(
         },
     )?;
     let rows = with_rare_hits(rows, f.concentration(), recipe.trials);
-    Ok(finish_study(
-        f.domain().into(),
-        (sampler.name(), sampler.spec()),
-        (f.name(), f.spec()),
-        sampler.homogeneous(),
-        f.integral(),
-        rows,
-        sampler.profile().map(|p| variance_rate(p, f.class(), 2)),
-        recipe,
-    ))
+    Ok(Study {
+        concentration: f.concentration(),
+        ..finish_study(
+            f.domain().into(),
+            (sampler.name(), sampler.spec()),
+            (f.name(), f.spec()),
+            sampler.homogeneous(),
+            f.integral(),
+            rows,
+            sampler.profile().map(|p| variance_rate(p, f.class(), 2)),
+            recipe,
+        )
+    })
 }
 
 /// Sets each row's expected hits of the integrand's concentrated set.
@@ -494,6 +504,7 @@ fn finish_study(
     };
     Study {
         domain,
+        concentration: None,
         sampler_name,
         integrand_name,
         sampler,

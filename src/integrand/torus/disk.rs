@@ -97,6 +97,9 @@ impl TorusIntegrand for Disk {
     }
 }
 
+/// The default radius.
+pub const DEFAULT_R: f64 = 0.25;
+
 /// The registry entry: Fig. 6(b), the worst case of §6.
 pub const DESCRIPTOR: TorusIntegrandDescriptor = TorusIntegrandDescriptor {
     name: "disk",
@@ -111,7 +114,7 @@ pub const DESCRIPTOR: TorusIntegrandDescriptor = TorusIntegrandDescriptor {
         super::CY,
     ],
     build: |spec| {
-        let r = spec.f64("r", 0.25)?;
+        let r = spec.f64("r", DEFAULT_R)?;
         let c = [spec.f64("cx", 0.5)?, spec.f64("cy", 0.5)?];
         Ok(Box::new(Disk::new(r, c)?))
     },

@@ -133,6 +133,9 @@ impl TorusIntegrand for Gaussian {
     }
 }
 
+/// The default width.
+pub const DEFAULT_SIGMA: f64 = 0.25;
+
 /// The registry entry: Fig. 6(a), smooth (§6).
 pub const DESCRIPTOR: TorusIntegrandDescriptor = TorusIntegrandDescriptor {
     name: "gaussian",
@@ -147,7 +150,7 @@ pub const DESCRIPTOR: TorusIntegrandDescriptor = TorusIntegrandDescriptor {
         super::CY,
     ],
     build: |spec| {
-        let sigma = spec.f64("sigma", 0.25)?;
+        let sigma = spec.f64("sigma", DEFAULT_SIGMA)?;
         let c = [spec.f64("cx", 0.5)?, spec.f64("cy", 0.5)?];
         Ok(Box::new(Gaussian::new(sigma, c)?))
     },

@@ -255,16 +255,30 @@ pub const DESCRIPTOR: TorusDescriptor = Descriptor {
     },
 };
 
+/// The default relative radius ρ = r/r_max.
+pub const DEFAULT_RHO: f64 = 0.7;
+
+/// The packing fraction at which random sequential addition of disks jams
+/// (Hinrichsen, Feder & Jøssang, J. Stat. Phys. 44, 1986: 0.5472;
+/// tests/poisson_disk.rs measures it).
+pub const JAMMING_FRACTION: f64 = 0.547;
+
+/// The packing fraction of N disks of diameter r = ρ·r_max in unit area:
+/// N·π(r/2)² = πρ²/(2√3), 1 at ρ = 1 scaled by the hexagonal density π/(2√3).
+pub fn packing_fraction(rho: f64) -> f64 {
+    std::f64::consts::PI * rho * rho / (2.0 * 3f64.sqrt())
+}
+
 /// The key `rho` = r/r_max of both Poisson-disk samplers (T² and S²).
 pub const RHO_KEY: Key = Key {
     name: "rho",
-    default: "0.7",
+    default: "0.7", // DEFAULT_RHO
     allowed: "r/r_max, r_max the spacing of the densest packing, 0 < rho < 1",
 };
 
 /// The key `rho` of a Poisson-disk spec (default 0.7), checked to lie in (0, 1).
 pub(crate) fn rho_key(spec: &mut Spec) -> Result<f64> {
-    let rho = spec.f64("rho", 0.7)?;
+    let rho = spec.f64("rho", DEFAULT_RHO)?;
     if !(rho > 0.0 && rho < 1.0) {
         return Err(Error::param(
             "sampler key poisson-disk:rho",
