@@ -3,13 +3,9 @@
 
 use super::output::{emit, json};
 use mcvar::experiment::Progress;
-use mcvar::experiment::efficiency::{EfficiencyPlan, EfficiencyRow, run_efficiency};
-use mcvar::experiment::estimators::{EstimatorRow, run_estimators};
-use mcvar::plot::{Chart, Series, Style, write_csv, write_svg};
-use mcvar::sampler::sphere::REGISTRY as SPHERE_SAMPLERS;
-use mcvar::sampler::torus::REGISTRY as TORUS_SAMPLERS;
+use mcvar::experiment::speed_accuracy::run_speed_accuracy;
+use mcvar::plot::{write_csv, write_svg};
 use mcvar::{Error, Result};
-use std::fmt::Write as _;
 use std::path::PathBuf;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -47,153 +43,6 @@ pub struct Args {
     quiet: bool,
 }
 
-/// The samplers' N values and trials: fast samplers to 4096 (torus) and
-/// 3072 (sphere); the optimizing ones one step less; `quick` one step less again.
-fn plan(quick: bool) -> EfficiencyPlan {
-    let cut = |ns: &[usize], slow: bool| {
-        let drop = usize::from(slow) + usize::from(quick);
-        ns[..ns.len() - drop].to_vec()
-    };
-    let torus_n = [64, 256, 1024, 4096, 16384];
-    let sphere_n = [48, 192, 768, 3072, 12288];
-    EfficiencyPlan {
-        torus: TORUS_SAMPLERS
-            .iter()
-            .map(|s| (s.name.to_string(), cut(&torus_n, s.slow())))
-            .collect(),
-        sphere: SPHERE_SAMPLERS
-            .iter()
-            .map(|s| (s.name.to_string(), cut(&sphere_n, s.slow())))
-            .collect(),
-        trials: if quick { 100 } else { 500 },
-        timing_runs: if quick { 3 } else { 5 },
-        seed: 2015,
-    }
-}
-
-/// One series per sampler through its N values, and dashed lines of
-/// constant variance × time through the decades the data spans.
-fn sampler_chart(rows: &[EfficiencyRow], domain: &str, title: &str) -> Chart {
-    let mut series: Vec<Series> = Vec::new();
-    for r in rows.iter().filter(|r| r.domain == domain) {
-        match series.iter_mut().find(|s| s.name == r.sampler) {
-            Some(s) => s.points.push((r.seconds, r.variance)),
-            None => series.push(Series {
-                name: r.sampler.clone(),
-                points: vec![(r.seconds, r.variance)],
-                style: Style::LineMarkers,
-            }),
-        }
-    }
-    let eff: Vec<f64> = rows
-        .iter()
-        .filter(|r| r.domain == domain && r.efficiency > 0.0)
-        .map(|r| r.efficiency.log10())
-        .collect();
-    let (t0, t1) = rows
-        .iter()
-        .filter(|r| r.domain == domain)
-        .fold((f64::INFINITY, 0.0f64), |(a, b), r| {
-            (a.min(r.seconds), b.max(r.seconds))
-        });
-    if let (Some(lo), Some(hi)) = (
-        eff.iter().copied().reduce(f64::min),
-        eff.iter().copied().reduce(f64::max),
-    ) {
-        let mut e = lo.floor();
-        while e <= hi.ceil() {
-            let c = 10f64.powf(e);
-            series.push(Series {
-                name: format!("variance x time = 1e{e}"),
-                points: vec![(t0, c / t0), (t1, c / t1)],
-                style: Style::Dashed,
-            });
-            e += 2.0;
-        }
-    }
-    Chart {
-        title: title.to_string(),
-        x_label: "seconds per realization (one thread)".into(),
-        y_label: "variance".into(),
-        series,
-    }
-}
-
-/// Time against error, one series per (N, K): the NUFFT through its
-/// tolerances, and the exact kernel's own point (its error against the naive sum).
-fn estimator_chart(rows: &[EstimatorRow]) -> Chart {
-    let mut series: Vec<Series> = Vec::new();
-    for r in rows.iter().filter(|r| r.error > 0.0) {
-        let name = match r.estimator.as_str() {
-            "nufft" => format!("NUFFT, N = {}, K = {}", r.n, r.k),
-            other => format!("{other}, N = {}, K = {}", r.n, r.k),
-        };
-        match series.iter_mut().find(|s| s.name == name) {
-            Some(s) => s.points.push((r.error, r.seconds)),
-            None => series.push(Series {
-                name,
-                points: vec![(r.error, r.seconds)],
-                style: Style::LineMarkers,
-            }),
-        }
-    }
-    // The exact kernel's time as a level line across the errors shown.
-    let (e0, e1) = rows
-        .iter()
-        .filter(|r| r.error > 0.0)
-        .fold((f64::INFINITY, 0.0f64), |(a, b), r| {
-            (a.min(r.error), b.max(r.error))
-        });
-    for r in rows.iter().filter(|r| r.estimator == "exact") {
-        series.push(Series {
-            name: format!("exact kernel time, N = {}, K = {}", r.n, r.k),
-            points: vec![(e0, r.seconds), (e1, r.seconds)],
-            style: Style::Dashed,
-        });
-    }
-    Chart {
-        title: "periodogram estimators: error vs time".into(),
-        x_label: "max |P~ - P| / N against the reference".into(),
-        y_label: "seconds per realization (one thread)".into(),
-        series,
-    }
-}
-
-fn estimator_table(rows: &[EstimatorRow]) -> String {
-    let mut out = String::new();
-    let _ = writeln!(
-        out,
-        "{:<9} {:>9} {:>6} {:>4} {:>12} {:>12} {:>10}",
-        "estimator", "tolerance", "N", "K", "seconds", "error", "reference"
-    );
-    for r in rows {
-        let tol = r.tolerance.map_or("-".into(), |t| format!("{t:.0e}"));
-        let _ = writeln!(
-            out,
-            "{:<9} {:>9} {:>6} {:>4} {:>12.3e} {:>12.2e} {:>10}",
-            r.estimator, tol, r.n, r.k, r.seconds, r.error, r.reference
-        );
-    }
-    out
-}
-
-fn table(rows: &[EfficiencyRow]) -> String {
-    let mut out = String::new();
-    let _ = writeln!(
-        out,
-        "{:<7} {:<36} {:>6} {:>12} {:>12} {:>12}",
-        "domain", "sampler", "N", "seconds", "variance", "var x time"
-    );
-    for r in rows {
-        let _ = writeln!(
-            out,
-            "{:<7} {:<36} {:>6} {:>12.3e} {:>12.4e} {:>12.4e}",
-            r.domain, r.sampler, r.n, r.seconds, r.variance, r.efficiency
-        );
-    }
-    out
-}
-
 pub fn run(a: Args) -> Result<()> {
     let Which::SpeedAccuracy = a.which;
     let dir = a.out_dir.unwrap_or_else(|| PathBuf::from("out/chart"));
@@ -202,28 +51,18 @@ pub fn run(a: Args) -> Result<()> {
         message: e.to_string(),
     })?;
     let progress = Progress::new(!a.quiet);
-    let tolerances = [1e-3, 1e-6, 1e-9, 1e-12];
-    progress.note("estimators: N = 4096, K = 64 (reference: the naive sum)");
-    let mut est = run_estimators(4096, 64, &tolerances, true, 3)?;
-    if !a.quick {
-        progress.note("estimators: N = 16384, K = 128 (reference: the exact kernel)");
-        est.extend(run_estimators(16384, 128, &tolerances, false, 3)?);
-    }
-    let plan = plan(a.quick);
-    let rows = run_efficiency(&plan, &progress)?;
-    let charts = vec![
-        estimator_chart(&est),
-        sampler_chart(&rows, "torus", "samplers on T², disk: time vs variance"),
-        sampler_chart(&rows, "sphere", "samplers on S², cap: time vs variance"),
-    ];
+    let chart = run_speed_accuracy(a.quick, &progress)?;
+    let charts = chart.charts();
     let svg = dir.join("speed-accuracy.svg");
     write_svg(&charts, &svg, 600, 520)?;
     write_csv(&charts, &dir.join("speed-accuracy.csv"))?;
     emit(
         Some(&dir.join("speed-accuracy.json")),
-        &json(&serde_json::json!({ "plan": plan, "estimators": est, "samplers": rows })),
+        &json(
+            &serde_json::json!({ "plan": chart.plan, "estimators": chart.estimators, "samplers": chart.samplers }),
+        ),
     )?;
-    let text = format!("{}\n{}", estimator_table(&est), table(&rows));
+    let text = chart.text();
     emit(Some(&dir.join("speed-accuracy.txt")), &text)?;
     emit(None, &text)?;
     progress.note(&format!("wrote {}", svg.display()));

@@ -2,7 +2,9 @@
 
 use super::output::{emit, json};
 use mcvar::experiment::cells::CellStore;
-use mcvar::experiment::cornell::{CornellStudy, full_cornell, quick_cornell, run_cornell};
+use mcvar::experiment::cornell::{
+    CornellStudy, cornell_table, full_cornell, quick_cornell, run_cornell,
+};
 use mcvar::experiment::paper_figures::{Figure, write_figures};
 use mcvar::experiment::report::{figures_json, findings_text, report_markdown};
 use mcvar::experiment::reproduce::{
@@ -10,8 +12,6 @@ use mcvar::experiment::reproduce::{
     run_spherical_of, run_torus_of, table,
 };
 use mcvar::experiment::{Progress, Study};
-use mcvar::sampler::sphere::REGISTRY as SPHERE_SAMPLERS;
-use mcvar::sampler::torus::REGISTRY as TORUS_SAMPLERS;
 use mcvar::scene::{AoMode, CornellRecipe, png::write_png, reference, render_cornell};
 use mcvar::{Error, Result};
 use std::io::Write as _;
@@ -111,32 +111,6 @@ fn save(csv: &Path, jsonl: &Path, s: &Study) -> Result<()> {
     .map_err(|e| out_err(jsonl, e))
 }
 
-/// The Cornell box's MSE table, one line per (mode, sampler).
-fn cornell_table(cornell: &[CornellStudy]) -> String {
-    let mut text = String::from("\ncornell-ao (MSE against the reference, per N)\n");
-    for c in cornell {
-        let mse: Vec<String> = c
-            .curve
-            .rows
-            .iter()
-            .map(|r| format!("N={}: {:.3e}", r.n, r.mse))
-            .collect();
-        text.push_str(&format!(
-            "{:<10} {:<40} slope {:>7} (§7 {:>5})  {}\n",
-            c.curve.mode,
-            c.curve.sampler,
-            c.curve
-                .slope
-                .map_or("-".into(), |x| format!("{:.3}", x.value)),
-            c.theory
-                .and_then(|t| t.exponent())
-                .map_or("-".into(), |r| format!("{r}")),
-            mse.join("  ")
-        ));
-    }
-    text
-}
-
 /// PNGs of the reference and of every sampler's image at the recipe's third
 /// N (192), in DIR/cornell/.
 fn write_cornell_images(
@@ -161,7 +135,7 @@ fn write_cornell_images(
         } else {
             AoMode::Hemisphere
         };
-        let name = c.curve.sampler.split(':').next().unwrap_or("sampler");
+        let name = c.sampler_name;
         png(
             format!("{name}-{}-N{n}.png", c.curve.mode),
             &render_cornell(&c.curve.sampler, mode, n, recipe)?,
@@ -180,10 +154,7 @@ pub fn run(a: Args) -> Result<()> {
     } else {
         (full_recipe(), full_sphere_recipe())
     };
-    let known = |n: &str| {
-        TORUS_SAMPLERS.iter().any(|s| s.name == n) || SPHERE_SAMPLERS.iter().any(|s| s.name == n)
-    };
-    if let Some(bad) = a.only.iter().find(|n| !known(n)) {
+    if let Some(bad) = a.only.iter().find(|n| !mcvar::sampler::is_registered(n)) {
         return Err(Error::param(
             "--only",
             bad,

@@ -155,3 +155,29 @@ pub fn cornell_golden_summary(
     }
     out
 }
+
+/// The Cornell box's MSE table, one line per (mode, sampler).
+pub fn cornell_table(cornell: &[CornellStudy]) -> String {
+    let mut text = String::from("\ncornell-ao (MSE against the reference, per N)\n");
+    for c in cornell {
+        let mse: Vec<String> = c
+            .curve
+            .rows
+            .iter()
+            .map(|r| format!("N={}: {:.3e}", r.n, r.mse))
+            .collect();
+        text.push_str(&format!(
+            "{:<10} {:<40} slope {:>7} (§7 {:>5})  {}\n",
+            c.curve.mode,
+            c.curve.sampler,
+            c.curve
+                .slope
+                .map_or("-".into(), |x| format!("{:.3}", x.value)),
+            c.theory
+                .and_then(|t| t.exponent())
+                .map_or("-".into(), |r| format!("{r}")),
+            mse.join("  ")
+        ));
+    }
+    text
+}

@@ -10,6 +10,7 @@ pub mod paper_figures;
 pub mod progress;
 pub mod report;
 pub mod reproduce;
+pub mod speed_accuracy;
 pub mod study;
 
 pub use progress::Progress;

@@ -73,6 +73,12 @@ impl<T: TorusSampler + ?Sized> crate::spectrum::mean::TorusPoints for T {
     }
 }
 
+/// True when `name` is a registered sampler of the torus or the sphere.
+pub fn is_registered(name: &str) -> bool {
+    torus::REGISTRY.iter().any(|d| d.name == name)
+        || sphere::REGISTRY.iter().any(|d| d.name == name)
+}
+
 /// Builds a torus sampler from a `NAME[:key=value,...]` spec in dimension
 /// `dim`, through its descriptor in [`torus::REGISTRY`].
 pub fn torus_sampler(text: &str, dim: usize) -> Result<Box<dyn TorusSampler>> {
