@@ -1,23 +1,164 @@
 //! The crate's error type: every failure names what went wrong and what is allowed.
 //!
-//! Errors are values, never panics. The CLI prints [`Error`]'s one-line
-//! `Display` and exits with code 2 for every variant except [`Error::Output`]
-//! (a failure to write results, exit code 1).
+//! Errors are values, never panics. A bad parameter is named by a [`Param`],
+//! the library's own vocabulary (N, d, `sampler key poisson-disk:rho`): the
+//! library knows no command-line flags. The CLI maps each [`Param`] to its
+//! flag (`--n`, `--dim`) when it prints an error, and exits with code 2 for
+//! every variant except [`Error::Output`] (a failure to write results, exit
+//! code 1).
 
 use std::fmt;
+
+/// The parameter an [`Error::InvalidParameter`] is about.
+///
+/// The first group are the parameters of a run (the CLI gives each its own
+/// flag); the spec variants name a sampler's or integrand's `NAME:key=value`
+/// text; the rest are values read from inputs. `Display` prints the
+/// library's name for each (`N`, `d`, `sampler key step:alpha`).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Param {
+    /// The number of samples N.
+    N,
+    /// The dimension d of the torus.
+    Dim,
+    /// The number of trials (independent estimates) of a variance.
+    Trials,
+    /// The number of realizations of a sampler.
+    Realizations,
+    /// The largest frequency K of a torus spectrum.
+    MaxFreq,
+    /// The NUFFT's error tolerance.
+    Tolerance,
+    /// The largest degree L of an angular spectrum.
+    Lmax,
+    /// An input of point sets.
+    Input,
+    /// The width of an image, in pixels.
+    Width,
+    /// The height of an image, in pixels.
+    Height,
+    /// The number of light paths pooled per estimate.
+    Pool,
+    /// The radius of a scene's light, in mm.
+    Radius,
+    /// The number of rays per pixel of a reference render.
+    ReferenceRays,
+    /// How a variance is predicted (`PredictMode`).
+    Predict,
+    /// The domain a sampler or integrand lives on.
+    Domain,
+    /// A sampler spec as a whole (its name, or its syntax).
+    Sampler,
+    /// An integrand spec as a whole (its name, or its syntax).
+    Integrand,
+    /// One key of a sampler spec, `sampler key NAME:KEY`.
+    SamplerKey {
+        /// The sampler's name.
+        sampler: String,
+        /// The key.
+        key: String,
+    },
+    /// One key of an integrand spec, `integrand key NAME:KEY`.
+    IntegrandKey {
+        /// The integrand's name.
+        integrand: String,
+        /// The key.
+        key: String,
+    },
+    /// The size of an image or environment map.
+    ImageSize,
+    /// One value of an image.
+    PixelValue,
+    /// The length of an angular power spectrum P_F(l).
+    AngularPower,
+    /// A measured spectrum as a whole.
+    Spectrum,
+    /// A sampler as a whole, named, when it fails at some N (`sampler bnot`).
+    SamplerName(String),
+    /// One (frequency, power) point of a measured spectrum.
+    SpectrumPoint,
+    /// The family of a spectral profile bound.
+    BoundFamily,
+    /// A parameter the library has no name for, printed as given; the CLI
+    /// names its own flags (`--estimator`) with it.
+    Other(String),
+}
+
+impl Param {
+    /// [`Param::SamplerKey`] from borrowed names.
+    pub fn sampler_key(sampler: &str, key: &str) -> Param {
+        Param::SamplerKey {
+            sampler: sampler.to_string(),
+            key: key.to_string(),
+        }
+    }
+
+    /// [`Param::IntegrandKey`] from borrowed names.
+    pub fn integrand_key(integrand: &str, key: &str) -> Param {
+        Param::IntegrandKey {
+            integrand: integrand.to_string(),
+            key: key.to_string(),
+        }
+    }
+}
+
+impl fmt::Display for Param {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let name = match self {
+            Param::N => "N",
+            Param::Dim => "d",
+            Param::Trials => "trials",
+            Param::Realizations => "realizations",
+            Param::MaxFreq => "K",
+            Param::Tolerance => "tolerance",
+            Param::Lmax => "L",
+            Param::Input => "input",
+            Param::Width => "width",
+            Param::Height => "height",
+            Param::Pool => "pool",
+            Param::Radius => "radius",
+            Param::ReferenceRays => "reference rays",
+            Param::Predict => "prediction mode",
+            Param::Domain => "domain",
+            Param::Sampler => "sampler",
+            Param::Integrand => "integrand",
+            Param::SamplerKey { sampler, key } => {
+                return write!(f, "sampler key {sampler}:{key}");
+            }
+            Param::IntegrandKey { integrand, key } => {
+                return write!(f, "integrand key {integrand}:{key}");
+            }
+            Param::ImageSize => "image size",
+            Param::PixelValue => "pixel value",
+            Param::AngularPower => "angular power length",
+            Param::Spectrum => "spectrum",
+            Param::SamplerName(name) => return write!(f, "sampler {name}"),
+            Param::SpectrumPoint => "spectrum point",
+            Param::BoundFamily => "bound family",
+            Param::Other(name) => name,
+        };
+        f.write_str(name)
+    }
+}
 
 /// A failure of mcvar, with a one-line description.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Error {
-    /// A parameter is out of range or malformed. `name` is the parameter as the
-    /// user wrote it (`--n`, `r`, `sampler`); `allowed` says what would be accepted.
+    /// A parameter is out of range or malformed; `allowed` says what would be
+    /// accepted.
     InvalidParameter {
-        /// The parameter, as the user wrote it.
-        name: String,
+        /// The parameter.
+        param: Param,
         /// The value given.
         value: String,
         /// What is allowed instead.
         allowed: String,
+    },
+    /// A closed-form prediction was asked of a sampler without a closed-form
+    /// spectrum.
+    NoClosedForm {
+        /// The sampler's spec.
+        sampler: String,
     },
     /// An input file could not be read.
     Input {
@@ -37,13 +178,9 @@ pub enum Error {
 
 impl Error {
     /// Shorthand for [`Error::InvalidParameter`].
-    pub fn param(
-        name: impl Into<String>,
-        value: impl fmt::Display,
-        allowed: impl Into<String>,
-    ) -> Self {
+    pub fn param(param: Param, value: impl fmt::Display, allowed: impl Into<String>) -> Self {
         Error::InvalidParameter {
-            name: name.into(),
+            param,
             value: value.to_string(),
             allowed: allowed.into(),
         }
@@ -74,12 +211,17 @@ impl fmt::Display for Error {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Error::InvalidParameter {
-                name,
+                param,
                 value,
                 allowed,
             } => {
-                write!(f, "invalid {name} = {value}: {allowed}")
+                write!(f, "invalid {param} = {value}: {allowed}")
             }
+            Error::NoClosedForm { sampler } => write!(
+                f,
+                "invalid {} = closed-form: {sampler} has no closed-form spectrum; use measured or auto",
+                Param::Predict
+            ),
             Error::Input { path, message } => write!(f, "cannot read {path}: {message}"),
             Error::Output { path, message } => write!(f, "cannot write {path}: {message}"),
         }

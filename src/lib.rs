@@ -54,4 +54,4 @@ pub mod spectrum;
 pub mod theory;
 pub mod variance;
 
-pub use error::{Error, Result};
+pub use error::{Error, Param, Result};

@@ -1,28 +1,55 @@
 //! Parameter specs written `NAME:key=value,key=value`, e.g. `disk:r=0.3,cx=0.5`.
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Param, Result};
+
+/// What a spec describes: a sampler or an integrand.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SpecKind {
+    /// A sampler spec (`--sampler` on the command line).
+    Sampler,
+    /// An integrand spec (`--integrand` on the command line).
+    Integrand,
+}
+
+impl SpecKind {
+    /// The spec as a whole, as an error's parameter.
+    pub fn param(self) -> Param {
+        match self {
+            SpecKind::Sampler => Param::Sampler,
+            SpecKind::Integrand => Param::Integrand,
+        }
+    }
+
+    /// One key of the spec named `name`, as an error's parameter.
+    pub fn key(self, name: &str, key: &str) -> Param {
+        match self {
+            SpecKind::Sampler => Param::sampler_key(name, key),
+            SpecKind::Integrand => Param::integrand_key(name, key),
+        }
+    }
+}
 
 /// A parsed `NAME:key=value,...` spec. Keys are checked by whoever consumes it:
 /// [`Spec::finish`] rejects any key that was not read.
 #[derive(Debug, Clone)]
 pub struct Spec {
-    /// What kind of spec this is, for error messages (`sampler`, `integrand`).
-    pub kind: String,
+    /// What kind of spec this is, for error messages.
+    pub kind: SpecKind,
     /// The name before the colon.
     pub name: String,
     entries: Vec<(String, String, bool)>,
 }
 
 impl Spec {
-    /// Parses `text`; `kind` names the CLI parameter for error messages.
-    pub fn parse(kind: &str, text: &str) -> Result<Spec> {
+    /// Parses `text`; `kind` names the parameter for error messages.
+    pub fn parse(kind: SpecKind, text: &str) -> Result<Spec> {
         let (name, rest) = match text.split_once(':') {
             Some((n, r)) => (n.trim(), Some(r)),
             None => (text.trim(), None),
         };
         if name.is_empty() {
             return Err(Error::param(
-                kind,
+                kind.param(),
                 text,
                 "a name, optionally followed by :key=value,...",
             ));
@@ -32,7 +59,7 @@ impl Spec {
             for item in rest.split(',').filter(|s| !s.trim().is_empty()) {
                 let Some((k, v)) = item.split_once('=') else {
                     return Err(Error::param(
-                        kind,
+                        kind.param(),
                         text,
                         format!("`{item}` is not key=value"),
                     ));
@@ -43,7 +70,7 @@ impl Spec {
                     .any(|(e, _, _): &(String, String, bool)| *e == k)
                 {
                     return Err(Error::param(
-                        kind,
+                        kind.param(),
                         text,
                         format!("key `{k}` is given twice"),
                     ));
@@ -52,16 +79,16 @@ impl Spec {
             }
         }
         Ok(Spec {
-            kind: kind.to_string(),
+            kind,
             name: name.to_string(),
             entries,
         })
     }
 
     /// A spec with a name and no keys.
-    pub fn named(kind: &str, name: &str) -> Spec {
+    pub fn named(kind: SpecKind, name: &str) -> Spec {
         Spec {
-            kind: kind.to_string(),
+            kind,
             name: name.to_string(),
             entries: Vec::new(),
         }
@@ -69,7 +96,7 @@ impl Spec {
 
     /// The value of `key` as a finite f64, or `default`.
     pub fn f64(&mut self, key: &str, default: f64) -> Result<f64> {
-        let label = format!("{} key {}:{key}", self.kind, self.name);
+        let label = self.kind.key(&self.name, key);
         match self.take(key) {
             None => Ok(default),
             Some(v) => match v.parse::<f64>() {
@@ -82,7 +109,7 @@ impl Spec {
     /// The value of `key` as a nonempty string, or `default`. Values cannot
     /// contain ',' (the separator of keys); they may contain ':' and '='.
     pub fn string(&mut self, key: &str, default: &str) -> Result<String> {
-        let label = format!("{} key {}:{key}", self.kind, self.name);
+        let label = self.kind.key(&self.name, key);
         match self.take(key) {
             None => Ok(default.to_string()),
             Some(v) if v.is_empty() => Err(Error::param(label, "\"\"", "a nonempty value")),
@@ -95,7 +122,7 @@ impl Spec {
         let x = self.f64(key, default as f64)?;
         if x.fract() != 0.0 || x < 1.0 || x > max as f64 {
             return Err(Error::param(
-                format!("{} key {}:{key}", self.kind, self.name),
+                self.kind.key(&self.name, key),
                 x,
                 format!("an integer from 1 to {max}"),
             ));
@@ -108,7 +135,7 @@ impl Spec {
         let x = self.f64(key, default)?;
         if !(x > lo && x < hi) {
             return Err(Error::param(
-                format!("{} key {}:{key}", self.kind, self.name),
+                self.kind.key(&self.name, key),
                 x,
                 format!("a number with {lo} < {key} < {hi}"),
             ));
@@ -139,11 +166,7 @@ impl Spec {
                     allowed.join(", ")
                 )
             };
-            return Err(Error::param(
-                format!("{} key {}:{k}", self.kind, self.name),
-                v,
-                allowed,
-            ));
+            return Err(Error::param(self.kind.key(&self.name, k), v, allowed));
         }
         Ok(())
     }
@@ -191,7 +214,7 @@ mod tests {
 
     #[test]
     fn parses_names_and_keys() {
-        let mut s = Spec::parse("integrand", "disk:r=0.3, cx=0.4").unwrap();
+        let mut s = Spec::parse(SpecKind::Integrand, "disk:r=0.3, cx=0.4").unwrap();
         assert_eq!(s.name, "disk");
         assert_eq!(s.f64("r", 0.25).unwrap(), 0.3);
         assert_eq!(s.f64("cy", 0.5).unwrap(), 0.5);
@@ -202,12 +225,12 @@ mod tests {
 
     #[test]
     fn rejects_malformed_specs() {
-        assert!(Spec::parse("sampler", "").is_err());
-        assert!(Spec::parse("integrand", "disk:r").is_err());
-        assert!(Spec::parse("integrand", "disk:r=1,r=2").is_err());
-        let mut s = Spec::parse("integrand", "disk:r=abc").unwrap();
+        assert!(Spec::parse(SpecKind::Sampler, "").is_err());
+        assert!(Spec::parse(SpecKind::Integrand, "disk:r").is_err());
+        assert!(Spec::parse(SpecKind::Integrand, "disk:r=1,r=2").is_err());
+        let mut s = Spec::parse(SpecKind::Integrand, "disk:r=abc").unwrap();
         assert!(s.f64("r", 0.25).is_err());
-        let mut s = Spec::parse("integrand", "disk:r=inf").unwrap();
+        let mut s = Spec::parse(SpecKind::Integrand, "disk:r=inf").unwrap();
         assert!(s.f64("r", 0.25).is_err());
     }
 }

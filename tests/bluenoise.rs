@@ -15,6 +15,16 @@ use mcvar::sampler::torus::{Bnot, Fpo};
 use mcvar::sampler::{TorusSampler, torus_sampler};
 use mcvar::spectrum::mean::mean_periodogram_of;
 use mcvar::spectrum::radial::radial_mean;
+use mcvar::{Error, Param};
+
+/// The parameter and the allowed values of an invalid-parameter error; any
+/// other error fails the test.
+fn invalid(e: Error) -> (Param, String) {
+    match e {
+        Error::InvalidParameter { param, allowed, .. } => (param, allowed),
+        other => panic!("not an invalid parameter: {other:?}"),
+    }
+}
 
 fn sites(p: &PointSet) -> Vec<[f64; 2]> {
     p.points().map(|q| [q[0], q[1]]).collect()
@@ -157,37 +167,37 @@ fn fpo_has_a_low_constant_floor() {
 fn an_exhausted_budget_is_an_error_naming_the_key() {
     let n = 256;
     let b = torus_sampler("bnot:iterations=2", 2).unwrap();
-    let e = b
-        .sample(n, &mut stream(7, &b.stream_tag(), n as u64, 0))
-        .unwrap_err()
-        .to_string();
-    assert!(
-        e.contains("bnot:iterations") && e.contains("RMS displacement"),
-        "{e}"
+    let (param, allowed) = invalid(
+        b.sample(n, &mut stream(7, &b.stream_tag(), n as u64, 0))
+            .unwrap_err(),
     );
+    assert_eq!(param, Param::sampler_key("bnot", "iterations"));
+    assert!(allowed.contains("RMS displacement"), "{allowed}");
     let f = torus_sampler("fpo:iterations=1", 2).unwrap();
-    let e = f
-        .sample(n, &mut stream(7, &f.stream_tag(), n as u64, 0))
-        .unwrap_err()
-        .to_string();
-    assert!(
-        e.contains("fpo:iterations") && e.contains("mean minimum distance"),
-        "{e}"
+    let (param, allowed) = invalid(
+        f.sample(n, &mut stream(7, &f.stream_tag(), n as u64, 0))
+            .unwrap_err(),
     );
+    assert_eq!(param, Param::sampler_key("fpo", "iterations"));
+    assert!(allowed.contains("mean minimum distance"), "{allowed}");
 }
 
 #[test]
 fn bad_keys_are_errors() {
-    for (spec, dim, needle) in [
-        ("bnot:tol=0", 2, "bnot:tol"),
-        ("bnot:iterations=0.5", 2, "bnot:iterations"),
-        ("bnot:move_tol=2", 2, "bnot:move_tol"),
-        ("fpo:tol=-1", 2, "fpo:tol"),
-        ("fpo:rho=1", 2, "fpo:rho"),
-        ("bnot", 3, "--dim"),
-        ("fpo", 1, "--dim"),
+    for (spec, dim, expected) in [
+        ("bnot:tol=0", 2, Param::sampler_key("bnot", "tol")),
+        (
+            "bnot:iterations=0.5",
+            2,
+            Param::sampler_key("bnot", "iterations"),
+        ),
+        ("bnot:move_tol=2", 2, Param::sampler_key("bnot", "move_tol")),
+        ("fpo:tol=-1", 2, Param::sampler_key("fpo", "tol")),
+        ("fpo:rho=1", 2, Param::sampler_key("fpo", "rho")),
+        ("bnot", 3, Param::Dim),
+        ("fpo", 1, Param::Dim),
     ] {
-        let e = torus_sampler(spec, dim).err().unwrap().to_string();
-        assert!(e.contains(needle), "{spec}: {e}");
+        let (param, _) = invalid(torus_sampler(spec, dim).err().unwrap());
+        assert_eq!(param, expected, "{spec}");
     }
 }

@@ -12,6 +12,16 @@ use mcvar::sampler::sphere::{Discrete, SphereCcvt, SphereDomain, SphereSampler, 
 use mcvar::spectrum::angular::AngularEstimator;
 use mcvar::spectrum::angular_mean::mean_angular_spectrum;
 use mcvar::theory::Profile;
+use mcvar::{Error, Param};
+
+/// The parameter and the allowed values of an invalid-parameter error; any
+/// other error fails the test.
+fn invalid(e: Error) -> (Param, String) {
+    match e {
+        Error::InvalidParameter { param, allowed, .. } => (param, allowed),
+        other => panic!("not an invalid parameter: {other:?}"),
+    }
+}
 use std::f64::consts::{PI, TAU};
 
 fn realization(s: &dyn SphereSampler, n: usize, seed: u64, r: u64) -> PointSet {
@@ -179,55 +189,41 @@ fn folded_hemisphere_version() {
 
 #[test]
 fn bad_keys_and_budgets_are_clear_errors() {
-    let err = |spec: &str| {
-        sphere_sampler(spec, false, false)
-            .err()
-            .unwrap()
-            .to_string()
-    };
+    let err = |spec: &str| invalid(sphere_sampler(spec, false, false).err().unwrap());
     for (spec, key, allowed) in [
-        (
-            "ccvt:capacity=1",
-            "ccvt:capacity",
-            "an integer from 2 to 4096",
-        ),
-        (
-            "ccvt:capacity=2.5",
-            "ccvt:capacity",
-            "an integer from 2 to 4096",
-        ),
+        ("ccvt:capacity=1", "capacity", "an integer from 2 to 4096"),
+        ("ccvt:capacity=2.5", "capacity", "an integer from 2 to 4096"),
         (
             "ccvt:capacity=5000",
-            "ccvt:capacity",
+            "capacity",
             "an integer from 2 to 4096",
         ),
         (
             "ccvt:iterations=0",
-            "ccvt:iterations",
+            "iterations",
             "an integer from 1 to 1000000",
         ),
-        ("ccvt:capacity=x", "ccvt:capacity", "a finite number"),
-        ("ccvt:rho=0.5", "ccvt:rho", "capacity, iterations"),
+        ("ccvt:capacity=x", "capacity", "a finite number"),
+        ("ccvt:rho=0.5", "rho", "capacity, iterations"),
     ] {
-        let e = err(spec);
-        assert!(e.contains(&format!("sampler key {key}")), "{spec}: {e}");
-        assert!(e.contains(allowed), "{spec}: {e}");
+        let (param, says) = err(spec);
+        assert_eq!(param, Param::sampler_key("ccvt", key), "{spec}");
+        assert!(says.contains(allowed), "{spec}: {says}");
     }
     // Too many discrete points.
     let s = sphere_sampler("ccvt:capacity=4096", false, false).unwrap();
-    let e = s.check_n(5000).unwrap_err().to_string();
-    assert!(e.contains("--n") && e.contains("capacity*N"), "{e}");
+    let (param, allowed) = invalid(s.check_n(5000).unwrap_err());
+    assert_eq!(param, Param::N);
+    assert!(allowed.contains("capacity*N"), "{allowed}");
     // A budget too small: an error naming the key, never a panic or fewer points.
     let s = sphere_sampler("ccvt:iterations=2", false, false).unwrap();
-    let e = s
-        .sample(768, &mut stream(5, &s.stream_tag(), 768, 0))
-        .unwrap_err()
-        .to_string();
-    assert!(
-        e.contains("sampler key ccvt:iterations") && e.contains("swaps in the last"),
-        "{e}"
+    let (param, allowed) = invalid(
+        s.sample(768, &mut stream(5, &s.stream_tag(), 768, 0))
+            .unwrap_err(),
     );
-    eprintln!("{e}");
+    assert_eq!(param, Param::sampler_key("ccvt", "iterations"));
+    assert!(allowed.contains("swaps in the last"), "{allowed}");
+    eprintln!("{allowed}");
 }
 
 #[test]

@@ -13,6 +13,16 @@ use mcvar::spectrum::mean::{mean_periodogram, mean_periodogram_est};
 use mcvar::spectrum::nufft::Nufft;
 use mcvar::spectrum::periodogram::{Periodogram, frac_product};
 use mcvar::spectrum::{SpectrumGrid, naive::periodogram_naive};
+use mcvar::{Error, Param};
+
+/// The parameter and the allowed values of an invalid-parameter error; any
+/// other error fails the test.
+fn invalid(e: Error) -> (Param, String) {
+    match e {
+        Error::InvalidParameter { param, allowed, .. } => (param, allowed),
+        other => panic!("not an invalid parameter: {other:?}"),
+    }
+}
 use std::f64::consts::TAU;
 
 const TOLERANCES: [f64; 4] = [1e-3, 1e-6, 1e-9, 1e-12];
@@ -323,16 +333,17 @@ fn mean_periodograms_by_either_estimator() {
 fn plans_reject_bad_parameters_with_the_parameter_name() {
     for tol in [0.0, 5e-13, 2e-3, 1.0, f64::NAN, f64::INFINITY, -1e-9] {
         let e = Nufft::new(2, 8, tol).err().expect("rejected");
-        assert!(e.to_string().contains("--tolerance"), "{e}");
-        assert!(e.to_string().contains("1e-12 to 1e-3"), "{e}");
         assert_eq!(e.exit_code(), 2);
+        let (param, allowed) = invalid(e);
+        assert_eq!(param, Param::Tolerance);
+        assert!(allowed.contains("1e-12 to 1e-3"), "{allowed}");
     }
     let e = Nufft::new(2, 0, 1e-6).err().expect("K = 0");
-    assert!(e.to_string().contains("--max-freq"), "{e}");
+    assert_eq!(invalid(e).0, Param::MaxFreq);
     let e = Nufft::new(2, 1 << 20, 1e-6).err().expect("K too large");
-    assert!(e.to_string().contains("--max-freq"), "{e}");
+    assert_eq!(invalid(e).0, Param::MaxFreq);
     let e = Nufft::new(0, 8, 1e-6).err().expect("d = 0");
-    assert!(e.to_string().contains("--dim"), "{e}");
+    assert_eq!(invalid(e).0, Param::Dim);
     // Allowed as a grid, but the fine grid 540^3 would exceed its cap:
     // Nufft refuses, Auto falls back to the exact kernel.
     assert!(Nufft::new(3, 128, 1e-6).is_err());

@@ -7,6 +7,16 @@ use mcvar::integrand::TorusIntegrand;
 use mcvar::integrand::torus::Pixels;
 use mcvar::rng::{stream, uniform};
 use mcvar::variance::{PredictionOptions, measure, predict};
+use mcvar::{Error, Param};
+
+/// The parameter and the allowed values of an invalid-parameter error; any
+/// other error fails the test.
+fn invalid(e: Error) -> (Param, String) {
+    match e {
+        Error::InvalidParameter { param, allowed, .. } => (param, allowed),
+        other => panic!("not an invalid parameter: {other:?}"),
+    }
+}
 use std::f64::consts::TAU;
 
 fn random_image(w: usize, h: usize, seed: u64) -> Pixels {
@@ -126,10 +136,7 @@ fn e10_with_pixel_coefficients_matches_the_measured_variance() {
 fn bad_grids_are_errors() {
     assert!(Pixels::new(0, 3, vec![], "x").is_err());
     assert!(Pixels::new(2, 2, vec![1.0; 3], "x").is_err());
-    assert!(
-        Pixels::new(1, 1, vec![f64::NAN], "x")
-            .unwrap_err()
-            .to_string()
-            .contains("finite")
-    );
+    let (param, allowed) = invalid(Pixels::new(1, 1, vec![f64::NAN], "x").unwrap_err());
+    assert_eq!(param, Param::PixelValue);
+    assert!(allowed.contains("finite"), "{allowed}");
 }

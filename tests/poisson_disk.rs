@@ -9,6 +9,16 @@ use mcvar::sampler::TorusSampler;
 use mcvar::sampler::sphere::{SphereSampler, sphere_sampler, theta_max};
 use mcvar::sampler::torus::poisson_disk::{maximal, r_max};
 use mcvar::sampler::torus_sampler;
+use mcvar::{Error, Param};
+
+/// The parameter and the allowed values of an invalid-parameter error; any
+/// other error fails the test.
+fn invalid(e: Error) -> (Param, String) {
+    match e {
+        Error::InvalidParameter { param, allowed, .. } => (param, allowed),
+        other => panic!("not an invalid parameter: {other:?}"),
+    }
+}
 
 fn torus_min_distance(p: &PointSet) -> f64 {
     let pts: Vec<&[f64]> = p.points().collect();
@@ -86,11 +96,9 @@ fn maximal_sets_leave_no_room_and_reach_the_jamming_density() {
 #[test]
 fn too_large_a_radius_is_a_clear_error() {
     let s = torus_sampler("poisson-disk:rho=0.95", 2).unwrap();
-    let e = s
-        .sample(500, &mut stream(1, "x", 500, 0))
-        .unwrap_err()
-        .to_string();
-    assert!(e.contains("rho") && e.contains("of N = 500"), "{e}");
+    let (param, allowed) = invalid(s.sample(500, &mut stream(1, "x", 500, 0)).unwrap_err());
+    assert_eq!(param, Param::sampler_key("poisson-disk", "rho"));
+    assert!(allowed.contains("of N = 500"), "{allowed}");
     assert!(torus_sampler("poisson-disk:rho=1.5", 2).is_err());
     assert!(torus_sampler("poisson-disk", 3).is_err());
 }
@@ -116,11 +124,9 @@ fn sphere_poisson_disk_respects_its_radius() {
         }
     }
     let big = sphere_sampler("poisson-disk:rho=0.99", false, false).unwrap();
-    let e = big
-        .sample(300, &mut stream(1, "x", 300, 0))
-        .unwrap_err()
-        .to_string();
-    assert!(e.contains("of N = 300"), "{e}");
+    let (param, allowed) = invalid(big.sample(300, &mut stream(1, "x", 300, 0)).unwrap_err());
+    assert_eq!(param, Param::sampler_key("poisson-disk", "rho"));
+    assert!(allowed.contains("of N = 300"), "{allowed}");
 }
 
 #[test]

@@ -10,6 +10,16 @@ use mcvar::domain::PointSet;
 use mcvar::integrand::sphere::sphere_integrand;
 use mcvar::integrand::torus_integrand;
 use mcvar::rng::stream;
+use mcvar::{Error, Param};
+
+/// The parameter and the allowed values of an invalid-parameter error; any
+/// other error fails the test.
+fn invalid(e: Error) -> (Param, String) {
+    match e {
+        Error::InvalidParameter { param, allowed, .. } => (param, allowed),
+        other => panic!("not an invalid parameter: {other:?}"),
+    }
+}
 use mcvar::sampler::descriptor::Dims;
 use mcvar::sampler::sphere::{self, SphereDomain, SphereSampler, sphere_sampler};
 use mcvar::sampler::{Shifted, TorusSampler, torus, torus_sampler};
@@ -75,7 +85,9 @@ fn every_torus_sampler_conforms_in_every_dimension() {
                         panic!("{}: {e}", d.name)
                     };
                     assert_ne!(dim, only, "{}: {e}", d.name);
-                    assert!(e.to_string().contains(&format!("d = {only}")), "{e}");
+                    let (param, allowed) = invalid(e);
+                    assert_eq!(param, Param::Dim, "{}", d.name);
+                    assert!(allowed.contains(&format!("d = {only}")), "{allowed}");
                     continue;
                 }
             };
@@ -139,9 +151,9 @@ proptest! {
         for (o, n) in outcomes.into_iter().zip([64, 48]) {
             match o {
                 Ok(len) => prop_assert_eq!(len, n),
-                Err(mcvar::Error::InvalidParameter { name, .. }) => {
+                Err(mcvar::Error::InvalidParameter { param, .. }) => {
                     prop_assert!(rho > 0.6, "rho = {rho} failed");
-                    prop_assert_eq!(name, "sampler key poisson-disk:rho");
+                    prop_assert_eq!(param, Param::sampler_key("poisson-disk", "rho"));
                 }
                 Err(e) => prop_assert!(false, "{e}"),
             }
@@ -278,15 +290,15 @@ fn invalid_n_is_an_error_not_a_panic() {
         );
     }
     let j = torus_sampler("jittered", 2).unwrap();
-    let e = j
-        .sample(10, &mut stream(0, "x", 10, 0))
-        .unwrap_err()
-        .to_string();
-    assert!(e.contains("9 and 16"), "{e}");
-    let e = torus_sampler("regular", 3)
-        .unwrap()
-        .check_n(30)
-        .unwrap_err()
-        .to_string();
-    assert!(e.contains("27 and 64"), "{e}");
+    let (param, allowed) = invalid(j.sample(10, &mut stream(0, "x", 10, 0)).unwrap_err());
+    assert_eq!(param, Param::N);
+    assert!(allowed.contains("9 and 16"), "{allowed}");
+    let (param, allowed) = invalid(
+        torus_sampler("regular", 3)
+            .unwrap()
+            .check_n(30)
+            .unwrap_err(),
+    );
+    assert_eq!(param, Param::N);
+    assert!(allowed.contains("27 and 64"), "{allowed}");
 }

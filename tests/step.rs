@@ -14,6 +14,16 @@ use mcvar::special::quadrature::gauss_legendre;
 use mcvar::spectrum::mean::mean_periodogram;
 use mcvar::spectrum::radial::radial_mean;
 use mcvar::theory::Profile;
+use mcvar::{Error, Param};
+
+/// The parameter and the allowed values of an invalid-parameter error; any
+/// other error fails the test.
+fn invalid(e: Error) -> (Param, String) {
+    match e {
+        Error::InvalidParameter { param, allowed, .. } => (param, allowed),
+        other => panic!("not an invalid parameter: {other:?}"),
+    }
+}
 use std::f64::consts::PI;
 
 fn step() -> Box<dyn TorusSampler> {
@@ -231,27 +241,30 @@ fn target_rdf_is_the_hankel_transform_of_the_step() {
 #[test]
 fn bad_parameters_and_an_exhausted_budget_are_errors() {
     for (spec, key, says) in [
-        ("step:alpha=0.6", "step:alpha", "1/sqrt(pi)"),
-        ("step:alpha=0", "step:alpha", "0 < alpha"),
-        ("step:alpha=-0.2", "step:alpha", "0 < alpha"),
-        ("step:alpha=nan", "step:alpha", "finite"),
-        ("step:iterations=0", "step:iterations", "whole number"),
-        ("step:iterations=2.5", "step:iterations", "whole number"),
-        ("step:rho=0.5", "step:rho", "alpha, iterations"),
+        ("step:alpha=0.6", "alpha", "1/sqrt(pi)"),
+        ("step:alpha=0", "alpha", "0 < alpha"),
+        ("step:alpha=-0.2", "alpha", "0 < alpha"),
+        ("step:alpha=nan", "alpha", "finite"),
+        ("step:iterations=0", "iterations", "whole number"),
+        ("step:iterations=2.5", "iterations", "whole number"),
+        ("step:rho=0.5", "rho", "alpha, iterations"),
     ] {
-        let e = torus_sampler(spec, 2).err().unwrap().to_string();
-        assert!(e.contains(key) && e.contains(says), "{spec}: {e}");
+        let (param, allowed) = invalid(torus_sampler(spec, 2).err().unwrap());
+        assert_eq!(param, Param::sampler_key("step", key), "{spec}");
+        assert!(allowed.contains(says), "{spec}: {allowed}");
     }
-    let e = torus_sampler("step", 3).err().unwrap().to_string();
-    assert!(e.contains("d = 2"), "{e}");
+    let (param, allowed) = invalid(torus_sampler("step", 3).err().unwrap());
+    assert_eq!(param, Param::Dim);
+    assert!(allowed.contains("d = 2"), "{allowed}");
     // Convergence takes about 200 iterations at N = 1024: 5 are not enough.
     let s = torus_sampler("step:iterations=5", 2).unwrap();
-    let e = s
-        .sample(1024, &mut stream(3, &s.stream_tag(), 1024, 0))
-        .unwrap_err()
-        .to_string();
+    let (param, allowed) = invalid(
+        s.sample(1024, &mut stream(3, &s.stream_tag(), 1024, 0))
+            .unwrap_err(),
+    );
+    assert_eq!(param, Param::sampler_key("step", "iterations"));
     assert!(
-        e.contains("step:iterations") && e.contains("within 5 iterations") && e.contains("raise"),
-        "{e}"
+        allowed.contains("within 5 iterations") && allowed.contains("raise"),
+        "{allowed}"
     );
 }

@@ -11,6 +11,7 @@ mod spectrum;
 mod variance;
 
 use clap::{Parser, Subcommand};
+use mcvar::{Error, Param};
 
 /// Variance analysis for Monte Carlo integration (Pilleboue et al. 2015)
 ///
@@ -68,8 +69,68 @@ pub fn run() -> i32 {
     match result {
         Ok(()) => 0,
         Err(e) => {
-            eprintln!("mcvar: error: {e}");
+            eprintln!("mcvar: error: {}", message(&e));
             e.exit_code()
         }
+    }
+}
+
+/// A flag of the CLI's own, one the library has no [`Param`] for, as the
+/// parameter of an error.
+fn own(flag: &str) -> Param {
+    Param::Other(flag.to_string())
+}
+
+/// The flag that sets `param`, or `None` for a parameter the user does not
+/// set by a flag of its own (a spec and its keys, a value read from a file):
+/// those print as the library names them.
+fn flag(param: &Param) -> Option<&'static str> {
+    Some(match param {
+        Param::N => "--n",
+        Param::Dim => "--dim",
+        Param::Trials => "--trials",
+        Param::Realizations => "--realizations",
+        Param::MaxFreq => "--max-freq",
+        Param::Tolerance => "--tolerance",
+        Param::Lmax => "--lmax",
+        Param::Input => "--input",
+        Param::Width => "--width",
+        Param::Height => "--height",
+        Param::Pool => "--pool",
+        Param::Radius => "--radius",
+        Param::ReferenceRays => "--reference-rays",
+        Param::Predict => "--predict",
+        Param::Domain => "--domain",
+        Param::Sampler
+        | Param::Integrand
+        | Param::SamplerKey { .. }
+        | Param::IntegrandKey { .. }
+        | Param::SamplerName(_)
+        | Param::ImageSize
+        | Param::PixelValue
+        | Param::AngularPower
+        | Param::Spectrum
+        | Param::SpectrumPoint
+        | Param::BoundFamily
+        | Param::Other(_) => return None,
+    })
+}
+
+/// The one-line message for `e`: the library's, with each parameter named by
+/// the flag that sets it.
+fn message(e: &Error) -> String {
+    match e {
+        Error::InvalidParameter {
+            param,
+            value,
+            allowed,
+        } => match flag(param) {
+            Some(f) => format!("invalid {f} = {value}: {allowed}"),
+            None => e.to_string(),
+        },
+        Error::NoClosedForm { sampler } => format!(
+            "invalid --predict = closed-form: {sampler} has no closed-form spectrum; use --predict measured or auto"
+        ),
+        Error::Input { .. } | Error::Output { .. } => e.to_string(),
     }
 }

@@ -1,11 +1,12 @@
 //! `mcvar render cornell`: an ambient-occlusion image of the Cornell box
 //! (§8, Fig. 6(f)) as a PNG, with its MSE against the jittered reference.
 
+use super::own;
 use clap::ValueEnum;
 use mcvar::scene::png::write_png;
 use mcvar::scene::reference::reference;
 use mcvar::scene::{AoMode, CornellRecipe, image_mse, render_cornell};
-use mcvar::{Error, Result};
+use mcvar::{Error, Param, Result};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -102,7 +103,7 @@ pub fn run(a: Args) -> Result<()> {
         (false, Some(n)) => Some(n),
         (false, None) => {
             return Err(Error::param(
-                "--n",
+                Param::N,
                 "missing",
                 "directions per pixel, required unless --sampler reference",
             ));
@@ -116,7 +117,7 @@ pub fn run(a: Args) -> Result<()> {
     let out_name = a.out.display().to_string();
     let file = std::fs::File::create(&a.out).map_err(|e| {
         Error::param(
-            "--out",
+            own("--out"),
             &out_name,
             format!("a PNG file that can be created ({e})"),
         )

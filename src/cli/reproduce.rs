@@ -1,6 +1,7 @@
 //! `mcvar reproduce`.
 
 use super::output::{emit, json};
+use super::own;
 use mcvar::experiment::cells::CellStore;
 use mcvar::experiment::cornell::{CornellStudy, full_cornell, quick_cornell, run_cornell};
 use mcvar::experiment::paper_figures::{Figure, write_figures};
@@ -185,7 +186,7 @@ pub fn run(a: Args) -> Result<()> {
     };
     if let Some(bad) = a.only.iter().find(|n| !known(n)) {
         return Err(Error::param(
-            "--only",
+            own("--only"),
             bad,
             "sampler names as `mcvar list` gives them, comma-separated",
         ));

@@ -2,6 +2,7 @@
 
 use super::Domain;
 use super::output::{emit, json};
+use super::own;
 use super::pointio::write_txt;
 use clap::ValueEnum;
 use mcvar::domain::PointSet;
@@ -9,7 +10,7 @@ use mcvar::experiment::study::build_sampler;
 use mcvar::rng::{Stream, stream};
 use mcvar::sampler::TorusSampler;
 use mcvar::sampler::sphere::{SphereDomain, SphereSampler, sphere_sampler};
-use mcvar::{Error, Result};
+use mcvar::{Error, Param, Result};
 use serde_json::json;
 use std::path::PathBuf;
 
@@ -93,14 +94,14 @@ pub struct Args {
 pub fn run(a: Args) -> Result<()> {
     if a.domain == Domain::Torus && a.rotate {
         return Err(Error::param(
-            "--rotate",
+            own("--rotate"),
             "set",
             "--rotate is for --domain sphere|hemisphere; use --shift on the torus",
         ));
     }
     if a.domain != Domain::Torus && a.shift {
         return Err(Error::param(
-            "--shift",
+            own("--shift"),
             "set",
             "--shift is for --domain torus; use --rotate on the sphere",
         ));
@@ -116,7 +117,7 @@ pub fn run(a: Args) -> Result<()> {
     sampler.check_n(a.n)?;
     if a.realizations == 0 || a.realizations.saturating_mul(a.n) > mcvar::sampler::MAX_N {
         return Err(Error::param(
-            "--realizations",
+            Param::Realizations,
             a.realizations,
             format!("from 1 to {} / N in all", mcvar::sampler::MAX_N),
         ));

@@ -2,6 +2,7 @@
 
 use super::Domain;
 use super::output::{emit, json_compact};
+use super::own;
 use super::pointio::read_txt;
 use clap::ValueEnum;
 use mcvar::experiment::Progress;
@@ -14,7 +15,7 @@ use mcvar::spectrum::estimator::{DEFAULT_TOLERANCE, Estimator, choose};
 use mcvar::spectrum::mean::{check_grid, mean_periodogram_est, mean_periodogram_of_est};
 use mcvar::spectrum::model::tabulate;
 use mcvar::spectrum::radial::radial_mean;
-use mcvar::{Error, Result};
+use mcvar::{Error, Param, Result};
 use serde_json::{Value, json};
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -164,18 +165,24 @@ fn estimator(a: &Args) -> Result<Estimator> {
         Some(t) => t
             .trim()
             .parse::<f64>()
-            .map_err(|_| Error::param("--tolerance", t, "a number from 1e-12 to 1e-3"))?,
+            .map_err(|_| Error::param(Param::Tolerance, t, "a number from 1e-12 to 1e-3"))?,
     };
     let est = match a.estimator.as_deref().map(str::trim) {
         None | Some("auto") => Estimator::Auto { tolerance },
         Some("nufft") => Estimator::Nufft { tolerance },
         Some("exact") => Estimator::Exact,
-        Some(other) => return Err(Error::param("--estimator", other, "exact, nufft or auto")),
+        Some(other) => {
+            return Err(Error::param(
+                own("--estimator"),
+                other,
+                "exact, nufft or auto",
+            ));
+        }
     };
     // A tolerance is checked even beside --estimator exact: a bad value is a typo.
     Estimator::Auto { tolerance }.check().map_err(|_| {
         let given = a.tolerance.as_deref().unwrap_or_default();
-        Error::param("--tolerance", given, "a number from 1e-12 to 1e-3")
+        Error::param(Param::Tolerance, given, "a number from 1e-12 to 1e-3")
     })?;
     Ok(est)
 }
@@ -187,23 +194,23 @@ pub fn run(a: Args) -> Result<()> {
     let estimator = estimator(&a)?;
     if a.lmax.is_some() {
         return Err(Error::param(
-            "--lmax",
+            Param::Lmax,
             "set",
             "--lmax is for --domain sphere|hemisphere; use --max-freq on the torus",
         ));
     }
     let max_freq = a
         .max_freq
-        .ok_or_else(|| Error::param("--max-freq", "(missing)", "the torus needs --max-freq K"))?;
+        .ok_or_else(|| Error::param(Param::MaxFreq, "(missing)", "the torus needs --max-freq K"))?;
     let (source, grid) = match (&a.sampler, &a.input) {
         (Some(spec), _) => {
             let sampler = build_sampler(spec, a.dim, false)?;
             let n =
-                a.n.ok_or_else(|| Error::param("--n", "(missing)", "--sampler needs --n"))?;
+                a.n.ok_or_else(|| Error::param(Param::N, "(missing)", "--sampler needs --n"))?;
             if a.closed_form {
                 if a.estimator.is_some() || a.tolerance.is_some() {
                     return Err(Error::param(
-                        "--estimator",
+                        own("--estimator"),
                         "set",
                         "--estimator and --tolerance are for measured periodograms; drop --closed-form",
                     ));
@@ -212,7 +219,7 @@ pub fn run(a: Args) -> Result<()> {
                 sampler.check_n(n)?;
                 let model = sampler.spectrum_model(n).ok_or_else(|| {
                     Error::param(
-                        "--closed-form",
+                        own("--closed-form"),
                         sampler.spec(),
                         "a sampler with a closed-form spectrum",
                     )
@@ -257,7 +264,7 @@ pub fn run(a: Args) -> Result<()> {
         }
         (None, None) => {
             return Err(Error::param(
-                "--sampler",
+                own("--sampler"),
                 "(missing)",
                 "give --sampler NAME --n N or --input FILE",
             ));
@@ -307,35 +314,35 @@ fn describe(est: Estimator) -> String {
 fn run_spherical(a: Args, domain: SphereDomain) -> Result<()> {
     if a.estimator.is_some() || a.tolerance.is_some() {
         return Err(Error::param(
-            "--estimator",
+            own("--estimator"),
             "set",
             "--estimator and --tolerance are for the torus",
         ));
     }
     if a.max_freq.is_some() {
         return Err(Error::param(
-            "--max-freq",
+            Param::MaxFreq,
             "set",
             "--max-freq is for the torus; use --lmax L on the sphere",
         ));
     }
     if a.closed_form {
         return Err(Error::param(
-            "--closed-form",
+            own("--closed-form"),
             "set",
             "closed-form spectra are tabulated on the torus only",
         ));
     }
     let lmax = a
         .lmax
-        .ok_or_else(|| Error::param("--lmax", "(missing)", "the sphere needs --lmax L"))?;
+        .ok_or_else(|| Error::param(Param::Lmax, "(missing)", "the sphere needs --lmax L"))?;
     check_lmax(lmax)?;
     let hemi = domain == SphereDomain::Hemisphere;
     let (source, spectrum) = match (&a.sampler, &a.input) {
         (Some(spec), _) => {
             let sampler = sphere_sampler(spec, false, hemi)?;
             let n =
-                a.n.ok_or_else(|| Error::param("--n", "(missing)", "--sampler needs --n"))?;
+                a.n.ok_or_else(|| Error::param(Param::N, "(missing)", "--sampler needs --n"))?;
             let progress = Progress::new(!a.quiet);
             progress.note(&format!(
                 "{}: angular spectrum of {} realizations, N = {n}, L = {lmax}",
@@ -363,7 +370,7 @@ fn run_spherical(a: Args, domain: SphereDomain) -> Result<()> {
         }
         (None, None) => {
             return Err(Error::param(
-                "--sampler",
+                own("--sampler"),
                 "(missing)",
                 "give --sampler NAME --n N or --input FILE",
             ));

@@ -2,12 +2,13 @@
 
 use super::Domain;
 use super::output::{emit, json};
+use super::own;
 use clap::ValueEnum;
 use mcvar::experiment::study::run_sphere_study;
 use mcvar::experiment::{PredictMode, Progress, Recipe, Study, run_study};
 use mcvar::spectrum::angular_mean::check_lmax;
 use mcvar::variance::PredictionOptions;
-use mcvar::{Error, Result};
+use mcvar::{Error, Param, Result};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
@@ -145,7 +146,11 @@ pub fn parse_n_list(text: &str) -> Result<Vec<usize>> {
     text.split(',')
         .map(|t| {
             t.trim().parse::<usize>().map_err(|_| {
-                Error::param("--n", text, "a comma-separated list of positive integers")
+                Error::param(
+                    Param::N,
+                    text,
+                    "a comma-separated list of positive integers",
+                )
             })
         })
         .collect()
@@ -217,14 +222,14 @@ fn table(s: &Study) -> String {
 pub fn run(a: Args) -> Result<()> {
     if a.domain == Domain::Torus && (a.no_rotate || a.lmax.is_some()) {
         return Err(Error::param(
-            "--no-rotate/--lmax",
+            own("--no-rotate/--lmax"),
             "set",
             "these are for --domain sphere|hemisphere",
         ));
     }
     if a.domain != Domain::Torus && a.no_shift {
         return Err(Error::param(
-            "--no-shift",
+            own("--no-shift"),
             "set",
             "--no-shift is for the torus; use --no-rotate",
         ));
@@ -234,7 +239,7 @@ pub fn run(a: Args) -> Result<()> {
     }
     if !(a.target_fraction > 0.0 && a.target_fraction < 1.0) {
         return Err(Error::param(
-            "--target-fraction",
+            own("--target-fraction"),
             a.target_fraction,
             "a fraction in (0, 1)",
         ));

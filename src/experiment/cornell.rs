@@ -9,8 +9,8 @@
 
 use super::cells::CellStore;
 use super::progress::Progress;
-use crate::error::Error;
 use crate::error::Result;
+use crate::error::{Error, Param};
 use crate::sampler::sphere::{REGISTRY as SPHERE_SAMPLERS, sphere_sampler};
 use crate::scene::{AoMode, CornellRecipe, MseRow, cornell_mse};
 use crate::theory::{IntegrandClass, Rate, variance_rate};
@@ -67,7 +67,7 @@ pub fn cornell_convergence(
     cells: Option<&CellStore>,
 ) -> Result<CornellCurve> {
     if ns.is_empty() {
-        return Err(Error::param("--n", "an empty list", "at least one N"));
+        return Err(Error::param(Param::N, "an empty list", "at least one N"));
     }
     let mut rows = Vec::with_capacity(ns.len());
     for &n in ns {

@@ -3,7 +3,7 @@
 
 use super::Progress;
 use crate::domain::Domain;
-use crate::error::{Error, Result};
+use crate::error::{Error, Param, Result};
 use crate::integrand::sphere::{SphereIntegrand, sphere_integrand};
 use crate::integrand::{TorusIntegrand, torus_integrand};
 use crate::sampler::sphere::{SphereDomain, SphereSampler, sphere_sampler};
@@ -510,11 +510,9 @@ fn finish_study(
 
 /// The error for `--predict closed-form` on a sampler without a closed-form spectrum.
 fn no_closed_form(sampler: &str) -> Error {
-    Error::param(
-        "--predict",
-        "closed-form",
-        format!("{sampler} has no closed-form spectrum; use --predict measured or auto"),
-    )
+    Error::NoClosedForm {
+        sampler: sampler.to_string(),
+    }
 }
 
 /// The rows of a study: checks every N first (so a bad N fails before any
@@ -528,7 +526,7 @@ fn rows_over(
 ) -> Result<Vec<Row>> {
     if recipe.n.is_empty() {
         return Err(Error::param(
-            "--n",
+            Param::N,
             "(empty)",
             "a list of N values such as 16,64,256",
         ));
@@ -566,7 +564,7 @@ fn predict_measured(
     check_grid(sampler.dim(), k)?;
     if sampler.dim() != f.dim() {
         return Err(Error::param(
-            "--dim",
+            Param::Dim,
             sampler.dim(),
             format!("the integrand {} lives in d = {}", f.spec(), f.dim()),
         ));

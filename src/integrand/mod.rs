@@ -4,8 +4,8 @@ pub mod envelope;
 pub mod sphere;
 pub mod torus;
 
-use crate::error::{Error, Result};
-use crate::params::{Key, Spec, key_names};
+use crate::error::{Error, Param, Result};
+use crate::params::{Key, Spec, SpecKind, key_names};
 use crate::theory::IntegrandClass;
 pub use envelope::Envelope;
 
@@ -79,13 +79,13 @@ impl Concentration {
 pub fn check_pixel_grid(w: usize, h: usize, values: &[f64]) -> Result<()> {
     if w == 0 || h == 0 || w.checked_mul(h) != Some(values.len()) {
         return Err(Error::param(
-            "image size",
+            Param::ImageSize,
             format!("{w} x {h} with {} values", values.len()),
             "a nonempty grid with W·H values",
         ));
     }
     if let Some(bad) = values.iter().find(|v| !v.is_finite()) {
-        return Err(Error::param("pixel value", bad, "finite numbers"));
+        return Err(Error::param(Param::PixelValue, bad, "finite numbers"));
     }
     Ok(())
 }
@@ -161,11 +161,11 @@ pub const TORUS_INTEGRANDS: &[TorusIntegrandDescriptor] = &[
 
 /// Builds a torus integrand from a `NAME[:key=value,...]` spec.
 pub fn torus_integrand(text: &str) -> Result<Box<dyn TorusIntegrand>> {
-    let mut spec = Spec::parse("integrand", text)?;
+    let mut spec = Spec::parse(SpecKind::Integrand, text)?;
     let Some(d) = TORUS_INTEGRANDS.iter().find(|d| d.name == spec.name) else {
         let names: Vec<&str> = TORUS_INTEGRANDS.iter().map(|s| s.name).collect();
         return Err(Error::param(
-            "integrand",
+            Param::Integrand,
             &spec.name,
             format!("one of {}", names.join(", ")),
         ));

@@ -12,8 +12,8 @@ pub mod sphere;
 pub mod torus;
 
 use crate::domain::PointSet;
-use crate::error::{Error, Result};
-use crate::params::Spec;
+use crate::error::{Error, Param, Result};
+use crate::params::{Spec, SpecKind};
 use crate::rng::Stream;
 use crate::spectrum::SpectrumModel;
 use crate::theory::Profile;
@@ -77,13 +77,13 @@ impl<T: TorusSampler + ?Sized> crate::spectrum::mean::TorusPoints for T {
 /// `dim`, through its descriptor in [`torus::REGISTRY`].
 pub fn torus_sampler(text: &str, dim: usize) -> Result<Box<dyn TorusSampler>> {
     if dim == 0 || dim > 16 {
-        return Err(Error::param("--dim", dim, "an integer from 1 to 16"));
+        return Err(Error::param(Param::Dim, dim, "an integer from 1 to 16"));
     }
-    let mut spec = Spec::parse("sampler", text)?;
+    let mut spec = Spec::parse(SpecKind::Sampler, text)?;
     let Some(d) = torus::REGISTRY.iter().find(|d| d.name == spec.name) else {
         let names: Vec<&str> = torus::REGISTRY.iter().map(|s| s.name).collect();
         return Err(Error::param(
-            "sampler",
+            Param::Sampler,
             &spec.name,
             format!("one of {}", names.join(", ")),
         ));
@@ -94,7 +94,7 @@ pub fn torus_sampler(text: &str, dim: usize) -> Result<Box<dyn TorusSampler>> {
         && only != dim
     {
         return Err(Error::param(
-            "--dim",
+            Param::Dim,
             dim,
             format!("{} is implemented in d = {only}", d.name),
         ));
@@ -124,7 +124,7 @@ pub const MAX_N: usize = 1 << 26;
 pub(crate) fn check_positive(n: usize) -> Result<()> {
     if n == 0 || n > MAX_N {
         Err(Error::param(
-            "--n",
+            Param::N,
             n,
             format!("N must be from 1 to {MAX_N}"),
         ))
@@ -151,7 +151,7 @@ pub(crate) fn perfect_power_root(n: usize, dim: usize, sampler: &str) -> Result<
     let below = pow(k).unwrap_or(1);
     let above = pow(k + 1).map_or("none".to_string(), |p| p.to_string());
     Err(Error::param(
-        "--n",
+        Param::N,
         n,
         format!(
             "{sampler} needs N = k^{dim} in d = {dim}; the nearest valid values are {below} and {above}"
@@ -177,14 +177,21 @@ mod tests {
 
     #[test]
     fn perfect_power_root_names_neighbours() {
-        let e = perfect_power_root(10, 2, "jittered")
-            .unwrap_err()
-            .to_string();
-        assert!(e.contains("9 and 16"), "{e}");
-        let e = perfect_power_root(0, 2, "jittered")
-            .unwrap_err()
-            .to_string();
-        assert!(e.contains("--n"), "{e}");
+        match perfect_power_root(10, 2, "jittered") {
+            Err(Error::InvalidParameter {
+                param: Param::N,
+                allowed,
+                ..
+            }) => assert!(allowed.contains("9 and 16"), "{allowed}"),
+            other => panic!("{other:?}"),
+        }
+        assert!(matches!(
+            perfect_power_root(0, 2, "jittered"),
+            Err(Error::InvalidParameter {
+                param: Param::N,
+                ..
+            })
+        ));
     }
 
     #[test]

@@ -3,7 +3,7 @@
 
 use super::reference::reference;
 use super::render::{AoImage, AoMode, CornellRecipe, render_cornell};
-use crate::error::{Error, Result};
+use crate::error::{Error, Param, Result};
 use serde::Serialize;
 use std::time::Instant;
 
@@ -26,7 +26,7 @@ pub struct MseRow {
 pub fn image_mse(img: &AoImage, reference: &AoImage) -> Result<(f64, f64)> {
     if (img.width, img.height) != (reference.width, reference.height) {
         return Err(Error::param(
-            "image size",
+            Param::ImageSize,
             format!("{}x{}", img.width, img.height),
             format!("the reference's {}x{}", reference.width, reference.height),
         ));

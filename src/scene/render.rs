@@ -25,7 +25,7 @@ use super::cornell::{Camera, cornell_scene};
 use super::raycast::Scene;
 use crate::domain::PointSet;
 use crate::domain::sphere::Rotation;
-use crate::error::{Error, Result};
+use crate::error::{Error, Param, Result};
 use crate::rng::{stream, uniform};
 use crate::sampler::sphere::{SphereSampler, sphere_sampler};
 use rayon::prelude::*;
@@ -102,7 +102,7 @@ impl CornellRecipe {
 
     /// Checks every field.
     pub fn check(&self) -> Result<()> {
-        for (name, v) in [("--width", self.width), ("--height", self.height)] {
+        for (name, v) in [(Param::Width, self.width), (Param::Height, self.height)] {
             if v == 0 || v > MAX_SIDE {
                 return Err(Error::param(
                     name,
@@ -113,14 +113,14 @@ impl CornellRecipe {
         }
         if self.radius.is_nan() || self.radius <= 0.0 {
             return Err(Error::param(
-                "--radius",
+                Param::Radius,
                 self.radius,
                 "a positive distance in mm, or inf",
             ));
         }
         self.reference_grid()?;
         if self.pool == 0 || self.pool > 4096 {
-            return Err(Error::param("--pool", self.pool, "from 1 to 4096"));
+            return Err(Error::param(Param::Pool, self.pool, "from 1 to 4096"));
         }
         Ok(())
     }
@@ -130,7 +130,7 @@ impl CornellRecipe {
         let k = ((self.reference_rays / 2) as f64).sqrt().round() as usize;
         if k == 0 || k > 1024 || 2 * k * k != self.reference_rays {
             return Err(Error::param(
-                "--reference-rays",
+                Param::ReferenceRays,
                 self.reference_rays,
                 "2k² for k from 1 to 1024 (a k × 2k jittered grid), e.g. 32768",
             ));

@@ -4,7 +4,7 @@
 
 use super::angular::{AngularEstimator, angular_spectrum, hemisphere_from_folded};
 use crate::domain::PointSet;
-use crate::error::{Error, Result};
+use crate::error::{Error, Param, Result};
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -34,7 +34,7 @@ pub struct AngularSpectrum {
 pub fn check_lmax(lmax: usize) -> Result<()> {
     if lmax == 0 || lmax > MAX_LMAX {
         return Err(Error::param(
-            "--lmax",
+            Param::Lmax,
             lmax,
             format!("an integer from 1 to {MAX_LMAX}"),
         ));
@@ -110,7 +110,7 @@ pub fn mean_angular_spectrum(
     sampler.check_points(n)?;
     check_lmax(lmax)?;
     if m == 0 {
-        return Err(Error::param("--realizations", 0, "at least 1"));
+        return Err(Error::param(Param::Realizations, 0, "at least 1"));
     }
     let hemi = sampler.on_hemisphere();
     mean_over(n, m, lmax, hemi, est, |r| {
@@ -127,7 +127,7 @@ pub fn mean_angular_spectrum_of(
     check_lmax(lmax)?;
     let Some(first) = sets.first() else {
         return Err(Error::param(
-            "--input",
+            Param::Input,
             "(empty)",
             "at least one realization",
         ));

@@ -193,6 +193,7 @@ impl PeriodogramPlan {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::error::{Error, Param};
 
     #[test]
     fn auto_takes_the_exact_kernel_for_small_problems_and_the_nufft_for_large() {
@@ -214,11 +215,29 @@ mod tests {
             let e = PeriodogramPlan::new(2, 10, 4, Estimator::Auto { tolerance: tol })
                 .err()
                 .expect("rejected");
-            assert!(e.to_string().contains("--tolerance"), "{e}");
+            assert!(
+                matches!(
+                    e,
+                    Error::InvalidParameter {
+                        param: Param::Tolerance,
+                        ..
+                    }
+                ),
+                "{e}"
+            );
         }
         let e = PeriodogramPlan::new(2, 10, 0, Estimator::Nufft { tolerance: 1e-6 })
             .err()
             .expect("rejected");
-        assert!(e.to_string().contains("--max-freq"), "{e}");
+        assert!(
+            matches!(
+                e,
+                Error::InvalidParameter {
+                    param: Param::MaxFreq,
+                    ..
+                }
+            ),
+            "{e}"
+        );
     }
 }

@@ -6,7 +6,7 @@
 use super::SpectrumGrid;
 use super::estimator::{Estimator, PeriodogramPlan};
 use crate::domain::PointSet;
-use crate::error::{Error, Result};
+use crate::error::{Error, Param, Result};
 use rayon::prelude::*;
 
 /// Realizations per parallel task. Tasks are summed in index order, so the
@@ -21,7 +21,7 @@ pub const MAX_GRID: usize = 1 << 26;
 /// Checks that a grid of side 2K+1 in dimension d is allowed.
 pub fn check_grid(dim: usize, k: u64) -> Result<()> {
     if k == 0 {
-        return Err(Error::param("--max-freq", 0, "K must be at least 1"));
+        return Err(Error::param(Param::MaxFreq, 0, "K must be at least 1"));
     }
     let side = 2 * k as u128 + 1;
     if side
@@ -29,7 +29,7 @@ pub fn check_grid(dim: usize, k: u64) -> Result<()> {
         .is_none_or(|s| s > MAX_GRID as u128)
     {
         return Err(Error::param(
-            "--max-freq",
+            Param::MaxFreq,
             k,
             format!("(2K+1)^{dim} must be at most {MAX_GRID}"),
         ));
@@ -89,7 +89,7 @@ pub fn mean_periodogram_of_est(
 ) -> Result<SpectrumGrid> {
     let Some(first) = sets.first() else {
         return Err(Error::param(
-            "--input",
+            Param::Input,
             "(empty)",
             "at least one realization",
         ));
@@ -171,7 +171,7 @@ pub fn mean_periodogram_with_est(
 ) -> Result<(SpectrumGrid, Vec<f64>)> {
     sampler.check_points(n)?;
     if m == 0 {
-        return Err(Error::param("--realizations", 0, "at least 1"));
+        return Err(Error::param(Param::Realizations, 0, "at least 1"));
     }
     check_grid(sampler.points_dim(), k)?;
     mean_over_with(

@@ -28,7 +28,7 @@
 //! anisotropic spectrum (as in the paper).
 
 use super::profile::{Space, SpectralProfile};
-use crate::error::{Error, Result};
+use crate::error::{Error, Param, Result};
 use crate::spectrum::angular_mean::AngularSpectrum;
 use crate::spectrum::radial::RadialBin;
 use serde::Serialize;
@@ -121,7 +121,7 @@ impl MeasuredProfile {
     pub fn from_angular(s: &AngularSpectrum) -> Result<Self> {
         if s.hemisphere {
             return Err(Error::param(
-                "spectrum",
+                Param::Spectrum,
                 "hemisphere",
                 "a spectrum on S² (H² spectra vanish at odd l)",
             ));
@@ -160,7 +160,7 @@ pub fn fit_bounds(family: Family, measured: &MeasuredProfile) -> Result<Bounds> 
     let pts = &measured.points;
     if pts.is_empty() {
         return Err(Error::param(
-            "spectrum",
+            Param::Spectrum,
             "(empty)",
             "at least one frequency",
         ));
@@ -170,7 +170,7 @@ pub fn fit_bounds(family: Family, measured: &MeasuredProfile) -> Result<Bounds> 
         .find(|(nu, m)| !(nu.is_finite() && *nu > 0.0 && m.is_finite() && *m >= 0.0))
     {
         return Err(Error::param(
-            "spectrum point",
+            Param::SpectrumPoint,
             format!("({nu}, {m})"),
             "positive finite frequency and finite power >= 0",
         ));
@@ -194,7 +194,7 @@ pub fn fit_bounds(family: Family, measured: &MeasuredProfile) -> Result<Bounds> 
             let (lo, hi) = extreme_ratios(&shape, measured);
             let Some(hi) = hi else {
                 return Err(Error::param(
-                    "bound family",
+                    Param::BoundFamily,
                     format!("{family:?}"),
                     "a family that can lie above the spectrum (a step cannot where the spectrum is positive below its edge)",
                 ));

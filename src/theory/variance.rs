@@ -43,7 +43,7 @@
 //!   with oscillations from ⌈α√N⌉.
 
 use super::profile::{Space, SpectralProfile};
-use crate::error::{Error, Result};
+use crate::error::{Error, Param, Result};
 use crate::special::quadrature::gauss_legendre;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -365,7 +365,7 @@ pub fn variance_under_sphere(
     let need = sphere_degrees_needed(profile, n);
     if power.len() <= need {
         return Err(Error::param(
-            "angular power length",
+            Param::AngularPower,
             power.len(),
             format!("P_F(l) up to l = {need} (the edge of the profile at N = {n})"),
         ));

@@ -2,7 +2,7 @@
 
 use super::Moments;
 use crate::domain::sphere::{HEMISPHERE_MEASURE, SPHERE_MEASURE};
-use crate::error::{Error, Result};
+use crate::error::{Error, Param, Result};
 use crate::integrand::TorusIntegrand;
 use crate::integrand::sphere::SphereIntegrand;
 use crate::rng::stream;
@@ -49,7 +49,7 @@ pub fn measure(
     sampler.check_n(n)?;
     if sampler.dim() != f.dim() {
         return Err(Error::param(
-            "--dim",
+            Param::Dim,
             sampler.dim(),
             format!("the integrand {} lives in d = {}", f.spec(), f.dim()),
         ));
@@ -72,7 +72,7 @@ pub fn measure_sphere(
     sampler.check_n(n)?;
     if sampler.domain() != f.domain() {
         return Err(Error::param(
-            "--domain",
+            Param::Domain,
             format!("{:?}", sampler.domain()).to_lowercase(),
             format!("the integrand {} lives on the {:?}", f.spec(), f.domain()).to_lowercase(),
         ));
@@ -99,7 +99,7 @@ pub fn measure_with(
 ) -> Result<Measurement> {
     if trials < 4 {
         return Err(Error::param(
-            "--trials",
+            Param::Trials,
             trials,
             "at least 4 (the variance's standard error needs 4)",
         ));

@@ -11,7 +11,7 @@
 //!
 //! [`Envelope::lattice_tail`]: crate::integrand::Envelope::lattice_tail
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Param, Result};
 use crate::integrand::TorusIntegrand;
 use crate::integrand::envelope::tail_rho_min;
 use crate::spectrum::{Form, SpectrumModel};
@@ -144,13 +144,13 @@ pub fn predict(
 ) -> Result<Prediction> {
     if model.dim() != 2 || f.dim() != 2 {
         return Err(Error::param(
-            "--dim",
+            Param::Dim,
             model.dim(),
             "predictions are implemented on T^2 (d = 2)",
         ));
     }
     if n == 0 {
-        return Err(Error::param("--n", 0, "N must be at least 1"));
+        return Err(Error::param(Param::N, 0, "N must be at least 1"));
     }
     let inv_n = 1.0 / n as f64;
     let s = match model.form() {

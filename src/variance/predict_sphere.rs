@@ -14,7 +14,7 @@
 
 use super::{Moments, Prediction};
 use crate::domain::SphereDomain;
-use crate::error::{Error, Result};
+use crate::error::{Error, Param, Result};
 use crate::integrand::sphere::SphereIntegrand;
 use crate::spectrum::angular_model::AngularModel;
 use std::f64::consts::PI;
@@ -36,7 +36,7 @@ pub fn predict_sphere(
     lmax: usize,
 ) -> Result<Prediction> {
     if n == 0 {
-        return Err(Error::param("--n", 0, "N must be at least 1"));
+        return Err(Error::param(Param::N, 0, "N must be at least 1"));
     }
     let l = model.max_l().unwrap_or(lmax);
     let pf = f.angular_power(l);

@@ -6,7 +6,7 @@
 //! so that theory stays below the integrands in the layering.
 
 use crate::domain::SphereDomain;
-use crate::error::{Error, Result};
+use crate::error::{Error, Param, Result};
 use crate::integrand::TorusIntegrand;
 use crate::integrand::envelope::tail_rho_min;
 use crate::integrand::sphere::SphereIntegrand;
@@ -63,7 +63,7 @@ pub fn variance_under_sphere_integrand(
 ) -> Result<f64> {
     if f.domain() != SphereDomain::Sphere {
         return Err(Error::param(
-            "integrand",
+            Param::Integrand,
             f.spec(),
             "an integrand on S² (profile bounds are not defined on H²)",
         ));

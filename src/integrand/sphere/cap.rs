@@ -3,7 +3,7 @@
 use super::SphereIntegrand;
 use super::SphereIntegrandDescriptor;
 use crate::domain::SphereDomain;
-use crate::error::{Error, Result};
+use crate::error::{Error, Param, Result};
 use crate::params::Key;
 use crate::special::legendre::legendre_p_all;
 use crate::theory::IntegrandClass;
@@ -28,7 +28,7 @@ impl Cap {
     pub fn new(theta_deg: f64) -> Result<Self> {
         if !(theta_deg > 0.0 && theta_deg < 180.0) {
             return Err(Error::param(
-                "integrand key cap:theta",
+                Param::integrand_key("cap", "theta"),
                 theta_deg,
                 "a half-angle in degrees with 0 < theta < 180",
             ));
@@ -119,7 +119,7 @@ impl HemiCap {
     pub fn new(theta_deg: f64) -> Result<Self> {
         if !(theta_deg > 0.0 && theta_deg <= 90.0) {
             return Err(Error::param(
-                "integrand key cap:theta",
+                Param::integrand_key("cap", "theta"),
                 theta_deg,
                 "a half-angle in degrees with 0 < theta <= 90 on the hemisphere",
             ));

@@ -52,7 +52,7 @@
 use super::SphereIntegrand;
 use super::SphereIntegrandDescriptor;
 use crate::domain::SphereDomain;
-use crate::error::{Error, Result};
+use crate::error::{Error, Param, Result};
 use crate::io::hdr::{BUILTIN_NAME, is_builtin, load_image};
 use crate::special::legendre::{INV_SCALE, SCALE};
 use crate::special::quadrature::gauss_legendre;
@@ -112,7 +112,7 @@ impl EnvmapGrid {
         crate::integrand::check_pixel_grid(w, h, &values)?;
         if h % 2 == 1 {
             return Err(Error::param(
-                "image size",
+                Param::ImageSize,
                 format!("{w} x {h}"),
                 "an even height for envmap (the equator, the horizon of H², must be a row boundary)",
             ));

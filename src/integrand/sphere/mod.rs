@@ -13,8 +13,8 @@ pub use envmap::{Envmap, EnvmapGrid, nodes_per_row};
 pub use sh::{HemiSh, Sh};
 
 use crate::domain::SphereDomain;
-use crate::error::{Error, Result};
-use crate::params::{Spec, key_names};
+use crate::error::{Error, Param, Result};
+use crate::params::{Spec, SpecKind, key_names};
 use crate::theory::IntegrandClass;
 
 use super::IntegrandDescriptor;
@@ -63,11 +63,11 @@ pub const SPHERE_INTEGRANDS: &[SphereIntegrandDescriptor] =
 
 /// Builds a sphere or hemisphere integrand from a `NAME[:key=value,...]` spec.
 pub fn sphere_integrand(text: &str, domain: SphereDomain) -> Result<Box<dyn SphereIntegrand>> {
-    let mut spec = Spec::parse("integrand", text)?;
+    let mut spec = Spec::parse(SpecKind::Integrand, text)?;
     let Some(d) = SPHERE_INTEGRANDS.iter().find(|d| d.name == spec.name) else {
         let names: Vec<&str> = SPHERE_INTEGRANDS.iter().map(|s| s.name).collect();
         return Err(Error::param(
-            "integrand",
+            Param::Integrand,
             &spec.name,
             format!("one of {} on the sphere", names.join(", ")),
         ));

@@ -3,7 +3,7 @@
 use super::SphereIntegrand;
 use super::SphereIntegrandDescriptor;
 use crate::domain::SphereDomain;
-use crate::error::{Error, Result};
+use crate::error::{Error, Param, Result};
 use crate::params::Key;
 use crate::special::sph_harm::ylm_real;
 use crate::theory::IntegrandClass;
@@ -71,7 +71,7 @@ impl HemiSh {
     pub fn new(l: usize, m: i64) -> Result<Self> {
         if l % 2 == 1 {
             return Err(Error::param(
-                "integrand key sh:l",
+                Param::integrand_key("sh", "l"),
                 l,
                 "an even degree on the hemisphere (odd harmonics are not even functions)",
             ));
@@ -134,14 +134,14 @@ pub const DESCRIPTOR: SphereIntegrandDescriptor = SphereIntegrandDescriptor {
         let m = spec.f64("m", 0.0)?;
         if !((0.0..=2048.0).contains(&l) && l.fract() == 0.0) {
             return Err(Error::param(
-                "integrand key sh:l",
+                Param::integrand_key("sh", "l"),
                 l,
                 "an integer from 0 to 2048",
             ));
         }
         if !(m.fract() == 0.0 && m.abs() <= l) {
             return Err(Error::param(
-                "integrand key sh:m",
+                Param::integrand_key("sh", "m"),
                 m,
                 format!("an integer with |m| <= l = {l}"),
             ));

@@ -1,7 +1,7 @@
 //! The indicator of a disk on T²: the worst-case integrand of §6.
 
 use crate::domain::torus::torus_delta;
-use crate::error::{Error, Result};
+use crate::error::{Error, Param, Result};
 use crate::integrand::TorusIntegrandDescriptor;
 use crate::integrand::{Complex, Envelope, TorusIntegrand};
 use crate::params::Key;
@@ -26,7 +26,7 @@ impl Disk {
     pub fn new(r: f64, c: [f64; 2]) -> Result<Self> {
         if !(r > 0.0 && r <= 0.5) {
             return Err(Error::param(
-                "integrand key disk:r",
+                Param::integrand_key("disk", "r"),
                 r,
                 "a radius with 0 < r <= 0.5",
             ));

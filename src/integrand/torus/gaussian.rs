@@ -1,6 +1,6 @@
 //! A Gaussian made periodic on T²: smooth, with super-exponential spectral decay.
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Param, Result};
 use crate::integrand::TorusIntegrandDescriptor;
 use crate::integrand::{Complex, Envelope, TorusIntegrand};
 use crate::params::Key;
@@ -47,7 +47,7 @@ impl Gaussian {
     pub fn new(sigma: f64, c: [f64; 2]) -> Result<Self> {
         if !(sigma > 0.0 && sigma.is_finite()) {
             return Err(Error::param(
-                "integrand key gaussian:sigma",
+                Param::integrand_key("gaussian", "sigma"),
                 sigma,
                 "a width with sigma > 0",
             ));

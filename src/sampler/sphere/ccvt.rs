@@ -85,7 +85,7 @@
 use super::SphereSampler;
 use crate::domain::PointSet;
 use crate::domain::sphere::{Rotation, normalize, uniform_point};
-use crate::error::{Error, Result};
+use crate::error::{Error, Param, Result};
 use crate::params::Spec;
 use crate::rng::{Stream, permutation};
 use crate::sampler::cache::shared;
@@ -160,7 +160,7 @@ impl SphereSampler for SphereCcvt {
         check_positive(n)?;
         if n.saturating_mul(self.capacity) > MAX_DISCRETE {
             return Err(Error::param(
-                "--n",
+                Param::N,
                 n,
                 format!(
                     "ccvt:capacity={} allows N up to {} (capacity*N <= {MAX_DISCRETE})",
@@ -202,7 +202,7 @@ impl SphereCcvt {
         let (sites, stats) = self.run(n, rng);
         if !stats.stable {
             return Err(Error::param(
-                "sampler key ccvt:iterations",
+                Param::sampler_key("ccvt", "iterations"),
                 self.iterations,
                 format!(
                     "N = {n}, capacity = {} was not stable after {} passes ({} swaps in the last); \
@@ -795,7 +795,7 @@ pub const DESCRIPTOR: SphereDescriptor = Descriptor {
                 Ok(v as usize)
             } else {
                 Err(Error::param(
-                    format!("sampler key ccvt:{key}"),
+                    Param::sampler_key("ccvt", key),
                     v,
                     format!("an integer from {lo} to {hi}"),
                 ))

@@ -7,7 +7,7 @@
 use super::SphereSampler;
 use crate::domain::PointSet;
 use crate::domain::sphere::from_lonlat;
-use crate::error::{Error, Result};
+use crate::error::{Error, Param, Result};
 use crate::params::Spec;
 use crate::rng::Stream;
 use crate::sampler::MAX_N;
@@ -19,7 +19,7 @@ pub fn healpix_depth(n: usize, depth: Option<u8>, name: &str) -> Result<u8> {
     if let Some(d) = depth {
         if n != valid(d as u32) {
             return Err(Error::param(
-                "--n",
+                Param::N,
                 n,
                 format!("{name}:depth={d} has N = {}", valid(d as u32)),
             ));
@@ -40,7 +40,7 @@ pub fn healpix_depth(n: usize, depth: Option<u8>, name: &str) -> Result<u8> {
         (None, None) => String::new(),
     };
     Err(Error::param(
-        "--n",
+        Param::N,
         n,
         format!("{name} needs N = 12*4^depth (12, 48, 192, 768, 3072, ...); {near}"),
     ))
@@ -97,7 +97,7 @@ pub(crate) fn depth_key(spec: &mut Spec) -> Result<Option<u8>> {
         -1.0 => Ok(None),
         d if (0.0..=10.0).contains(&d) && d.fract() == 0.0 => Ok(Some(d as u8)),
         d => Err(Error::param(
-            format!("sampler key {}:depth", spec.name),
+            Param::sampler_key(&spec.name, "depth"),
             d,
             "an integer from 0 to 10",
         )),

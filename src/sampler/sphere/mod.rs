@@ -21,8 +21,8 @@ pub use white::SphereWhite;
 
 use super::descriptor::{SphereDescriptor, key_names};
 use crate::domain::PointSet;
-use crate::error::{Error, Result};
-use crate::params::Spec;
+use crate::error::{Error, Param, Result};
+use crate::params::{Spec, SpecKind};
 use crate::rng::Stream;
 use crate::theory::Profile;
 
@@ -133,11 +133,11 @@ pub fn sphere_sampler(
     rotate: bool,
     hemisphere: bool,
 ) -> Result<Box<dyn SphereSampler>> {
-    let mut spec = Spec::parse("sampler", text)?;
+    let mut spec = Spec::parse(SpecKind::Sampler, text)?;
     let Some(d) = REGISTRY.iter().find(|d| d.name == spec.name) else {
         let names: Vec<&str> = REGISTRY.iter().map(|s| s.name).collect();
         return Err(Error::param(
-            "sampler",
+            Param::Sampler,
             &spec.name,
             format!("one of {} on the sphere", names.join(", ")),
         ));

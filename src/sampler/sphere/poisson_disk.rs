@@ -16,7 +16,7 @@
 use super::SphereSampler;
 use crate::domain::PointSet;
 use crate::domain::sphere::uniform_point;
-use crate::error::{Error, Result};
+use crate::error::{Error, Param, Result};
 use crate::rng::Stream;
 use crate::sampler::cache::shared;
 use crate::sampler::check_positive;
@@ -115,7 +115,7 @@ impl SpherePoissonDisk {
         }
         if kept.len() < n {
             return Err(Error::param(
-                "sampler key poisson-disk:rho",
+                Param::sampler_key("poisson-disk", "rho"),
                 self.rho,
                 format!(
                     "{} candidates left room for {} of N = {n} points; use a smaller rho",

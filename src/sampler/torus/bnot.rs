@@ -44,7 +44,7 @@
 use crate::domain::PointSet;
 use crate::domain::power_diagram::{Cell, power_diagram};
 use crate::domain::torus::wrap;
-use crate::error::{Error, Result};
+use crate::error::{Error, Param, Result};
 use crate::rng::{Stream, uniform};
 use crate::sampler::cache::shared;
 use crate::sampler::descriptor::{Cost, Descriptor, Dims, Key, SlopeCheck, TorusDescriptor};
@@ -254,7 +254,7 @@ impl Bnot {
         };
         let newton_error = |err: f64, tol: f64| {
             Error::param(
-                "sampler bnot",
+                Param::SamplerName("bnot".to_string()),
                 format!("N = {n}"),
                 format!(
                     "Newton's method on the weights stopped at a relative cell-area error of {err:.2e}, above {tol:.1e}; try a larger bnot:tol"
@@ -264,7 +264,7 @@ impl Bnot {
         while report.displacement > self.move_tol {
             if report.iterations == self.iterations {
                 return Err(Error::param(
-                    "sampler key bnot:iterations",
+                    Param::sampler_key("bnot", "iterations"),
                     self.iterations,
                     format!(
                         "the Lloyd steps had not converged after {} iterations (RMS displacement {:.2e} of the spacing, tolerance {:.0e}); raise bnot:iterations",

@@ -29,7 +29,7 @@
 use crate::domain::PointSet;
 use crate::domain::power_diagram::{Cell, SELF_EDGE, Scratch, SiteGrid, power_cell_with};
 use crate::domain::torus::wrap;
-use crate::error::{Error, Result};
+use crate::error::{Error, Param, Result};
 use crate::rng::{Stream, uniform};
 use crate::sampler::cache::shared;
 use crate::sampler::descriptor::{
@@ -253,7 +253,7 @@ impl Fpo {
             last = mean;
         }
         Err(Error::param(
-            "sampler key fpo:iterations",
+            Param::sampler_key("fpo", "iterations"),
             self.iterations,
             format!(
                 "FPO had not converged after {} iterations (mean minimum distance {last:.4} of d_max, still rising by {} or more); raise fpo:iterations",

@@ -29,7 +29,7 @@
 use crate::domain::PointSet;
 use crate::domain::grid::TorusGrid;
 use crate::domain::torus::torus_delta;
-use crate::error::{Error, Result};
+use crate::error::{Error, Param, Result};
 use crate::params::Spec;
 use crate::rng::{Stream, below, uniform};
 use crate::sampler::cache::shared;
@@ -220,7 +220,7 @@ impl PoissonDisk {
         let pts = rsa(r, n, rng);
         if pts.len() < n {
             return Err(Error::param(
-                "sampler key poisson-disk:rho",
+                Param::sampler_key("poisson-disk", "rho"),
                 self.rho,
                 format!(
                     "the torus was covered after {} of N = {n} points (a maximal set at this radius); use a smaller rho",
@@ -267,7 +267,7 @@ pub(crate) fn rho_key(spec: &mut Spec) -> Result<f64> {
     let rho = spec.f64("rho", 0.7)?;
     if !(rho > 0.0 && rho < 1.0) {
         return Err(Error::param(
-            "sampler key poisson-disk:rho",
+            Param::sampler_key("poisson-disk", "rho"),
             rho,
             "a relative radius with 0 < rho < 1",
         ));

@@ -106,7 +106,7 @@ mod rdf;
 
 use crate::domain::PointSet;
 use crate::domain::grid::TorusGrid;
-use crate::error::{Error, Result};
+use crate::error::{Error, Param, Result};
 use crate::optim::{Armijo, Options, Status, Stop, minimize};
 use crate::rng::{Stream, uniform};
 use crate::sampler::cache::shared;
@@ -333,7 +333,7 @@ impl Step {
         if min.status == Status::BudgetExhausted {
             let (e, initial_energy) = (min.value, min.initial_value);
             return Err(Error::param(
-                "sampler key step:iterations",
+                Param::sampler_key("step", "iterations"),
                 self.iterations,
                 format!(
                     "the optimization did not converge within {} iterations at N = {n} (energy {e:.3e}, from {initial_energy:.3e} at the start, still falling by more than {}% per {} iterations); raise the budget, e.g. step:iterations={} (at most {MAX_ITERATIONS})",
@@ -388,7 +388,7 @@ pub(crate) fn check_alpha(alpha: f64) -> Result<()> {
         Ok(())
     } else {
         Err(Error::param(
-            "sampler key step:alpha",
+            Param::sampler_key("step", "alpha"),
             alpha,
             format!(
                 "a band width with 0 < alpha <= 1/sqrt(pi) = {ALPHA_MAX:.10} (beyond it the target RDF g(0) = 1 - pi alpha^2 is negative: no point set realizes it)"
@@ -431,7 +431,7 @@ pub const DESCRIPTOR: TorusDescriptor = Descriptor {
         if !(iterations >= 1.0 && iterations <= MAX_ITERATIONS as f64 && iterations.fract() == 0.0)
         {
             return Err(Error::param(
-                "sampler key step:iterations",
+                Param::sampler_key("step", "iterations"),
                 iterations,
                 format!("a whole number of iterations from 1 to {MAX_ITERATIONS}"),
             ));

@@ -6,7 +6,7 @@
 use super::kernel::{Kernel, MAX_WIDTH, paper_width};
 use super::spread::{Spreader, bin_order, spread};
 use crate::domain::PointSet;
-use crate::error::{Error, Result};
+use crate::error::{Error, Param, Result};
 use crate::special::quadrature::gauss_legendre;
 use crate::spectrum::SpectrumGrid;
 use crate::spectrum::mean::check_grid;
@@ -38,7 +38,7 @@ pub fn check_tolerance(tolerance: f64) -> Result<()> {
         Ok(())
     } else {
         Err(Error::param(
-            "--tolerance",
+            Param::Tolerance,
             format!("{tolerance:e}"),
             "a number from 1e-12 to 1e-3",
         ))
@@ -77,7 +77,7 @@ impl Nufft {
     pub fn new(dim: usize, k: u64, tolerance: f64) -> Result<Self> {
         check_tolerance(tolerance)?;
         if dim == 0 {
-            return Err(Error::param("--dim", 0, "at least 1"));
+            return Err(Error::param(Param::Dim, 0, "at least 1"));
         }
         check_grid(dim, k)?;
         let ku = k as usize;
@@ -95,7 +95,7 @@ impl Nufft {
             }
             if w == MAX_WIDTH {
                 return Err(Error::param(
-                    "--tolerance",
+                    Param::Tolerance,
                     tolerance,
                     format!("not reached in dimension {dim} (per-point error {bound:.1e})"),
                 ));
@@ -106,7 +106,7 @@ impl Nufft {
         let cells = (n as u128).pow(dim as u32);
         if cells > MAX_FINE_GRID as u128 {
             return Err(Error::param(
-                "--max-freq",
+                Param::MaxFreq,
                 k,
                 format!(
                     "the NUFFT's fine grid {n}^{dim} exceeds {MAX_FINE_GRID} values; use the exact estimator"
