@@ -18,18 +18,6 @@ pub enum Format {
     Table,
 }
 
-#[derive(Clone, Copy, Debug, ValueEnum)]
-pub enum Predict {
-    /// The closed form where there is one (torus samplers, white noise on the sphere), measured otherwise.
-    Auto,
-    /// The sampler's closed-form mean spectrum.
-    ClosedForm,
-    /// A mean periodogram measured from the sampler.
-    Measured,
-    /// No prediction.
-    None,
-}
-
 /// Measured variance beside the variance predicted by E-10, and the convergence slope
 ///
 /// Measures Var(I_N) over --trials trials (default 1000) at each N, beside
@@ -120,7 +108,7 @@ pub struct Args {
     lmax: Option<usize>,
     /// Where the predicted variance's spectrum comes from.
     #[arg(long, value_enum, default_value = "auto")]
-    predict: Predict,
+    predict: PredictMode,
     /// Realizations of the measured spectrum (--predict measured).
     #[arg(long, default_value_t = 100)]
     spectrum_realizations: usize,
@@ -250,12 +238,7 @@ pub fn run(a: Args) -> Result<()> {
         trials: a.trials,
         shift: !a.no_shift,
         dim: 2,
-        predict: match a.predict {
-            Predict::Auto => PredictMode::Auto,
-            Predict::ClosedForm => PredictMode::ClosedForm,
-            Predict::Measured => PredictMode::Measured,
-            Predict::None => PredictMode::None,
-        },
+        predict: a.predict,
         prediction: PredictionOptions {
             target_fraction: a.target_fraction,
             ..PredictionOptions::default()

@@ -20,18 +20,20 @@ use crate::variance::{
 };
 use serde::Serialize;
 
-/// Where the predicted variance's spectrum comes from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+/// Where the predicted variance's spectrum comes from. Serialized (and given
+/// on the command line, `--predict`) as `auto`, `closed-form`, `measured`,
+/// `none`; the doc comments are the CLI's help.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, clap::ValueEnum)]
 #[serde(rename_all = "kebab-case")]
 pub enum PredictMode {
-    /// No prediction.
-    None,
+    /// The closed form where there is one (torus samplers, white noise on the sphere), measured otherwise.
+    Auto,
     /// The sampler's closed-form mean spectrum.
     ClosedForm,
     /// A mean periodogram measured from the sampler.
     Measured,
-    /// The closed form where there is one, measured otherwise.
-    Auto,
+    /// No prediction.
+    None,
 }
 
 /// Everything a study's numbers depend on.
