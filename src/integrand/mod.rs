@@ -8,30 +8,7 @@ use crate::error::{Error, Param, Result};
 use crate::params::{Key, Spec, SpecKind, key_names};
 use crate::theory::IntegrandClass;
 pub use envelope::Envelope;
-
-/// A complex number (re, im), enough for Fourier coefficients.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Complex {
-    /// Real part.
-    pub re: f64,
-    /// Imaginary part.
-    pub im: f64,
-}
-
-impl Complex {
-    /// |z|².
-    pub fn norm_sqr(self) -> f64 {
-        self.re * self.re + self.im * self.im
-    }
-    /// r·e^{iθ}.
-    pub fn polar(r: f64, theta: f64) -> Self {
-        let (s, c) = theta.sin_cos();
-        Complex {
-            re: r * c,
-            im: r * s,
-        }
-    }
-}
+use rustfft::num_complex::Complex64;
 
 /// Where an integrand's energy sits: the smallest set of its pieces (pixels)
 /// holding at least half of ∫F² (largest |F| first), its measure as a
@@ -107,7 +84,7 @@ pub trait TorusIntegrand: Send + Sync {
     /// ∫|F|² = Σ_ω |F̂(ω)|² (Parseval), exact.
     fn l2_norm_sq(&self) -> f64;
     /// F̂(ω), exact.
-    fn fourier(&self, omega: &[i64]) -> Complex;
+    fn fourier(&self, omega: &[i64]) -> Complex64;
     /// |F̂(ω)|², the power spectrum P_F(ω).
     fn power(&self, omega: &[i64]) -> f64 {
         self.fourier(omega).norm_sqr()

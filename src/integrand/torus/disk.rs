@@ -3,10 +3,11 @@
 use crate::domain::torus::torus_delta;
 use crate::error::{Error, Param, Result};
 use crate::integrand::TorusIntegrandDescriptor;
-use crate::integrand::{Complex, Envelope, TorusIntegrand};
+use crate::integrand::{Envelope, TorusIntegrand};
 use crate::params::Key;
 use crate::special::bessel::{j1, j1_squared_envelope};
 use crate::theory::IntegrandClass;
+use rustfft::num_complex::Complex64;
 use std::f64::consts::{PI, TAU};
 
 /// F(x) = 1 when the toroidal distance from x to c is below r, else 0; 0 < r ≤ 1/2
@@ -60,17 +61,17 @@ impl TorusIntegrand for Disk {
     fn l2_norm_sq(&self) -> f64 {
         PI * self.r * self.r
     }
-    fn fourier(&self, omega: &[i64]) -> Complex {
+    fn fourier(&self, omega: &[i64]) -> Complex64 {
         let rho2 = (omega[0] * omega[0] + omega[1] * omega[1]) as f64;
         if rho2 == 0.0 {
-            return Complex {
+            return Complex64 {
                 re: self.integral(),
                 im: 0.0,
             };
         }
         let rho = rho2.sqrt();
         let amp = self.r * j1(TAU * self.r * rho) / rho;
-        Complex::polar(
+        Complex64::from_polar(
             amp,
             -TAU * (omega[0] as f64 * self.c[0] + omega[1] as f64 * self.c[1]),
         )

@@ -2,9 +2,10 @@
 
 use crate::error::{Error, Param, Result};
 use crate::integrand::TorusIntegrandDescriptor;
-use crate::integrand::{Complex, Envelope, TorusIntegrand};
+use crate::integrand::{Envelope, TorusIntegrand};
 use crate::params::Key;
 use crate::theory::IntegrandClass;
+use rustfft::num_complex::Complex64;
 use std::f64::consts::{PI, TAU};
 
 /// F(x) = Σ_{n∈Z²} g(x − c − n), g the unit-mass Gaussian of standard deviation σ:
@@ -110,10 +111,10 @@ impl TorusIntegrand for Gaussian {
     fn l2_norm_sq(&self) -> f64 {
         theta(4.0 * PI * PI * self.sigma * self.sigma).powi(2)
     }
-    fn fourier(&self, omega: &[i64]) -> Complex {
+    fn fourier(&self, omega: &[i64]) -> Complex64 {
         let rho2 = (omega[0] * omega[0] + omega[1] * omega[1]) as f64;
         let amp = (-2.0 * PI * PI * self.sigma * self.sigma * rho2).exp();
-        Complex::polar(
+        Complex64::from_polar(
             amp,
             -TAU * (omega[0] as f64 * self.c[0] + omega[1] as f64 * self.c[1]),
         )

@@ -11,9 +11,10 @@
 use super::Pixels;
 use crate::error::Result;
 use crate::integrand::TorusIntegrandDescriptor;
-use crate::integrand::{Complex, Envelope, TorusIntegrand};
+use crate::integrand::{Envelope, TorusIntegrand};
 use crate::io::hdr::{BUILTIN_NAME, is_builtin, load_image};
 use crate::theory::IntegrandClass;
+use rustfft::num_complex::Complex64;
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex, OnceLock};
 
@@ -83,7 +84,7 @@ impl TorusIntegrand for Image {
     fn l2_norm_sq(&self) -> f64 {
         self.pixels.l2_norm_sq()
     }
-    fn fourier(&self, omega: &[i64]) -> Complex {
+    fn fourier(&self, omega: &[i64]) -> Complex64 {
         self.pixels.fourier(omega)
     }
     fn envelope(&self, rho_min: f64) -> Envelope {

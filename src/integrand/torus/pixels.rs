@@ -18,7 +18,7 @@
 //! whose lattice tail is summed exactly ([`Envelope::Separable`]).
 
 use crate::error::Result;
-use crate::integrand::{Complex, Concentration, Envelope, TorusIntegrand};
+use crate::integrand::{Concentration, Envelope, TorusIntegrand};
 use crate::theory::IntegrandClass;
 use rustfft::FftPlanner;
 use rustfft::num_complex::Complex64;
@@ -95,9 +95,8 @@ impl Pixels {
     }
 
     /// The grid's DFT D(k), k_x < W, k_y < H (row-major, k_y slowest).
-    pub fn dft(&self, kx: usize, ky: usize) -> Complex {
-        let c = self.dft[ky * self.w + kx];
-        Complex { re: c.re, im: c.im }
+    pub fn dft(&self, kx: usize, ky: usize) -> Complex64 {
+        self.dft[ky * self.w + kx]
     }
 }
 
@@ -122,7 +121,7 @@ impl TorusIntegrand for Pixels {
     fn l2_norm_sq(&self) -> f64 {
         self.mean_sq
     }
-    fn fourier(&self, omega: &[i64]) -> Complex {
+    fn fourier(&self, omega: &[i64]) -> Complex64 {
         let kx = omega[0].rem_euclid(self.w as i64) as usize;
         let ky = omega[1].rem_euclid(self.h as i64) as usize;
         let d = self.dft[ky * self.w + kx];
@@ -130,8 +129,7 @@ impl TorusIntegrand for Pixels {
         let ty = PI * omega[1] as f64 / self.h as f64;
         let amp = sinc(tx) * sinc(ty);
         let (s, c) = (-(tx + ty)).sin_cos();
-        let f = Complex64::new(c * amp, s * amp) * d;
-        Complex { re: f.re, im: f.im }
+        Complex64::new(c * amp, s * amp) * d
     }
     fn envelope(&self, _rho_min: f64) -> Envelope {
         Envelope::Separable {
