@@ -1,6 +1,7 @@
 //! `mcvar reproduce`.
 
 use super::output::{emit, json};
+use super::own;
 use mcvar::experiment::cells::CellStore;
 use mcvar::experiment::cornell::{
     CornellStudy, cornell_table, full_cornell, quick_cornell, run_cornell,
@@ -156,7 +157,7 @@ pub fn run(a: Args) -> Result<()> {
     };
     if let Some(bad) = a.only.iter().find(|n| !mcvar::sampler::is_registered(n)) {
         return Err(Error::param(
-            "--only",
+            own("--only"),
             bad,
             "sampler names as `mcvar list` gives them, comma-separated",
         ));

@@ -2,12 +2,13 @@
 
 use super::Domain;
 use super::output::{emit, json};
+use super::own;
 use clap::ValueEnum;
 use mcvar::experiment::study::run_sphere_study;
 use mcvar::experiment::{PredictMode, Progress, Recipe, Study, run_study};
 use mcvar::spectrum::angular_mean::check_lmax;
 use mcvar::variance::PredictionOptions;
-use mcvar::{Error, Result};
+use mcvar::{Error, Param, Result};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
@@ -15,18 +16,6 @@ use std::path::PathBuf;
 pub enum Format {
     Json,
     Table,
-}
-
-#[derive(Clone, Copy, Debug, ValueEnum)]
-pub enum Predict {
-    /// The closed form where there is one (torus samplers, white noise on the sphere), measured otherwise.
-    Auto,
-    /// The sampler's closed-form mean spectrum.
-    ClosedForm,
-    /// A mean periodogram measured from the sampler.
-    Measured,
-    /// No prediction.
-    None,
 }
 
 /// Measured variance beside the variance predicted by E-10, and the convergence slope
@@ -119,7 +108,7 @@ pub struct Args {
     lmax: Option<usize>,
     /// Where the predicted variance's spectrum comes from.
     #[arg(long, value_enum, default_value = "auto")]
-    predict: Predict,
+    predict: PredictMode,
     /// Realizations of the measured spectrum (--predict measured).
     #[arg(long, default_value_t = 100)]
     spectrum_realizations: usize,
@@ -145,7 +134,11 @@ pub fn parse_n_list(text: &str) -> Result<Vec<usize>> {
     text.split(',')
         .map(|t| {
             t.trim().parse::<usize>().map_err(|_| {
-                Error::param("--n", text, "a comma-separated list of positive integers")
+                Error::param(
+                    Param::N,
+                    text,
+                    "a comma-separated list of positive integers",
+                )
             })
         })
         .collect()
@@ -217,14 +210,14 @@ fn table(s: &Study) -> String {
 pub fn run(a: Args) -> Result<()> {
     if a.domain == Domain::Torus && (a.no_rotate || a.lmax.is_some()) {
         return Err(Error::param(
-            "--no-rotate/--lmax",
+            own("--no-rotate/--lmax"),
             "set",
             "these are for --domain sphere|hemisphere",
         ));
     }
     if a.domain != Domain::Torus && a.no_shift {
         return Err(Error::param(
-            "--no-shift",
+            own("--no-shift"),
             "set",
             "--no-shift is for the torus; use --no-rotate",
         ));
@@ -234,7 +227,7 @@ pub fn run(a: Args) -> Result<()> {
     }
     if !(a.target_fraction > 0.0 && a.target_fraction < 1.0) {
         return Err(Error::param(
-            "--target-fraction",
+            own("--target-fraction"),
             a.target_fraction,
             "a fraction in (0, 1)",
         ));
@@ -245,12 +238,7 @@ pub fn run(a: Args) -> Result<()> {
         trials: a.trials,
         shift: !a.no_shift,
         dim: 2,
-        predict: match a.predict {
-            Predict::Auto => PredictMode::Auto,
-            Predict::ClosedForm => PredictMode::ClosedForm,
-            Predict::Measured => PredictMode::Measured,
-            Predict::None => PredictMode::None,
-        },
+        predict: a.predict,
         prediction: PredictionOptions {
             target_fraction: a.target_fraction,
             ..PredictionOptions::default()

@@ -3,7 +3,7 @@
 
 use super::Progress;
 use crate::domain::Domain;
-use crate::error::{Error, Result};
+use crate::error::{Error, Param, Result};
 use crate::integrand::sphere::{SphereIntegrand, sphere_integrand};
 use crate::integrand::{TorusIntegrand, torus_integrand};
 use crate::sampler::sphere::{SphereDomain, SphereSampler, sphere_sampler};
@@ -20,18 +20,20 @@ use crate::variance::{
 };
 use serde::Serialize;
 
-/// Where the predicted variance's spectrum comes from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+/// Where the predicted variance's spectrum comes from. Serialized (and given
+/// on the command line, `--predict`) as `auto`, `closed-form`, `measured`,
+/// `none`; the doc comments are the CLI's help.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, clap::ValueEnum)]
 #[serde(rename_all = "kebab-case")]
 pub enum PredictMode {
-    /// No prediction.
-    None,
+    /// The closed form where there is one (torus samplers, white noise on the sphere), measured otherwise.
+    Auto,
     /// The sampler's closed-form mean spectrum.
     ClosedForm,
     /// A mean periodogram measured from the sampler.
     Measured,
-    /// The closed form where there is one, measured otherwise.
-    Auto,
+    /// No prediction.
+    None,
 }
 
 /// Everything a study's numbers depend on.
@@ -521,11 +523,9 @@ fn finish_study(
 
 /// The error for `--predict closed-form` on a sampler without a closed-form spectrum.
 fn no_closed_form(sampler: &str) -> Error {
-    Error::param(
-        "--predict",
-        "closed-form",
-        format!("{sampler} has no closed-form spectrum; use --predict measured or auto"),
-    )
+    Error::NoClosedForm {
+        sampler: sampler.to_string(),
+    }
 }
 
 /// The rows of a study: checks every N first (so a bad N fails before any
@@ -539,7 +539,7 @@ fn rows_over(
 ) -> Result<Vec<Row>> {
     if recipe.n.is_empty() {
         return Err(Error::param(
-            "--n",
+            Param::N,
             "(empty)",
             "a list of N values such as 16,64,256",
         ));
@@ -577,7 +577,7 @@ fn predict_measured(
     check_grid(sampler.dim(), k)?;
     if sampler.dim() != f.dim() {
         return Err(Error::param(
-            "--dim",
+            Param::Dim,
             sampler.dim(),
             format!("the integrand {} lives in d = {}", f.spec(), f.dim()),
         ));

@@ -4,34 +4,11 @@ pub mod envelope;
 pub mod sphere;
 pub mod torus;
 
-use crate::error::{Error, Result};
-use crate::params::{Key, Spec, key_names};
+use crate::error::{Error, Param, Result};
+use crate::params::{Key, Spec, SpecKind, key_names};
 use crate::theory::IntegrandClass;
 pub use envelope::Envelope;
-
-/// A complex number (re, im), enough for Fourier coefficients.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Complex {
-    /// Real part.
-    pub re: f64,
-    /// Imaginary part.
-    pub im: f64,
-}
-
-impl Complex {
-    /// |z|².
-    pub fn norm_sqr(self) -> f64 {
-        self.re * self.re + self.im * self.im
-    }
-    /// r·e^{iθ}.
-    pub fn polar(r: f64, theta: f64) -> Self {
-        let (s, c) = theta.sin_cos();
-        Complex {
-            re: r * c,
-            im: r * s,
-        }
-    }
-}
+use rustfft::num_complex::Complex64;
 
 /// Where an integrand's energy sits: the smallest set of its pieces (pixels)
 /// holding at least half of ∫F² (largest |F| first), its measure as a
@@ -79,13 +56,13 @@ impl Concentration {
 pub fn check_pixel_grid(w: usize, h: usize, values: &[f64]) -> Result<()> {
     if w == 0 || h == 0 || w.checked_mul(h) != Some(values.len()) {
         return Err(Error::param(
-            "image size",
+            Param::ImageSize,
             format!("{w} x {h} with {} values", values.len()),
             "a nonempty grid with W·H values",
         ));
     }
     if let Some(bad) = values.iter().find(|v| !v.is_finite()) {
-        return Err(Error::param("pixel value", bad, "finite numbers"));
+        return Err(Error::param(Param::PixelValue, bad, "finite numbers"));
     }
     Ok(())
 }
@@ -107,7 +84,7 @@ pub trait TorusIntegrand: Send + Sync {
     /// ∫|F|² = Σ_ω |F̂(ω)|² (Parseval), exact.
     fn l2_norm_sq(&self) -> f64;
     /// F̂(ω), exact.
-    fn fourier(&self, omega: &[i64]) -> Complex;
+    fn fourier(&self, omega: &[i64]) -> Complex64;
     /// |F̂(ω)|², the power spectrum P_F(ω).
     fn power(&self, omega: &[i64]) -> f64 {
         self.fourier(omega).norm_sqr()
@@ -161,11 +138,11 @@ pub const TORUS_INTEGRANDS: &[TorusIntegrandDescriptor] = &[
 
 /// Builds a torus integrand from a `NAME[:key=value,...]` spec.
 pub fn torus_integrand(text: &str) -> Result<Box<dyn TorusIntegrand>> {
-    let mut spec = Spec::parse("integrand", text)?;
+    let mut spec = Spec::parse(SpecKind::Integrand, text)?;
     let Some(d) = TORUS_INTEGRANDS.iter().find(|d| d.name == spec.name) else {
         let names: Vec<&str> = TORUS_INTEGRANDS.iter().map(|s| s.name).collect();
         return Err(Error::param(
-            "integrand",
+            Param::Integrand,
             &spec.name,
             format!("one of {}", names.join(", ")),
         ));
