@@ -6,7 +6,7 @@
 //! Run: `cargo bench --bench sphere`; single core: `RAYON_NUM_THREADS=1 cargo bench --bench sphere`.
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use mcvar::params::Spec;
+use mcvar::params::{Spec, SpecKind};
 use mcvar::rng::stream;
 use mcvar::sampler::sphere::{REGISTRY as SPHERE_SAMPLERS, Rotated, SphereSampler, sphere_sampler};
 use mcvar::spectrum::angular::{addition, direct};
@@ -21,7 +21,7 @@ fn samplers(c: &mut Criterion) {
     for info in SPHERE_SAMPLERS {
         let name = info.name;
         let s = Rotated {
-            inner: (info.build)(&mut Spec::named("sampler", name)).unwrap(),
+            inner: (info.build)(&mut Spec::named(SpecKind::Sampler, name)).unwrap(),
         };
         // N = 1024 and 4096 where the pattern takes any N; HEALPix depths 3
         // and 4 (768 and 3072) otherwise.

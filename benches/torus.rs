@@ -5,7 +5,7 @@
 //! (the periodogram kernels are single-threaded either way).
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use mcvar::params::Spec;
+use mcvar::params::{Spec, SpecKind};
 use mcvar::rng::stream;
 use mcvar::sampler::torus::REGISTRY as TORUS_SAMPLERS;
 use mcvar::sampler::torus_sampler;
@@ -23,7 +23,7 @@ fn samplers(c: &mut Criterion) {
     g.sample_size(20);
     for info in TORUS_SAMPLERS {
         let name = info.name;
-        let s = (info.build)(&mut Spec::named("sampler", name), 2).unwrap();
+        let s = (info.build)(&mut Spec::named(SpecKind::Sampler, name), 2).unwrap();
         // N = 1024 and 4096 = 64²: valid for every sampler.
         for n in [1024usize, 4096] {
             g.throughput(Throughput::Elements(n as u64));

@@ -2,7 +2,7 @@
 //! and 4096, caches bypassed: each sampler is built from its descriptor,
 //! not through the registry's cache wrapper.
 //! Run: `cargo run --release --example sampler_times [runs]`.
-use mcvar::params::Spec;
+use mcvar::params::{Spec, SpecKind};
 use mcvar::rng::stream;
 use mcvar::sampler::sphere::{REGISTRY as SPHERE_SAMPLERS, Rotated, SphereSampler};
 use mcvar::sampler::torus::REGISTRY as TORUS_SAMPLERS;
@@ -31,7 +31,7 @@ fn main() {
         )
     };
     for info in TORUS_SAMPLERS {
-        let s = (info.build)(&mut Spec::named("sampler", info.name), 2).unwrap();
+        let s = (info.build)(&mut Spec::named(SpecKind::Sampler, info.name), 2).unwrap();
         let t: Vec<String> = [1024usize, 4096]
             .iter()
             .map(|&n| {
@@ -48,7 +48,7 @@ fn main() {
     }
     for info in SPHERE_SAMPLERS {
         let s = Rotated {
-            inner: (info.build)(&mut Spec::named("sampler", info.name)).unwrap(),
+            inner: (info.build)(&mut Spec::named(SpecKind::Sampler, info.name)).unwrap(),
         };
         let sizes = if s.check_n(1024).is_ok() {
             [1024usize, 4096]

@@ -85,7 +85,7 @@ fn cached_sets_are_the_ones_the_code_makes() {
     // bits, the second call from the memory cache too, and a wrapper drawing
     // after the points (the shift) must draw the same: a stale or misplaced
     // cache would show here.
-    use mcvar::params::Spec;
+    use mcvar::params::{Spec, SpecKind};
     use mcvar::sampler::sphere::{self, Rotated, SphereSampler, sphere_sampler};
     use mcvar::sampler::{Shifted, torus, torus_sampler};
     let n = 128;
@@ -94,7 +94,7 @@ fn cached_sets_are_the_ones_the_code_makes() {
             inner: torus_sampler(d.name, 2).unwrap(),
         };
         let pure = Shifted {
-            inner: (d.build)(&mut Spec::named("sampler", d.name), 2).unwrap(),
+            inner: (d.build)(&mut Spec::named(SpecKind::Sampler, d.name), 2).unwrap(),
         };
         for r in [0, 1, 0] {
             let key = || stream(4, &pure.stream_tag(), n as u64, r);
@@ -109,7 +109,7 @@ fn cached_sets_are_the_ones_the_code_makes() {
     for d in sphere::REGISTRY.iter().filter(|d| d.cache.is_some()) {
         let cached = sphere_sampler(d.name, true, false).unwrap();
         let pure = Rotated {
-            inner: (d.build)(&mut Spec::named("sampler", d.name)).unwrap(),
+            inner: (d.build)(&mut Spec::named(SpecKind::Sampler, d.name)).unwrap(),
         };
         for r in [0, 1, 0] {
             let key = || stream(4, &pure.stream_tag(), 192, r);

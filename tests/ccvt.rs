@@ -11,7 +11,7 @@ use mcvar::rng::stream;
 use mcvar::sampler::sphere::{Discrete, SphereCcvt, SphereDomain, SphereSampler, sphere_sampler};
 use mcvar::spectrum::angular::AngularEstimator;
 use mcvar::spectrum::angular_mean::mean_angular_spectrum;
-use mcvar::theory::Profile;
+use mcvar::theory::ProfileClass;
 use mcvar::{Error, Param};
 
 /// The parameter and the allowed values of an invalid-parameter error; any
@@ -34,7 +34,7 @@ fn count_norm_and_determinism() {
     let s = sphere_sampler("ccvt", false, false).unwrap();
     assert_eq!(s.spec(), "ccvt:capacity=64");
     assert!(s.homogeneous());
-    assert_eq!(s.profile(), Some(Profile::Polynomial { b: 2.0 }));
+    assert_eq!(s.profile(), Some(ProfileClass::Polynomial { b: 2.0 }));
     for n in [1usize, 2, 3, 12, 100, 768] {
         let p = realization(&*s, n, 1, 0);
         assert_eq!(p.len(), n);

@@ -13,7 +13,7 @@ use mcvar::sampler::{TorusSampler, torus_sampler};
 use mcvar::special::quadrature::gauss_legendre;
 use mcvar::spectrum::mean::mean_periodogram;
 use mcvar::spectrum::radial::radial_mean;
-use mcvar::theory::Profile;
+use mcvar::theory::ProfileClass;
 use mcvar::{Error, Param};
 
 /// The parameter and the allowed values of an invalid-parameter error; any
@@ -58,7 +58,7 @@ fn spec_profile_and_stream_tag() {
     assert_eq!(torus_sampler(&s.spec(), 2).unwrap().spec(), s.spec());
     assert_eq!(
         s.profile(),
-        Some(Profile::Step {
+        Some(ProfileClass::Step {
             alpha: DEFAULT_ALPHA
         })
     );

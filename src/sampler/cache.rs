@@ -35,7 +35,7 @@ use crate::domain::PointSet;
 use crate::error::Result;
 use crate::rng::{Stream, fnv1a64};
 use crate::spectrum::SpectrumModel;
-use crate::theory::Profile;
+use crate::theory::ProfileClass;
 use std::collections::HashMap;
 use std::path::PathBuf;
 use std::sync::Mutex;
@@ -245,7 +245,7 @@ impl<S: TorusSampler> TorusSampler for Cached<S> {
     fn homogeneous(&self) -> bool {
         self.inner.homogeneous()
     }
-    fn profile(&self) -> Option<Profile> {
+    fn profile(&self) -> Option<ProfileClass> {
         self.inner.profile()
     }
     fn stream_tag(&self) -> String {
@@ -279,7 +279,7 @@ impl<S: SphereSampler> SphereSampler for Cached<S> {
     fn domain(&self) -> crate::domain::SphereDomain {
         self.inner.domain()
     }
-    fn profile(&self) -> Option<Profile> {
+    fn profile(&self) -> Option<ProfileClass> {
         self.inner.profile()
     }
     fn stream_tag(&self) -> String {

@@ -11,7 +11,7 @@ use crate::domain::PointSet;
 use crate::error::Result;
 use crate::rng::{Stream, uniform};
 use crate::spectrum::SpectrumModel;
-use crate::theory::Profile;
+use crate::theory::ProfileClass;
 
 /// `inner`, each realization shifted by a uniform random τ ∈ T^d, drawn from
 /// the realization's stream after the inner points.
@@ -45,7 +45,7 @@ impl<S: TorusSampler> TorusSampler for Shifted<S> {
     fn homogeneous(&self) -> bool {
         true
     }
-    fn profile(&self) -> Option<Profile> {
+    fn profile(&self) -> Option<ProfileClass> {
         self.inner.profile()
     }
     fn stream_tag(&self) -> String {
@@ -78,7 +78,7 @@ impl TorusSampler for Box<dyn TorusSampler> {
     fn homogeneous(&self) -> bool {
         (**self).homogeneous()
     }
-    fn profile(&self) -> Option<Profile> {
+    fn profile(&self) -> Option<ProfileClass> {
         (**self).profile()
     }
     fn stream_tag(&self) -> String {

@@ -16,7 +16,7 @@ use crate::error::{Error, Param, Result};
 use crate::params::{Spec, SpecKind};
 use crate::rng::Stream;
 use crate::spectrum::SpectrumModel;
-use crate::theory::Profile;
+use crate::theory::ProfileClass;
 use descriptor::Dims;
 
 pub use homogenize::Shifted;
@@ -47,7 +47,7 @@ pub trait TorusSampler: Send + Sync {
     fn homogeneous(&self) -> bool;
     /// The spectral profile class of §7 that bounds the pattern's mean spectrum
     /// near DC, used for the theoretical convergence rates.
-    fn profile(&self) -> Option<Profile> {
+    fn profile(&self) -> Option<ProfileClass> {
         None
     }
     /// The tag of the random stream (see [`crate::rng::stream`]). Wrappers that

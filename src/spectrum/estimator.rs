@@ -124,7 +124,7 @@ pub fn choose(dim: usize, n: usize, k: u64, tolerance: f64) -> Result<Estimator>
 /// The NUFFT plan if [`Estimator::Auto`] takes it, else None.
 fn auto_plan(dim: usize, n: usize, k: u64, tolerance: f64) -> Result<Option<Nufft>> {
     check_tolerance(tolerance)?;
-    super::mean::check_grid(dim, k)?;
+    super::grid::check_grid(dim, k)?;
     Ok(match Nufft::new(dim, k, tolerance) {
         Ok(plan) if nufft_cost(&plan, n) < exact_cost(dim, n, k) => Some(plan),
         // Cheaper exactly, or a fine grid too large for the NUFFT.
@@ -150,7 +150,7 @@ impl PeriodogramPlan {
         estimator.check()?;
         match estimator {
             Estimator::Exact => {
-                super::mean::check_grid(dim, k)?;
+                super::grid::check_grid(dim, k)?;
                 Ok(PeriodogramPlan::Exact(Periodogram::new(dim, k)))
             }
             Estimator::Nufft { tolerance } => {

@@ -1,5 +1,29 @@
 //! A power spectrum sampled on the integer grid ‖ω‖∞ ≤ K of Z^d.
 
+use crate::error::{Error, Param, Result};
+
+/// The largest grid mcvar allocates: (2K+1)^d ≤ 2^26 values (512 MiB).
+pub const MAX_GRID: usize = 1 << 26;
+
+/// Checks that a grid of side 2K+1 in dimension d is allowed.
+pub fn check_grid(dim: usize, k: u64) -> Result<()> {
+    if k == 0 {
+        return Err(Error::param(Param::MaxFreq, 0, "K must be at least 1"));
+    }
+    let side = 2 * k as u128 + 1;
+    if side
+        .checked_pow(dim as u32)
+        .is_none_or(|s| s > MAX_GRID as u128)
+    {
+        return Err(Error::param(
+            Param::MaxFreq,
+            k,
+            format!("(2K+1)^{dim} must be at most {MAX_GRID}"),
+        ));
+    }
+    Ok(())
+}
+
 /// Power values on the grid {−K..K}^d, row-major with the first coordinate
 /// slowest: ω is stored at Σ_i (ω_i + K)(2K+1)^{d−1−i}. The DC entry holds
 /// P_S(0) = N, kept as computed; every use of the spectrum excludes it.

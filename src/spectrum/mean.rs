@@ -15,27 +15,7 @@ const BLOCK: usize = 8;
 /// Tasks per wave: bounds memory at WAVE grids.
 const WAVE: usize = 32;
 
-/// The largest grid mcvar allocates: (2K+1)^d ≤ 2^26 values (512 MiB).
-pub const MAX_GRID: usize = 1 << 26;
-
-/// Checks that a grid of side 2K+1 in dimension d is allowed.
-pub fn check_grid(dim: usize, k: u64) -> Result<()> {
-    if k == 0 {
-        return Err(Error::param(Param::MaxFreq, 0, "K must be at least 1"));
-    }
-    let side = 2 * k as u128 + 1;
-    if side
-        .checked_pow(dim as u32)
-        .is_none_or(|s| s > MAX_GRID as u128)
-    {
-        return Err(Error::param(
-            Param::MaxFreq,
-            k,
-            format!("(2K+1)^{dim} must be at most {MAX_GRID}"),
-        ));
-    }
-    Ok(())
-}
+pub use super::grid::{MAX_GRID, check_grid};
 
 /// What a mean periodogram needs of a point process on T^d: its dimension,
 /// which N it accepts, and realization r at N. Every

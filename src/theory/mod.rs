@@ -9,7 +9,7 @@ pub mod variance;
 
 pub use bounds::{Bounds, Family, MeasuredProfile, PaperBounds, fit_bounds};
 pub use profile::{Space, SpectralProfile};
-pub use rates::{IntegrandClass, Profile, Rate, variance_rate};
+pub use rates::{IntegrandClass, ProfileClass, Rate, variance_rate};
 pub use variance::{
     ModelIntegrand, loglog_slope, model_variance, variance_under_sphere, variance_under_torus,
 };

@@ -16,7 +16,7 @@
 //! 1 − Π sinc²(πω_i/√N) ≈ π²ρ²/(3N) = (ρ/(α√N))² near DC exactly when
 //! ρ counts integer frequencies.
 
-use super::rates::{IntegrandClass, Profile, Rate, variance_rate};
+use super::rates::{IntegrandClass, ProfileClass, Rate, variance_rate};
 use serde::Serialize;
 
 /// Where a profile (or an integrand) lives: the torus T^d or the sphere S².
@@ -51,7 +51,8 @@ impl Space {
     }
 }
 
-/// A spectral profile of §7 with its parameters: γ > 0, α > 0, b > 0.
+/// A spectral profile of §7 with its parameters: γ > 0, α > 0, b > 0 (its
+/// shape alone is a [`ProfileClass`]).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum SpectralProfile {
@@ -137,11 +138,11 @@ impl SpectralProfile {
     }
 
     /// The shape class used by [`variance_rate`].
-    pub fn class(&self) -> Profile {
+    pub fn class(&self) -> ProfileClass {
         match *self {
-            SpectralProfile::Constant { .. } => Profile::Constant,
-            SpectralProfile::Step { alpha, .. } => Profile::Step { alpha },
-            SpectralProfile::Ramp { b, .. } => Profile::Polynomial { b },
+            SpectralProfile::Constant { .. } => ProfileClass::Constant,
+            SpectralProfile::Step { alpha, .. } => ProfileClass::Step { alpha },
+            SpectralProfile::Ramp { b, .. } => ProfileClass::Polynomial { b },
         }
     }
 
@@ -240,7 +241,7 @@ mod tests {
         // Edge 0.2·√400 = 4: l = 2 gives (2/4)² = 1/4.
         assert!((q.sphere(2.0, 400.0) - 0.25).abs() < 1e-15);
         assert_eq!(q.sphere(4.0, 400.0), 1.0);
-        assert_eq!(q.class(), Profile::Polynomial { b: 2.0 });
+        assert_eq!(q.class(), ProfileClass::Polynomial { b: 2.0 });
         assert_eq!(
             q.rate(IntegrandClass::WorstCase, Space::Sphere),
             Rate::Power(-1.5)

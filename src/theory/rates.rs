@@ -1,15 +1,20 @@
 //! Asymptotic variance rates of §7.1 (summarized in the paper's Fig. 2).
 //!
 //! A sampler's mean radial spectrum is classified by its low-frequency shape
-//! ([`Profile`]), an integrand by its spectral decay ([`IntegrandClass`]); the
+//! ([`ProfileClass`]), an integrand by its spectral decay ([`IntegrandClass`]); the
 //! variance then decays as N^rate.
 
 use serde::Serialize;
 
-/// The low-frequency shape of a mean sampling spectrum, §7.1.
+/// The low-frequency shape class of a mean sampling spectrum, §7.1: what a
+/// sampler knows of its spectrum near DC (jittered: a ramp of degree 2),
+/// and all the rates need. A concrete profile with its level γ and edge α,
+/// fitted to a measured spectrum or taken from the paper's captions, is a
+/// [`super::SpectralProfile`], whose [`class`](super::SpectralProfile::class)
+/// is one of these.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
-pub enum Profile {
+pub enum ProfileClass {
     /// P̆_S(ρ) = γ (E–30).
     Constant,
     /// A ramp γ(ρ/(α N^{1/d}))^b below α N^{1/d}, then γ (E–33).
@@ -67,17 +72,17 @@ impl Rate {
 /// - polynomial of degree b: best case −1 − b/d (E–34); worst case
 ///   −1 − b/d for b < 1 and −1 − 1/d for b ≥ 1 (E–35; at b = 1 up to a log factor);
 /// - step: worst case −1 − 1/d (E–32); band-limited: zero beyond a finite N.
-pub fn variance_rate(profile: Profile, class: IntegrandClass, d: usize) -> Rate {
+pub fn variance_rate(profile: ProfileClass, class: IntegrandClass, d: usize) -> Rate {
     let d = d as f64;
     match (profile, class) {
-        (Profile::Constant, _) => Rate::Power(-1.0),
-        (Profile::Polynomial { b }, IntegrandClass::WorstCase) => {
+        (ProfileClass::Constant, _) => Rate::Power(-1.0),
+        (ProfileClass::Polynomial { b }, IntegrandClass::WorstCase) => {
             Rate::Power(-1.0 - b.min(1.0) / d)
         }
-        (Profile::Polynomial { b }, _) => Rate::Power(-1.0 - b / d),
-        (Profile::Step { .. }, IntegrandClass::WorstCase) => Rate::Power(-1.0 - 1.0 / d),
-        (Profile::Step { .. }, IntegrandClass::Smooth) => Rate::FasterThanAnyPower,
-        (Profile::Step { .. }, IntegrandClass::BandLimited) => Rate::ZeroBeyondFiniteN,
+        (ProfileClass::Polynomial { b }, _) => Rate::Power(-1.0 - b / d),
+        (ProfileClass::Step { .. }, IntegrandClass::WorstCase) => Rate::Power(-1.0 - 1.0 / d),
+        (ProfileClass::Step { .. }, IntegrandClass::Smooth) => Rate::FasterThanAnyPower,
+        (ProfileClass::Step { .. }, IntegrandClass::BandLimited) => Rate::ZeroBeyondFiniteN,
     }
 }
 
@@ -90,25 +95,28 @@ mod tests {
         // §7.1 and §7.3 in d = 2: white −1; jittered (b = 2) −1.5 worst, −2 best.
         let w = IntegrandClass::WorstCase;
         let s = IntegrandClass::Smooth;
-        assert_eq!(variance_rate(Profile::Constant, w, 2), Rate::Power(-1.0));
         assert_eq!(
-            variance_rate(Profile::Polynomial { b: 2.0 }, w, 2),
+            variance_rate(ProfileClass::Constant, w, 2),
+            Rate::Power(-1.0)
+        );
+        assert_eq!(
+            variance_rate(ProfileClass::Polynomial { b: 2.0 }, w, 2),
             Rate::Power(-1.5)
         );
         assert_eq!(
-            variance_rate(Profile::Polynomial { b: 2.0 }, s, 2),
+            variance_rate(ProfileClass::Polynomial { b: 2.0 }, s, 2),
             Rate::Power(-2.0)
         );
         assert_eq!(
-            variance_rate(Profile::Polynomial { b: 0.5 }, w, 2),
+            variance_rate(ProfileClass::Polynomial { b: 0.5 }, w, 2),
             Rate::Power(-1.25)
         );
         assert_eq!(
-            variance_rate(Profile::Step { alpha: 1.0 }, w, 2),
+            variance_rate(ProfileClass::Step { alpha: 1.0 }, w, 2),
             Rate::Power(-1.5)
         );
         assert_eq!(
-            variance_rate(Profile::Step { alpha: 1.0 }, s, 2),
+            variance_rate(ProfileClass::Step { alpha: 1.0 }, s, 2),
             Rate::FasterThanAnyPower
         );
     }

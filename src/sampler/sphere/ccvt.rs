@@ -93,7 +93,7 @@ use crate::sampler::descriptor::{
     Cost, Descriptor, Dims, Key, SlopeCheck, SlopeRule, SphereDescriptor,
 };
 use crate::spectrum::periodogram::frac_product;
-use crate::theory::Profile;
+use crate::theory::ProfileClass;
 use crate::theory::bounds::PaperBounds;
 use crate::theory::profile::SpectralProfile;
 use std::f64::consts::{PI, TAU};
@@ -177,9 +177,9 @@ impl SphereSampler for SphereCcvt {
     fn homogeneous(&self) -> bool {
         true
     }
-    fn profile(&self) -> Option<Profile> {
+    fn profile(&self) -> Option<ProfileClass> {
         // Fig. 5 (j): CCVT on S² is bounded by quadratic (b = 2) profiles.
-        Some(Profile::Polynomial { b: 2.0 })
+        Some(ProfileClass::Polynomial { b: 2.0 })
     }
 }
 

@@ -46,7 +46,7 @@ impl<S: SphereSampler> SphereSampler for Folded<S> {
     fn domain(&self) -> SphereDomain {
         SphereDomain::Hemisphere
     }
-    fn profile(&self) -> Option<crate::theory::Profile> {
+    fn profile(&self) -> Option<crate::theory::ProfileClass> {
         self.inner.profile()
     }
     fn stream_tag(&self) -> String {

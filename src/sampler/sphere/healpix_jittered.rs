@@ -33,9 +33,9 @@ impl SphereSampler for HealpixJittered {
     fn check_n(&self, n: usize) -> Result<()> {
         healpix_depth(n, self.depth, "healpix-jittered").map(|_| ())
     }
-    fn profile(&self) -> Option<crate::theory::Profile> {
+    fn profile(&self) -> Option<crate::theory::ProfileClass> {
         // §7.3 and Fig. 5: jittered sampling on S² has a quadratic profile.
-        Some(crate::theory::Profile::Polynomial { b: 2.0 })
+        Some(crate::theory::ProfileClass::Polynomial { b: 2.0 })
     }
     fn sample(&self, n: usize, rng: &mut Stream) -> Result<PointSet> {
         let depth = healpix_depth(n, self.depth, "healpix-jittered")?;

@@ -24,7 +24,7 @@ use crate::domain::PointSet;
 use crate::error::{Error, Param, Result};
 use crate::params::{Spec, SpecKind};
 use crate::rng::Stream;
-use crate::theory::Profile;
+use crate::theory::ProfileClass;
 
 pub use crate::domain::SphereDomain;
 
@@ -56,7 +56,7 @@ pub trait SphereSampler: Send + Sync {
         SphereDomain::Sphere
     }
     /// The spectral profile class of §7.2, where one is known.
-    fn profile(&self) -> Option<Profile> {
+    fn profile(&self) -> Option<ProfileClass> {
         None
     }
     /// The stream tag; wrappers keep the inner pattern's.
@@ -90,7 +90,7 @@ impl SphereSampler for Box<dyn SphereSampler> {
     fn domain(&self) -> SphereDomain {
         (**self).domain()
     }
-    fn profile(&self) -> Option<Profile> {
+    fn profile(&self) -> Option<ProfileClass> {
         (**self).profile()
     }
     fn stream_tag(&self) -> String {

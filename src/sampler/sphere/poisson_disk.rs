@@ -21,7 +21,7 @@ use crate::rng::Stream;
 use crate::sampler::check_positive;
 use crate::sampler::descriptor::{Cost, Descriptor, Dims, SphereDescriptor};
 use crate::sampler::torus::poisson_disk::{FLOOR_UNDER_RAMP, RHO_KEY, rho_key};
-use crate::theory::Profile;
+use crate::theory::ProfileClass;
 use crate::theory::bounds::PaperBounds;
 use crate::theory::profile::SpectralProfile;
 use std::collections::HashMap;
@@ -64,8 +64,8 @@ impl SphereSampler for SpherePoissonDisk {
     fn homogeneous(&self) -> bool {
         true
     }
-    fn profile(&self) -> Option<Profile> {
-        Some(Profile::Constant)
+    fn profile(&self) -> Option<ProfileClass> {
+        Some(ProfileClass::Constant)
     }
 }
 

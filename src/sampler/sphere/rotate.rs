@@ -42,7 +42,7 @@ impl<S: SphereSampler> SphereSampler for Rotated<S> {
     fn domain(&self) -> SphereDomain {
         self.inner.domain()
     }
-    fn profile(&self) -> Option<crate::theory::Profile> {
+    fn profile(&self) -> Option<crate::theory::ProfileClass> {
         self.inner.profile()
     }
     fn stream_tag(&self) -> String {

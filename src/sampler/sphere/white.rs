@@ -38,8 +38,8 @@ impl SphereSampler for SphereWhite {
     fn is_white(&self) -> bool {
         true
     }
-    fn profile(&self) -> Option<crate::theory::Profile> {
-        Some(crate::theory::Profile::Constant)
+    fn profile(&self) -> Option<crate::theory::ProfileClass> {
+        Some(crate::theory::ProfileClass::Constant)
     }
 }
 

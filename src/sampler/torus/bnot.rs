@@ -48,7 +48,7 @@ use crate::error::{Error, Param, Result};
 use crate::rng::{Stream, uniform};
 use crate::sampler::descriptor::{Cost, Descriptor, Dims, Key, SlopeCheck, TorusDescriptor};
 use crate::sampler::{TorusSampler, check_positive, spec_with};
-use crate::theory::Profile;
+use crate::theory::ProfileClass;
 use crate::theory::bounds::PaperBounds;
 use crate::theory::profile::SpectralProfile;
 
@@ -325,9 +325,9 @@ impl TorusSampler for Bnot {
         // White-noise start and a translation-equivariant iteration.
         true
     }
-    fn profile(&self) -> Option<Profile> {
+    fn profile(&self) -> Option<ProfileClass> {
         // Fig. 4: bounded by quartic ramps (b = 4).
-        Some(Profile::Polynomial { b: 4.0 })
+        Some(ProfileClass::Polynomial { b: 4.0 })
     }
 }
 

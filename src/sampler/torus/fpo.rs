@@ -36,7 +36,7 @@ use crate::sampler::descriptor::{
 };
 use crate::sampler::torus::poisson_disk::r_max;
 use crate::sampler::{TorusSampler, check_positive, spec_with};
-use crate::theory::Profile;
+use crate::theory::ProfileClass;
 use crate::theory::bounds::PaperBounds;
 use crate::theory::profile::SpectralProfile;
 use std::cmp::Ordering;
@@ -289,9 +289,9 @@ impl TorusSampler for Fpo {
     fn homogeneous(&self) -> bool {
         true
     }
-    fn profile(&self) -> Option<Profile> {
+    fn profile(&self) -> Option<ProfileClass> {
         // Fig. 4: bounded by constants (γ_l = 0.006935, γ_u = 3.78).
-        Some(Profile::Constant)
+        Some(ProfileClass::Constant)
     }
 }
 

@@ -8,7 +8,7 @@ use crate::rng::{Stream, uniform};
 use crate::sampler::descriptor::{Cost, Descriptor, Dims, SlopeCheck, TorusDescriptor};
 use crate::sampler::{TorusSampler, perfect_power_root};
 use crate::spectrum::{JitteredSpectrum, SpectrumModel};
-use crate::theory::Profile;
+use crate::theory::ProfileClass;
 use crate::theory::bounds::PaperBounds;
 use crate::theory::profile::SpectralProfile;
 
@@ -55,9 +55,9 @@ impl TorusSampler for Jittered {
     fn homogeneous(&self) -> bool {
         false
     }
-    fn profile(&self) -> Option<Profile> {
+    fn profile(&self) -> Option<ProfileClass> {
         // §7.3: bounded by quadratic ramps (b = 2) with α = √3/π.
-        Some(Profile::Polynomial { b: 2.0 })
+        Some(ProfileClass::Polynomial { b: 2.0 })
     }
 }
 

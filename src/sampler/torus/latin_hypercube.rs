@@ -7,7 +7,7 @@ use crate::rng::{Stream, permutation, uniform};
 use crate::sampler::descriptor::{Cost, Descriptor, Dims, SlopeCheck, TorusDescriptor};
 use crate::sampler::{TorusSampler, check_positive};
 use crate::spectrum::{LatinHypercubeSpectrum, SpectrumModel};
-use crate::theory::Profile;
+use crate::theory::ProfileClass;
 
 /// Latin hypercube sampling: point k has coordinate i equal to
 /// (π_i(k) + u)/N with independent uniform permutations π_i and jitters u.
@@ -51,9 +51,9 @@ impl TorusSampler for LatinHypercube {
     fn homogeneous(&self) -> bool {
         false
     }
-    fn profile(&self) -> Option<Profile> {
+    fn profile(&self) -> Option<ProfileClass> {
         // Off the axes the mean spectrum is 1 + O(1/N): a constant profile.
-        Some(Profile::Constant)
+        Some(ProfileClass::Constant)
     }
 }
 

@@ -36,7 +36,7 @@ use crate::sampler::descriptor::{
     Cost, Descriptor, Dims, Key, SlopeCheck, SlopeRule, TorusDescriptor,
 };
 use crate::sampler::{TorusSampler, check_positive};
-use crate::theory::Profile;
+use crate::theory::ProfileClass;
 use crate::theory::bounds::PaperBounds;
 use crate::theory::profile::SpectralProfile;
 
@@ -206,9 +206,9 @@ impl TorusSampler for PoissonDisk {
     fn homogeneous(&self) -> bool {
         true
     }
-    fn profile(&self) -> Option<Profile> {
+    fn profile(&self) -> Option<ProfileClass> {
         // §7.3: bounded below by a constant (Torquato et al.: about 1/20).
-        Some(Profile::Constant)
+        Some(ProfileClass::Constant)
     }
 }
 

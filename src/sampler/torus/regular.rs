@@ -6,7 +6,7 @@ use crate::rng::Stream;
 use crate::sampler::descriptor::{Cost, Descriptor, Dims, SlopeCheck, TorusDescriptor};
 use crate::sampler::{TorusSampler, perfect_power_root};
 use crate::spectrum::{RegularSpectrum, SpectrumModel};
-use crate::theory::Profile;
+use crate::theory::ProfileClass;
 
 /// The regular grid. Deterministic, hence not homogeneous; shifted, its
 /// periodogram is N on the dual lattice kZ^d and 0 elsewhere off DC.
@@ -62,10 +62,10 @@ impl TorusSampler for Regular {
     fn homogeneous(&self) -> bool {
         false
     }
-    fn profile(&self) -> Option<Profile> {
+    fn profile(&self) -> Option<ProfileClass> {
         // Zero below the first alias k = N^{1/d}: a step at α = 1, γ = N on the
         // lattice (the step's worst-case rate, E–32, depends on α only).
-        Some(Profile::Step { alpha: 1.0 })
+        Some(ProfileClass::Step { alpha: 1.0 })
     }
 }
 

@@ -112,7 +112,7 @@ use crate::rng::{Stream, uniform};
 use crate::sampler::descriptor::{Cost, Descriptor, Dims, Key, SlopeCheck, TorusDescriptor};
 use crate::sampler::{TorusSampler, check_positive};
 use crate::special::bessel::{j0_zero, j1};
-use crate::theory::Profile;
+use crate::theory::ProfileClass;
 use crate::theory::bounds::PaperBounds;
 use crate::theory::profile::SpectralProfile;
 use energy::Objective;
@@ -255,8 +255,8 @@ impl TorusSampler for Step {
     fn homogeneous(&self) -> bool {
         true
     }
-    fn profile(&self) -> Option<Profile> {
-        Some(Profile::Step { alpha: self.alpha })
+    fn profile(&self) -> Option<ProfileClass> {
+        Some(ProfileClass::Step { alpha: self.alpha })
     }
     fn stream_tag(&self) -> String {
         format!("torus/step:alpha={}", self.alpha)

@@ -6,7 +6,7 @@ use crate::rng::{Stream, uniform};
 use crate::sampler::descriptor::{Cost, Descriptor, Dims, SlopeCheck, TorusDescriptor};
 use crate::sampler::{TorusSampler, check_positive};
 use crate::spectrum::{SpectrumModel, WhiteSpectrum};
-use crate::theory::Profile;
+use crate::theory::ProfileClass;
 
 /// White noise. ⟨P_S(ω)⟩ = 1 for ω ≠ 0 (§7.3): a constant profile, γ = 1.
 #[derive(Debug, Clone, Copy)]
@@ -40,8 +40,8 @@ impl TorusSampler for White {
     fn homogeneous(&self) -> bool {
         true
     }
-    fn profile(&self) -> Option<Profile> {
-        Some(Profile::Constant)
+    fn profile(&self) -> Option<ProfileClass> {
+        Some(ProfileClass::Constant)
     }
 }
 

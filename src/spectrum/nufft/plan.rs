@@ -9,7 +9,7 @@ use crate::domain::PointSet;
 use crate::error::{Error, Param, Result};
 use crate::special::quadrature::gauss_legendre;
 use crate::spectrum::SpectrumGrid;
-use crate::spectrum::mean::check_grid;
+use crate::spectrum::grid::check_grid;
 use rustfft::num_complex::Complex64;
 use rustfft::{Fft, FftPlanner};
 use std::sync::{Arc, OnceLock};
