@@ -87,7 +87,7 @@ impl SphereSampler for HealpixRegular {
 /// The key `depth` of both HEALPix samplers.
 pub const DEPTH_KEY: Key = Key {
     name: "depth",
-    default: "from --n",
+    default: "set by N",
     allowed: "an integer from 0 to 10: N = 12*4^depth",
 };
 
