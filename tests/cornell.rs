@@ -5,6 +5,7 @@
 //! false-alarm rate (a z bound of 4.5 on a mean: two-sided 6.8·10⁻⁶ per check).
 
 use mcvar::domain::sphere::Rotation;
+use mcvar::error::Param;
 use mcvar::rng::{stream, uniform};
 use mcvar::scene::ao::{ShadingPoint, ao_hemisphere, ao_jittered, ao_sphere, visible};
 use mcvar::scene::png::{gray8, srgb_encode};
@@ -378,30 +379,42 @@ fn reference_file_round_trips_and_a_corrupt_file_is_a_miss() {
 #[test]
 fn bad_recipes_and_samplers_are_errors() {
     let bad = [
-        CornellRecipe { width: 0, ..tiny() },
-        CornellRecipe {
-            height: 5000,
-            ..tiny()
-        },
-        CornellRecipe {
-            radius: 0.0,
-            ..tiny()
-        },
-        CornellRecipe {
-            radius: f64::NAN,
-            ..tiny()
-        },
-        CornellRecipe {
-            reference_rays: 1000,
-            ..tiny()
-        },
-        CornellRecipe { pool: 0, ..tiny() },
+        (CornellRecipe { width: 0, ..tiny() }, Param::Width),
+        (
+            CornellRecipe {
+                height: 5000,
+                ..tiny()
+            },
+            Param::Height,
+        ),
+        (
+            CornellRecipe {
+                radius: 0.0,
+                ..tiny()
+            },
+            Param::Radius,
+        ),
+        (
+            CornellRecipe {
+                radius: f64::NAN,
+                ..tiny()
+            },
+            Param::Radius,
+        ),
+        (
+            CornellRecipe {
+                reference_rays: 1000,
+                ..tiny()
+            },
+            Param::ReferenceRays,
+        ),
+        (CornellRecipe { pool: 0, ..tiny() }, Param::Pool),
     ];
-    for r in bad {
-        assert!(
-            matches!(r.check(), Err(Error::InvalidParameter { .. })),
-            "{r:?}"
-        );
+    for (r, param) in bad {
+        match r.check() {
+            Err(Error::InvalidParameter { param: p, .. }) => assert_eq!(p, param, "{r:?}"),
+            other => panic!("{r:?}: {other:?}"),
+        }
     }
     assert!(render_cornell("blue", AoMode::Sphere, 16, &tiny()).is_err());
     assert!(render_cornell("healpix-regular", AoMode::Sphere, 10, &tiny()).is_err());

@@ -15,7 +15,7 @@
 //! of SO(3) in sphere mode, a uniform turn about n in hemisphere mode (the
 //! folded pattern is already rotated per realization before folding). Each
 //! pixel's estimate is then unbiased with the variance of one homogenized
-//! realization, so E[MSE] = mean per-pixel variance + mean squared reference
+//! realization, so E\[MSE\] = mean per-pixel variance + mean squared reference
 //! error, whatever R. Pixels sharing a realization are correlated, which
 //! affects only the MSE's standard error (computed as if pixels were
 //! independent). Everything depends on (seed, parameters) alone.

@@ -331,7 +331,7 @@ fn ball_visit(
 /// edge e, so the sum is (1/N)[Σ_{0<|ω|≤e} P̆ P_F + γ·(energy − Σ_{0<|ω|≤e} P_F)]:
 /// a finite sum over the ball, exact up to rounding, but the subtraction
 /// loses digits when almost all of F's energy lies inside the ball (a smooth
-/// F at large N): [`variance_under`] then sums outside the ball directly.
+/// F at large N): [`crate::variance::variance_under`] then sums outside the ball directly.
 pub fn variance_under_torus(
     profile: &SpectralProfile,
     n: f64,

@@ -49,7 +49,7 @@ pub fn variance_under(profile: &SpectralProfile, n: f64, f: &dyn TorusIntegrand)
     (inside + profile.gamma() * outside) / n
 }
 
-/// [`variance_under_sphere`](crate::theory::variance::variance_under_sphere) with a [`SphereIntegrand`]'s exact spectrum,
+/// [`variance_under_sphere`] with a [`SphereIntegrand`]'s exact spectrum,
 /// to L = max(⌈edge⌉, 1), and the tail E − Σ_{l≤L}(2l+1)P_F(l) from its
 /// exact energy E (0 beyond a band limit ≤ L). When that tail is under 1e-3
 /// of E, where the subtraction would lose digits, the spectrum is instead
