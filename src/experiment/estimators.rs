@@ -6,7 +6,7 @@
 
 use crate::error::Result;
 use crate::rng::stream;
-use crate::sampler::torus_sampler;
+use crate::sampler::TorusSampler;
 use crate::spectrum::SpectrumGrid;
 use crate::spectrum::estimator::{Estimator, PeriodogramPlan};
 use crate::spectrum::naive::periodogram_naive;
@@ -60,7 +60,7 @@ pub fn run_estimators(
         .num_threads(1)
         .build()
         .expect("a one-thread pool");
-    let white = torus_sampler("white", 2)?;
+    let white = crate::sampler::torus::White { dim: 2 };
     let pts = white.sample(n, &mut stream(0x5eed, "estimators", n as u64, 0))?;
     let time = |f: &mut (dyn FnMut() -> SpectrumGrid + Send)| -> (f64, SpectrumGrid) {
         let mut out = None;

@@ -131,6 +131,13 @@ pub fn sampler_row(
     charts
 }
 
+/// White noise, the reference the charts dash.
+fn is_white(s: &Study) -> bool {
+    use crate::sampler::{sphere, torus};
+    s.sampler_name == torus::white::DESCRIPTOR.name
+        || s.sampler_name == sphere::white::DESCRIPTOR.name
+}
+
 /// Fig. 6: every sampler's variance on one integrand, white noise dashed.
 pub fn comparison_chart(title: &str, studies: &[&Study]) -> Chart {
     Chart {
@@ -142,7 +149,7 @@ pub fn comparison_chart(title: &str, studies: &[&Study]) -> Chart {
             .map(|s| Series {
                 name: s.sampler.clone(),
                 points: variance_points(s),
-                style: if s.sampler.starts_with("white") {
+                style: if is_white(s) {
                     Style::Dashed
                 } else {
                     Style::LineMarkers
