@@ -27,14 +27,8 @@ use mcvar::sampler::{sphere, torus};
 /// (rule and reason, [`mcvar::sampler::descriptor::SlopeCheck`]).
 fn slope_check(s: &Study) -> SlopeCheck {
     let found = match s.domain {
-        Domain::Torus => torus::REGISTRY
-            .iter()
-            .find(|d| d.name == s.sampler_name)
-            .map(|d| d.slope),
-        _ => sphere::REGISTRY
-            .iter()
-            .find(|d| d.name == s.sampler_name)
-            .map(|d| d.slope),
+        Domain::Torus => torus::descriptor(s.sampler_name).map(|d| d.slope),
+        _ => sphere::descriptor(s.sampler_name).map(|d| d.slope),
     };
     found.unwrap_or_else(|| panic!("{} is not registered", s.sampler_name))
 }
@@ -129,11 +123,7 @@ fn quick_cornell_slopes() {
         let (Some(slope), Some(rate)) = (s.curve.slope, s.theory.and_then(|t| t.exponent())) else {
             continue;
         };
-        let check = sphere::REGISTRY
-            .iter()
-            .find(|d| d.name == s.sampler_name)
-            .unwrap()
-            .slope;
+        let check = sphere::descriptor(s.sampler_name).unwrap().slope;
         assert!(
             check.rule.accepts(slope.value, rate, 0.1),
             "{} {}: slope {} vs theory {rate} under {:?} ({})",

@@ -17,18 +17,8 @@ use mcvar::sampler::torus_sampler;
 /// from its descriptor.
 fn paper_bounds(space: Space, name: &str) -> Option<PaperBounds> {
     let paper = match space {
-        Space::Torus { d: 2 } => {
-            mcvar::sampler::torus::REGISTRY
-                .iter()
-                .find(|d| d.name == name)?
-                .paper
-        }
-        Space::Sphere => {
-            mcvar::sampler::sphere::REGISTRY
-                .iter()
-                .find(|d| d.name == name)?
-                .paper
-        }
+        Space::Torus { d: 2 } => mcvar::sampler::torus::descriptor(name)?.paper,
+        Space::Sphere => mcvar::sampler::sphere::descriptor(name)?.paper,
         _ => None,
     };
     paper.map(|p| p())

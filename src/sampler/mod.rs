@@ -75,8 +75,7 @@ impl<T: TorusSampler + ?Sized> crate::spectrum::mean::TorusPoints for T {
 
 /// True when `name` is a registered sampler of the torus or the sphere.
 pub fn is_registered(name: &str) -> bool {
-    torus::REGISTRY.iter().any(|d| d.name == name)
-        || sphere::REGISTRY.iter().any(|d| d.name == name)
+    torus::descriptor(name).is_some() || sphere::descriptor(name).is_some()
 }
 
 /// Builds a torus sampler from a `NAME[:key=value,...]` spec in dimension
@@ -86,7 +85,7 @@ pub fn torus_sampler(text: &str, dim: usize) -> Result<Box<dyn TorusSampler>> {
         return Err(Error::param(Param::Dim, dim, "an integer from 1 to 16"));
     }
     let mut spec = Spec::parse(SpecKind::Sampler, text)?;
-    let Some(d) = torus::REGISTRY.iter().find(|d| d.name == spec.name) else {
+    let Some(d) = torus::descriptor(&spec.name) else {
         let names: Vec<&str> = torus::REGISTRY.iter().map(|s| s.name).collect();
         return Err(Error::param(
             Param::Sampler,

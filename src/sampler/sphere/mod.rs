@@ -125,6 +125,11 @@ pub const REGISTRY: &[SphereDescriptor] = &[
     ccvt::DESCRIPTOR,
 ];
 
+/// The descriptor named `name` in [`REGISTRY`].
+pub fn descriptor(name: &str) -> Option<&'static SphereDescriptor> {
+    REGISTRY.iter().find(|d| d.name == name)
+}
+
 /// Builds a sphere sampler from a `NAME[:key=value,...]` spec; `rotate`
 /// homogenizes it by a uniform random rotation per realization; `hemisphere`
 /// folds it onto H² (after the rotation).
@@ -134,7 +139,7 @@ pub fn sphere_sampler(
     hemisphere: bool,
 ) -> Result<Box<dyn SphereSampler>> {
     let mut spec = Spec::parse(SpecKind::Sampler, text)?;
-    let Some(d) = REGISTRY.iter().find(|d| d.name == spec.name) else {
+    let Some(d) = descriptor(&spec.name) else {
         let names: Vec<&str> = REGISTRY.iter().map(|s| s.name).collect();
         return Err(Error::param(
             Param::Sampler,

@@ -32,3 +32,8 @@ pub const REGISTRY: &[TorusDescriptor] = &[
     fpo::DESCRIPTOR,
     step::DESCRIPTOR,
 ];
+
+/// The descriptor named `name` in [`REGISTRY`].
+pub fn descriptor(name: &str) -> Option<&'static TorusDescriptor> {
+    REGISTRY.iter().find(|d| d.name == name)
+}
