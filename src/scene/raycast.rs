@@ -95,10 +95,10 @@ impl Scene {
     pub fn nearest(&self, ray: &Ray) -> Option<Hit> {
         let mut best: Option<(f64, usize)> = None;
         for (k, tri) in self.triangles.iter().enumerate() {
-            if let Some(t) = tri.intersect(ray) {
-                if best.is_none_or(|(b, _)| t < b) {
-                    best = Some((t, k));
-                }
+            if let Some(t) = tri.intersect(ray)
+                && best.is_none_or(|(b, _)| t < b)
+            {
+                best = Some((t, k));
             }
         }
         best.map(|(t, k)| {

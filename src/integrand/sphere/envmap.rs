@@ -364,7 +364,7 @@ fn column(
             buf.p2[k] = p1;
             buf.p1[k] = p;
         }
-        out.push(if (l + m) % 2 == 0 {
+        out.push(if (l + m).is_multiple_of(2) {
             dot(&buf.p1, &buf.er, &buf.ei)
         } else {
             dot(&buf.p1, &buf.or, &buf.oi)

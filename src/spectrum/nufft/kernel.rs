@@ -277,7 +277,7 @@ mod tests {
         }
         for k in 1..300u64 {
             let n = fine_size(k, 16);
-            assert!(n as f64 >= SIGMA * (2 * k + 1) as f64 && n >= 32 && n % 2 == 0);
+            assert!(n as f64 >= SIGMA * (2 * k + 1) as f64 && n >= 32 && n.is_multiple_of(2));
         }
     }
 
