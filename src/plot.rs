@@ -5,7 +5,8 @@
 //! A [`Chart`] is a title, axis labels and named series; [`write_svg`] lays
 //! out one or more charts side by side in one file, [`write_csv`] writes the
 //! same numbers as `chart,series,x,y` rows, so every plotted point can be
-//! read back exactly.
+//! read back exactly. Both are made in memory and written whole by
+//! [`crate::io::output::write_file`].
 
 use crate::error::{Error, Result};
 use plotters::prelude::*;
@@ -122,10 +123,37 @@ pub fn write_svg_grid(
     width: u32,
     height: u32,
 ) -> Result<()> {
+    let svg = svg_grid(charts, cols, path, width, height)?;
+    crate::io::output::write_file(path, svg)
+}
+
+/// The SVG text of [`write_svg_grid`]; `path` names the file in errors.
+pub fn svg_grid(
+    charts: &[Chart],
+    cols: usize,
+    path: &Path,
+    width: u32,
+    height: u32,
+) -> Result<String> {
+    let mut text = String::new();
+    draw_grid(charts, cols, path, width, height, &mut text)?;
+    Ok(text)
+}
+
+/// Draws into `text` (plotters' string backend: the drawing is finished
+/// when the backend is dropped, at the end of this function).
+fn draw_grid(
+    charts: &[Chart],
+    cols: usize,
+    path: &Path,
+    width: u32,
+    height: u32,
+    text: &mut String,
+) -> Result<()> {
     let cols = cols.clamp(1, charts.len().max(1));
     let rows = charts.len().div_ceil(cols).max(1);
-    let root =
-        SVGBackend::new(path, (width * cols as u32, height * rows as u32)).into_drawing_area();
+    let root = SVGBackend::with_string(text, (width * cols as u32, height * rows as u32))
+        .into_drawing_area();
     root.fill(&WHITE).map_err(|e| plotting(e, path))?;
     let areas = root.split_evenly((rows, cols));
     for (chart, area) in charts.iter().zip(areas) {
@@ -228,9 +256,9 @@ pub fn csv(charts: &[Chart]) -> String {
     out
 }
 
-/// Writes [`csv`] to a file.
+/// Writes [`csv`] to a file (whole, through [`crate::io::output`]).
 pub fn write_csv(charts: &[Chart], path: &Path) -> Result<()> {
-    std::fs::write(path, csv(charts)).map_err(|e| plotting(e, path))
+    crate::io::output::write_file(path, csv(charts))
 }
 
 #[cfg(test)]

@@ -515,17 +515,8 @@ fn render_bad_input_is_exit_code_2() {
             ],
             "--height",
         ),
-        (
-            &[
-                "--sampler",
-                "white",
-                "--n",
-                "16",
-                "--out",
-                "/nonexistent-dir/x.png",
-            ],
-            "--out",
-        ),
+        // An unwritable --out is an output failure (exit 1) since issue 13:
+        // tests/outputs.rs.
     ];
     for (args, needle) in cases {
         let mut a = vec!["render", "cornell"];

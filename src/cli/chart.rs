@@ -2,10 +2,11 @@
 //! estimators and for the samplers, as an SVG with its CSV and JSON.
 
 use super::output::{emit, json};
+use mcvar::Result;
 use mcvar::experiment::Progress;
 use mcvar::experiment::speed_accuracy::run_speed_accuracy;
+use mcvar::io::output::{DirLock, create_dir, sweep_temps};
 use mcvar::plot::{write_csv, write_svg};
-use mcvar::{Error, Result};
 use std::path::PathBuf;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -46,10 +47,11 @@ pub struct Args {
 pub fn run(a: Args) -> Result<()> {
     let Which::SpeedAccuracy = a.which;
     let dir = a.out_dir.unwrap_or_else(|| PathBuf::from("out/chart"));
-    std::fs::create_dir_all(&dir).map_err(|e| Error::Output {
-        path: dir.display().to_string(),
-        message: e.to_string(),
-    })?;
+    create_dir(&dir)?;
+    // One run at a time on a folder (a second one waits); then no leftover
+    // temporaries of killed runs.
+    let _lock = DirLock::acquire(&dir, |note| eprintln!("mcvar: {note}"))?;
+    sweep_temps(&dir);
     let progress = Progress::new(!a.quiet);
     let chart = run_speed_accuracy(a.quick, &progress)?;
     let charts = chart.charts();

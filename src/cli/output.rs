@@ -1,16 +1,25 @@
 //! Writing results to a file or to stdout.
 
+use mcvar::io::output::{sweep_temps, write_file};
 use mcvar::{Error, Result};
 use std::io::Write;
 use std::path::Path;
 
-/// Writes `text` to `out`, or to stdout when `out` is None.
+/// Writes `text` to `out` whole (a temporary renamed into place, or a device
+/// written in place: [`mcvar::io::output`]), or to stdout when `out` is None.
 pub fn emit(out: Option<&Path>, text: &str) -> Result<()> {
     match out {
-        Some(path) => std::fs::write(path, text).map_err(|e| Error::Output {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        }),
+        Some(path) => {
+            // Leftover temporaries of killed runs go first (a short scan).
+            if let Some(parent) = path.parent() {
+                sweep_temps(if parent.as_os_str().is_empty() {
+                    Path::new(".")
+                } else {
+                    parent
+                });
+            }
+            write_file(path, text)
+        }
         None => {
             let mut stdout = std::io::stdout().lock();
             stdout

@@ -1,9 +1,9 @@
 //! `mcvar render cornell`: an ambient-occlusion image of the Cornell box
 //! (§8, Fig. 6(f)) as a PNG, with its MSE against the jittered reference.
 
-use super::own;
 use clap::ValueEnum;
-use mcvar::scene::png::write_png;
+use mcvar::io::output::{OutputFile, sweep_temps};
+use mcvar::scene::png::encode_png;
 use mcvar::scene::reference::reference;
 use mcvar::scene::{AoMode, CornellRecipe, image_mse, render_cornell};
 use mcvar::{Error, Param, Result};
@@ -113,22 +113,22 @@ pub fn run(a: Args) -> Result<()> {
         // Fail on a bad sampler or N before the (slow) reference.
         mcvar::scene::render::mode_sampler(&a.sampler, mode, n)?;
     }
-    // Open the output first, so an unwritable path is bad input, not lost work.
+    // Create the output's temporary first, so that an unwritable path
+    // (a missing, read-only or non-directory folder) fails (exit 1) before
+    // the slow reference; the PNG is renamed into place once it is whole.
     let out_name = a.out.display().to_string();
-    let file = std::fs::File::create(&a.out).map_err(|e| {
-        Error::param(
-            own("--out"),
-            &out_name,
-            format!("a PNG file that can be created ({e})"),
-        )
-    })?;
+    if let Some(dir) = a.out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        sweep_temps(dir);
+    }
+    let mut file = OutputFile::create(&a.out)?;
     let start = Instant::now();
     let reference_img = reference(&recipe)?;
     let reference_seconds = start.elapsed().as_secs_f64();
     let (w, h) = (recipe.width, recipe.height);
     match n {
         None => {
-            write_png(&reference_img, std::io::BufWriter::new(file), &out_name)?;
+            file.write_bytes(&encode_png(&reference_img)?)?;
+            file.commit()?;
             println!(
                 "cornell reference {w}x{h}, {} jittered rays per pixel: {reference_seconds:.2} s (cached after the first run); wrote {out_name}",
                 recipe.reference_rays
@@ -139,7 +139,8 @@ pub fn run(a: Args) -> Result<()> {
             let img = render_cornell(&a.sampler, mode, n, &recipe)?;
             let seconds = start.elapsed().as_secs_f64();
             let (mse, se) = image_mse(&img, &reference_img)?;
-            write_png(&img, std::io::BufWriter::new(file), &out_name)?;
+            file.write_bytes(&encode_png(&img)?)?;
+            file.commit()?;
             println!(
                 "cornell {} {} N={n} {w}x{h}: MSE {mse:.4e} ± {se:.1e} against the reference ({} rays per pixel, {reference_seconds:.2} s); render {seconds:.2} s; wrote {out_name}",
                 a.sampler,

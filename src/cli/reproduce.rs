@@ -2,6 +2,7 @@
 
 use super::output::{emit, json};
 use super::own;
+use mcvar::experiment::Progress;
 use mcvar::experiment::cells::CellStore;
 use mcvar::experiment::cornell::{
     CornellStudy, cornell_table, full_cornell, quick_cornell, run_cornell,
@@ -9,13 +10,12 @@ use mcvar::experiment::cornell::{
 use mcvar::experiment::paper_figures::{Figure, write_figures};
 use mcvar::experiment::report::{figures_json, findings_text, report_markdown};
 use mcvar::experiment::reproduce::{
-    append_csv, full_recipe, full_sphere_recipe, quick_recipe, quick_sphere_recipe,
-    run_spherical_of, run_torus_of, table,
+    full_recipe, full_sphere_recipe, quick_recipe, quick_sphere_recipe, results_csv,
+    run_spherical_of, run_torus_of, studies_jsonl, table,
 };
-use mcvar::experiment::{Progress, Study};
+use mcvar::io::output::{DirLock, create_dir, output_error, sweep_temps, write_file};
 use mcvar::scene::{AoMode, CornellRecipe, png::write_png, reference, render_cornell};
 use mcvar::{Error, Result};
-use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 /// Run the convergence study of every sampler on every integrand
@@ -51,12 +51,15 @@ use std::path::{Path, PathBuf};
 ///
 /// It prints the table and writes summary.json, results.csv, studies.jsonl and
 /// table.txt under out/reproduce-quick/ (out/reproduce-full/, or --out-dir
-/// DIR); the CSV and JSONL lines are appended as each study finishes. Every
-/// finished (sampler, integrand, N) cell is also kept in DIR/cells/, so an
+/// DIR), each file whole (written to a temporary and renamed into place).
+/// Every finished (sampler, integrand, N) cell is kept in DIR/cells/, so an
 /// interrupted run, started again with the same folder, resumes where it
 /// stopped and ends with the same numbers, bit for bit (the Cornell box's MSE
 /// rows are kept the same way); --fresh recomputes every cell. --only runs the
-/// named samplers only. The table's columns and markers (*, !, fp-limit) and
+/// named samplers only. A run locks DIR (DIR/.mcvar.lock): a second run on
+/// the same folder says so on stderr, waits, then reuses the cells. Each
+/// cell holds a checksum; a damaged cell is recomputed, with a note on
+/// stderr. The table's columns and markers (*, !, fp-limit) and
 /// the JSON files' fields: paper/reference.md.
 ///
 /// Examples:
@@ -89,27 +92,7 @@ pub struct Args {
 }
 
 fn out_err(path: &Path, e: std::io::Error) -> Error {
-    Error::Output {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    }
-}
-
-/// Appends one study to the CSV and the JSON-lines file, at once, so that an
-/// interrupted run keeps every finished study.
-fn save(csv: &Path, jsonl: &Path, s: &Study) -> Result<()> {
-    append_csv(csv, s)?;
-    let mut f = std::fs::OpenOptions::new()
-        .create(true)
-        .append(true)
-        .open(jsonl)
-        .map_err(|e| out_err(jsonl, e))?;
-    writeln!(
-        f,
-        "{}",
-        serde_json::to_string(s).expect("studies serialize")
-    )
-    .map_err(|e| out_err(jsonl, e))
+    output_error(path, e)
 }
 
 /// PNGs of the reference and of every sampler's image at the recipe's third
@@ -122,11 +105,10 @@ fn write_cornell_images(
     progress: &Progress,
 ) -> Result<()> {
     let out = dir.join("cornell");
-    std::fs::create_dir_all(&out).map_err(|e| out_err(&out, e))?;
+    create_dir(&out)?;
+    sweep_temps(&out);
     let png = |name: String, img: &mcvar::scene::AoImage| -> Result<()> {
-        let path = out.join(name);
-        let f = std::fs::File::create(&path).map_err(|e| out_err(&path, e))?;
-        write_png(img, std::io::BufWriter::new(f), &path.display().to_string())
+        write_png(img, &out.join(name))
     };
     png("reference.png".into(), reference(recipe)?.as_ref())?;
     let n = ns[ns.len().min(3) - 1];
@@ -168,9 +150,15 @@ pub fn run(a: Args) -> Result<()> {
         "out/reproduce-full"
     };
     let dir = a.out_dir.unwrap_or_else(|| PathBuf::from(default_dir));
-    std::fs::create_dir_all(&dir).map_err(|e| out_err(&dir, e))?;
+    create_dir(&dir)?;
+    // One run at a time on a folder: a second one waits here, then reuses
+    // the first one's cells.
+    let _lock = DirLock::acquire(&dir, |note| eprintln!("mcvar: {note}"))?;
+    sweep_temps(&dir);
     let csv = dir.join("results.csv");
     let jsonl = dir.join("studies.jsonl");
+    // Written whole at the end (from the studies), never appended; the
+    // cells keep finished work for a resumed run.
     for p in [&csv, &jsonl] {
         if p.exists() {
             std::fs::remove_file(p).map_err(|e| out_err(p, e))?;
@@ -182,16 +170,19 @@ pub fn run(a: Args) -> Result<()> {
     if a.fresh && cells.exists() {
         std::fs::remove_dir_all(&cells).map_err(|e| out_err(&cells, e))?;
     }
+    sweep_temps(&cells);
     recipe.cells = Some(CellStore::new(&cells));
     sphere_recipe.cells = Some(CellStore::new(&cells));
     let progress = Progress::new(!a.quiet);
     let keep = |name: &str| a.only.is_empty() || a.only.iter().any(|o| o == name);
     let mut studies = Vec::new();
     if a.which != Figure::CornellAo {
-        studies = run_torus_of(&keep, &recipe, &progress, |s| save(&csv, &jsonl, s))?;
-        studies.extend(run_spherical_of(&keep, &sphere_recipe, &progress, |s| {
-            save(&csv, &jsonl, s)
+        studies = run_torus_of(&keep, &recipe, &progress, |_| Ok(()))?;
+        studies.extend(run_spherical_of(&keep, &sphere_recipe, &progress, |_| {
+            Ok(())
         })?);
+        write_file(&csv, results_csv(&studies))?;
+        write_file(&jsonl, studies_jsonl(&studies))?;
     }
     let (cornell_recipe, cornell_n) = if a.quick {
         quick_cornell()

@@ -321,14 +321,10 @@ pub fn write_figures(
             "fig2",
             &crate::experiment::figures::theory_charts(&curves),
         )?;
-        std::fs::write(
+        crate::io::output::write_file(
             dir.join("fig2.json"),
             serde_json::to_string_pretty(&curves).expect("curves serialize"),
-        )
-        .map_err(|e| crate::Error::Output {
-            path: dir.join("fig2.json").display().to_string(),
-            message: e.to_string(),
-        })?;
+        )?;
     }
     if which.includes(Figure::Fig4) {
         for d in fig4() {

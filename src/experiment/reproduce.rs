@@ -2,15 +2,13 @@
 
 use super::study::run_sphere_study;
 use super::{PredictMode, Progress, Recipe, Schedule, Study, run_study};
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::integrand::TORUS_INTEGRANDS;
 use crate::integrand::sphere::SPHERE_INTEGRANDS;
 use crate::sampler::sphere::{REGISTRY as SPHERE_SAMPLERS, SphereDomain};
 use crate::sampler::torus::REGISTRY as TORUS_SAMPLERS;
 use crate::theory::Rate;
 use std::fmt::Write as _;
-use std::io::Write as _;
-use std::path::Path;
 
 /// The quick recipe: N = 16..4096 in powers of 4, 1000 trials, seed 2015;
 /// closed-form spectra where there are, measured ones (100 realizations, K = 64) otherwise.
@@ -270,46 +268,49 @@ pub fn golden_summary(recipe: &Recipe, studies: &[Study]) -> String {
     out
 }
 
-/// Appends one study's rows to the CSV file (header first when the file is new).
-pub fn append_csv(path: &Path, study: &Study) -> Result<()> {
-    let new = !path.exists();
-    let mut file = std::fs::OpenOptions::new()
-        .create(true)
-        .append(true)
-        .open(path)
-        .map_err(|e| Error::Output {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })?;
+/// The header of results.csv.
+const CSV_HEADER: &str = "domain,sampler,integrand,n,trials,mean,bias,bias_se,variance,variance_se,resolution_limited,predicted_variance,truncation_bound,ratio,z\n";
+
+/// results.csv: the header, then every row of every study, in order
+/// (paper/reference.md documents the columns). Written whole at the end of
+/// a run, never appended, so that no run (interrupted or concurrent) can
+/// leave a row twice.
+pub fn results_csv(studies: &[Study]) -> String {
+    let mut text = String::from(CSV_HEADER);
+    for study in studies {
+        for r in &study.rows {
+            let m = &r.measured;
+            let opt = |x: Option<f64>| x.map_or(String::new(), |v| format!("{v:e}"));
+            let _ = writeln!(
+                text,
+                "{},{},{},{},{},{:e},{:e},{:e},{:e},{:e},{},{},{},{},{}",
+                study.domain,
+                study.sampler,
+                study.integrand.replace(',', ";"),
+                m.n,
+                m.trials,
+                m.mean,
+                m.bias,
+                m.bias_se,
+                m.variance,
+                m.variance_se,
+                m.resolution_limited,
+                opt(r.predicted_variance),
+                opt(r.prediction.as_ref().map(|p| p.truncation_bound)),
+                opt(r.ratio),
+                opt(r.z)
+            );
+        }
+    }
+    text
+}
+
+/// studies.jsonl: one study per line, as JSON, in order.
+pub fn studies_jsonl(studies: &[Study]) -> String {
     let mut text = String::new();
-    if new {
-        text.push_str("domain,sampler,integrand,n,trials,mean,bias,bias_se,variance,variance_se,resolution_limited,predicted_variance,truncation_bound,ratio,z\n");
+    for s in studies {
+        text.push_str(&serde_json::to_string(s).expect("studies serialize"));
+        text.push('\n');
     }
-    for r in &study.rows {
-        let m = &r.measured;
-        let opt = |x: Option<f64>| x.map_or(String::new(), |v| format!("{v:e}"));
-        let _ = writeln!(
-            text,
-            "{},{},{},{},{},{:e},{:e},{:e},{:e},{:e},{},{},{},{},{}",
-            study.domain,
-            study.sampler,
-            study.integrand.replace(',', ";"),
-            m.n,
-            m.trials,
-            m.mean,
-            m.bias,
-            m.bias_se,
-            m.variance,
-            m.variance_se,
-            m.resolution_limited,
-            opt(r.predicted_variance),
-            opt(r.prediction.as_ref().map(|p| p.truncation_bound)),
-            opt(r.ratio),
-            opt(r.z)
-        );
-    }
-    file.write_all(text.as_bytes()).map_err(|e| Error::Output {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    })
+    text
 }

@@ -1,7 +1,9 @@
 //! Input files: high-dynamic-range images (Radiance .hdr and OpenEXR) for the
-//! `image` and `envmap` integrands (issue 7).
+//! `image` and `envmap` integrands (issue 7); output files: [`output`], the
+//! one checked way every result is written (issue 13).
 
 pub mod hdr;
+pub mod output;
 
 pub use hdr::{BUILTIN, BUILTIN_NAME, HdrImage, decode, load_image};
 

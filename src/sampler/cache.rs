@@ -57,6 +57,7 @@ pub struct RealizationCache {
     map: Mutex<Entries>,
     max_values: usize,
     dir: Option<PathBuf>,
+    swept: std::sync::atomic::AtomicBool,
 }
 
 /// The process-wide cache the slow samplers share: at most 2^25 coordinates
@@ -95,6 +96,7 @@ impl RealizationCache {
             map: Mutex::new((HashMap::new(), 0)),
             max_values,
             dir,
+            swept: std::sync::atomic::AtomicBool::new(false),
         }
     }
 
@@ -197,15 +199,16 @@ impl RealizationCache {
         }
         let sum = fnv1a64(&bytes);
         bytes.extend_from_slice(&sum.to_le_bytes());
-        let tmp = path.with_extension(format!("tmp{}", std::process::id()));
-        let ok = path
-            .parent()
-            .is_some_and(|d| std::fs::create_dir_all(d).is_ok())
-            && std::fs::write(&tmp, &bytes).is_ok()
-            && std::fs::rename(&tmp, &path).is_ok();
-        if !ok {
-            let _ = std::fs::remove_file(&tmp);
+        // Whole or not at all, and no temporary left whatever fails
+        // (crate::io::output); those of killed runs go on the first write.
+        let Some(dir) = path.parent() else { return };
+        if std::fs::create_dir_all(dir).is_err() {
+            return;
         }
+        if !self.swept.swap(true, std::sync::atomic::Ordering::Relaxed) {
+            crate::io::output::sweep_temps(dir);
+        }
+        let _ = crate::io::output::write_file(&path, &bytes);
     }
 }
 

@@ -5,7 +5,7 @@ use super::render::AoImage;
 use crate::error::{Error, Result};
 use image::ImageEncoder;
 use image::codecs::png::PngEncoder;
-use std::io::Write;
+use std::path::Path;
 
 /// The sRGB encoding of a linear value, clamped to [0, 1]:
 /// 12.92·c for c ≤ 0.0031308, else 1.055·c^(1/2.4) − 0.055.
@@ -23,18 +23,28 @@ pub fn gray8(c: f64) -> u8 {
     (255.0 * srgb_encode(c)).round() as u8
 }
 
-/// Writes `img` as a PNG to `out`; `path` names it in errors.
-pub fn write_png(img: &AoImage, out: impl Write, path: &str) -> Result<()> {
+/// `img` as the bytes of a PNG file, encoded in memory (so that writing
+/// it is one checked [`crate::io::output`] write).
+pub fn encode_png(img: &AoImage) -> Result<Vec<u8>> {
     let bytes: Vec<u8> = img.values.iter().map(|v| v.map_or(0, gray8)).collect();
-    PngEncoder::new(out)
+    let mut png = Vec::new();
+    PngEncoder::new(&mut png)
         .write_image(
             &bytes,
             img.width as u32,
             img.height as u32,
             image::ExtendedColorType::L8,
         )
-        .map_err(|e| Error::Output {
-            path: path.to_string(),
-            message: e.to_string(),
-        })
+        .map_err(|e| Error::InvalidParameter {
+            param: crate::Param::ImageSize,
+            value: format!("{}x{}", img.width, img.height),
+            allowed: format!("an image PNG can encode ({e})"),
+        })?;
+    Ok(png)
+}
+
+/// Writes `img` as a PNG file at `path`, whole or not at all (see
+/// [`crate::io::output`]): a failure is an [`Error::Output`] naming it.
+pub fn write_png(img: &AoImage, path: &Path) -> Result<()> {
+    crate::io::output::write_file(path, encode_png(img)?)
 }

@@ -11,7 +11,7 @@
 //! [`REFERENCE_VERSION`]. The file holds the key itself (a hash collision is
 //! a miss), the values as little-endian f64 (NaN for a missed pixel) and an
 //! FNV-1a checksum: a short, corrupt or foreign file is a miss and is
-//! rewritten. Files are written to a temporary name and renamed.
+//! rewritten. Files are written whole through [`crate::io::output`].
 
 use super::ao::{ao_jittered, visible};
 use super::cornell::cornell_scene;
@@ -154,14 +154,17 @@ fn read(path: &std::path::Path, k: &str, recipe: &CornellRecipe) -> Option<AoIma
     })
 }
 
-/// Best effort: a cache that cannot be written costs time only.
+/// Best effort: a cache that cannot be written costs time only, and leaves
+/// no temporary (see [`crate::io::output`]); the temporaries of killed runs
+/// are swept on the first write of a process.
 fn write(path: &std::path::Path, k: &str, img: &AoImage) {
+    static SWEPT: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
     let Some(dir) = path.parent() else { return };
     if std::fs::create_dir_all(dir).is_err() {
         return;
     }
-    let tmp = path.with_extension(format!("tmp{}", std::process::id()));
-    if std::fs::write(&tmp, encode(k, img)).is_ok() && std::fs::rename(&tmp, path).is_err() {
-        let _ = std::fs::remove_file(&tmp);
+    if !SWEPT.swap(true, std::sync::atomic::Ordering::Relaxed) {
+        crate::io::output::sweep_temps(dir);
     }
+    let _ = crate::io::output::write_file(path, encode(k, img));
 }
