@@ -7,22 +7,26 @@
 use mcvar::domain::PointSet;
 use mcvar::domain::torus::wrap;
 use mcvar::{Error, Result};
-use std::fmt::Write as _;
+use std::io::Write;
 use std::path::Path;
 
-/// Formats realizations in the txt format (shortest round-trip decimals).
-pub fn write_txt(sets: &[PointSet]) -> String {
-    let mut out = String::new();
-    for (i, set) in sets.iter().enumerate() {
-        if i > 0 {
-            out.push_str("#\n");
-        }
-        for p in set.points() {
-            let line: Vec<String> = p.iter().map(|x| format!("{x}")).collect();
-            let _ = writeln!(out, "{}", line.join(" "));
-        }
+/// Writes one realization in the txt format (shortest round-trip decimals),
+/// after a `#` line unless it is the `first`: realizations can be written
+/// as they are drawn, none kept.
+pub fn write_txt_set(out: &mut dyn Write, set: &PointSet, first: bool) -> std::io::Result<()> {
+    if !first {
+        out.write_all(b"#\n")?;
     }
-    out
+    for p in set.points() {
+        for (k, x) in p.iter().enumerate() {
+            if k > 0 {
+                out.write_all(b" ")?;
+            }
+            write!(out, "{x}")?;
+        }
+        out.write_all(b"\n")?;
+    }
+    Ok(())
 }
 
 /// Reads realizations from a txt file; all must have the same dimension and N.

@@ -1,18 +1,19 @@
 //! `mcvar sample`.
 
 use super::Domain;
-use super::output::{emit, json};
 use super::own;
-use super::pointio::write_txt;
+use super::pointio::write_txt_set;
 use clap::ValueEnum;
 use mcvar::domain::PointSet;
 use mcvar::experiment::study::build_sampler;
+use mcvar::io::output::{OutputFile, output_error, sweep_temps};
 use mcvar::rng::{Stream, stream};
 use mcvar::sampler::TorusSampler;
 use mcvar::sampler::sphere::{SphereDomain, SphereSampler, sphere_sampler};
 use mcvar::{Error, Param, Result};
-use serde_json::json;
-use std::path::PathBuf;
+use std::cell::RefCell;
+use std::io::Write;
+use std::path::{Path, PathBuf};
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
 pub enum Format {
@@ -123,21 +124,124 @@ pub fn run(a: Args) -> Result<()> {
         ));
     }
     let tag = sampler.stream_tag();
-    let sets = (0..a.realizations)
-        .map(|r| sampler.sample(a.n, &mut stream(a.seed, &tag, a.n as u64, r as u64)))
-        .collect::<Result<Vec<_>>>()?;
-    let text = match a.format {
-        Format::Txt => write_txt(&sets),
-        Format::Json => json(&json!({
-            "domain": format!("{:?}", a.domain).to_lowercase(),
-            "sampler": sampler.spec(),
-            "n": a.n,
-            "dim": sets[0].dim,
-            "seed": a.seed,
-            "realizations": sets.iter().map(|s| s.points().map(|p| p.to_vec()).collect::<Vec<_>>()).collect::<Vec<_>>(),
-        })),
+    let draw = |r: usize| sampler.sample(a.n, &mut stream(a.seed, &tag, a.n as u64, r as u64));
+    // The first realization before the output is opened: a sampler that
+    // fails at this N fails before any file is made.
+    let first = draw(0)?;
+    let doc = Points {
+        first: RefCell::new(Some(first)),
+        m: a.realizations,
+        draw: &draw,
+        failed: RefCell::new(None),
     };
-    emit(a.out.as_deref(), &text)
+    let domain = format!("{:?}", a.domain).to_lowercase();
+    let spec = sampler.spec();
+    // Each realization is written as it is drawn: the output is never held
+    // in memory whole (issue 13).
+    let write = |out: &mut dyn Write| -> std::io::Result<()> {
+        match a.format {
+            Format::Txt => doc.write_txt(out),
+            Format::Json => {
+                // The same bytes as serde_json::to_string_pretty of the
+                // json! object this replaced: its keys sorted, so declared
+                // here in that order.
+                #[derive(serde::Serialize)]
+                struct Doc<'a, 'b> {
+                    dim: usize,
+                    domain: &'a str,
+                    n: usize,
+                    realizations: &'a Points<'b>,
+                    sampler: &'a str,
+                    seed: u64,
+                }
+                let dim = doc.first.borrow().as_ref().map_or(0, |s| s.dim);
+                let json = Doc {
+                    dim,
+                    domain: &domain,
+                    n: a.n,
+                    realizations: &doc,
+                    sampler: &spec,
+                    seed: a.seed,
+                };
+                serde_json::to_writer_pretty(&mut *out, &json)?;
+                out.write_all(b"\n")
+            }
+        }
+    };
+    let result = match a.out.as_deref() {
+        Some(path) => {
+            if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+                sweep_temps(dir);
+            }
+            let mut file = OutputFile::create(path)?;
+            match write(&mut file) {
+                Ok(()) => file.commit(),
+                Err(e) => Err(file.error(e)),
+            }
+        }
+        None => {
+            let mut stdout = std::io::BufWriter::new(std::io::stdout().lock());
+            write(&mut stdout)
+                .and_then(|_| stdout.flush())
+                .map_err(|e| output_error(Path::new("stdout"), e))
+        }
+    };
+    // A sampler's failure mid-way is reported as itself, not as the write
+    // it interrupted (the unfinished file has been removed).
+    match doc.failed.into_inner() {
+        Some(e) => Err(e),
+        None => result,
+    }
+}
+
+/// The realizations of a `sample` run, drawn one at a time as they are
+/// written (txt, or as the JSON array `realizations`).
+struct Points<'a> {
+    /// Realization 0, drawn before the output was opened.
+    first: RefCell<Option<PointSet>>,
+    m: usize,
+    draw: &'a dyn Fn(usize) -> Result<PointSet>,
+    /// The sampler's error, when one stopped the writing.
+    failed: RefCell<Option<Error>>,
+}
+
+impl Points<'_> {
+    /// Realization `r`; a failure is kept in `failed` and becomes an I/O error.
+    fn get(&self, r: usize) -> std::io::Result<PointSet> {
+        let set = match self.first.borrow_mut().take() {
+            Some(set) if r == 0 => Ok(set),
+            _ => (self.draw)(r),
+        };
+        set.map_err(|e| {
+            let message = e.to_string();
+            *self.failed.borrow_mut() = Some(e);
+            std::io::Error::other(message)
+        })
+    }
+
+    /// The txt format (see `pointio`), one realization at a time.
+    fn write_txt(&self, out: &mut dyn Write) -> std::io::Result<()> {
+        for r in 0..self.m {
+            write_txt_set(out, &self.get(r)?, r == 0)?;
+        }
+        Ok(())
+    }
+}
+
+impl serde::Serialize for Points<'_> {
+    fn serialize<S: serde::Serializer>(
+        &self,
+        serializer: S,
+    ) -> std::result::Result<S::Ok, S::Error> {
+        use serde::ser::{Error as _, SerializeSeq};
+        let mut seq = serializer.serialize_seq(Some(self.m))?;
+        for r in 0..self.m {
+            let set = self.get(r).map_err(S::Error::custom)?;
+            let points: Vec<&[f64]> = set.points().collect();
+            seq.serialize_element(&points)?;
+        }
+        seq.end()
+    }
 }
 
 /// What `sample` needs of a sampler, on any domain.
