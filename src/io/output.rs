@@ -101,17 +101,21 @@ impl OutputFile {
             }
             _ => given.to_path_buf(),
         };
-        let in_place = match std::fs::metadata(&target) {
-            Ok(m) if m.is_dir() => {
-                return Err(output_error(given, "is a directory"));
-            }
-            Ok(m) => !m.is_file(),
-            Err(_) => false,
-        };
-        if in_place {
+        let meta = std::fs::metadata(&target);
+        if meta.as_ref().is_ok_and(|m| m.is_dir()) {
+            return Err(output_error(given, "is a directory"));
+        }
+        // /dev/stdout, /dev/fd/N, /proc/self/fd/N name an open file of
+        // this process (perhaps the shell's `> file`): written in place too.
+        let special = [given, target.as_path()]
+            .iter()
+            .any(|p| p.starts_with("/dev") || p.starts_with("/proc"));
+        let regular = meta.as_ref().is_ok_and(|m| m.is_file());
+        if meta.is_ok() && (!regular || special) {
             let file = std::fs::OpenOptions::new()
                 .write(true)
-                .open(&target)
+                .truncate(regular)
+                .open(given)
                 .map_err(|e| output_error(given, e))?;
             return Ok(OutputFile {
                 target: given.to_path_buf(),
@@ -319,9 +323,10 @@ impl DirLock {
     }
 
     /// Locks `dir` (which must exist). When another process holds the
-    /// lock, `waiting` is called once with a one-line note (the lock file
-    /// and the holder's PID) and the call blocks until the lock is free.
-    pub fn acquire(dir: &Path, waiting: impl FnOnce(&str)) -> Result<DirLock> {
+    /// lock, `note` is called once with a one-line note (the lock file
+    /// and the holder's PID) and the call blocks until the lock is free. On
+    /// a file system that has no locks, `note` says so and the call returns.
+    pub fn acquire(dir: &Path, note: impl FnOnce(&str)) -> Result<DirLock> {
         let path = Self::path_in(dir);
         let mut file = std::fs::OpenOptions::new()
             .read(true)
@@ -348,11 +353,19 @@ impl DirLock {
                     Ok(pid) => format!("pid {pid}"),
                     Err(_) => "another process".to_string(),
                 };
-                waiting(&format!(
+                note(&format!(
                     "{} is locked by another run on this folder ({holder}); waiting for it to finish",
                     path.display()
                 ));
                 file.lock().map_err(|e| output_error(&path, e))?;
+            }
+            Err(std::fs::TryLockError::Error(e)) if e.kind() == io::ErrorKind::Unsupported => {
+                // A file system without locks: run, but say that nothing
+                // keeps a second run out.
+                note(&format!(
+                    "{} cannot be locked ({e}); another run on this folder would not be kept out",
+                    path.display()
+                ));
             }
             Err(std::fs::TryLockError::Error(e)) => return Err(output_error(&path, e)),
         }
@@ -524,6 +537,30 @@ mod tests {
         assert!(!Path::new("/dev/full").metadata().unwrap().is_file());
         write_file("/dev/null", b"fine").unwrap();
         assert!(!Path::new("/dev/null").metadata().unwrap().is_file());
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn an_open_file_named_through_proc_is_written_in_place() {
+        use std::os::fd::AsRawFd;
+        use std::os::unix::fs::MetadataExt;
+        // `--out /dev/stdout` with stdout redirected to a file: the open
+        // file itself is written (truncated), not replaced by a rename.
+        let d = tempdir("proc");
+        let p = d.join("redirected.txt");
+        std::fs::write(&p, "old contents, longer").unwrap();
+        let ino = p.metadata().unwrap().ino();
+        let open = File::options().write(true).open(&p).unwrap();
+        let via = format!("/proc/self/fd/{}", open.as_raw_fd());
+        if !Path::new(&via).exists() {
+            return;
+        }
+        write_file(&via, b"new").unwrap();
+        assert_eq!(std::fs::read_to_string(&p).unwrap(), "new");
+        assert_eq!(p.metadata().unwrap().ino(), ino, "renamed over");
+        assert_eq!(names(&d), ["redirected.txt"]);
+        drop(open);
+        std::fs::remove_dir_all(&d).unwrap();
     }
 
     #[test]
