@@ -310,6 +310,102 @@ fn variance_json_has_the_documented_fields() {
     assert!(v["slope"]["value"].is_number());
     assert_eq!(v["recipe"]["trials"], 200);
     assert_eq!(v["recipe"]["seed"], 2015);
+    // Half the disk's area πr²/2 times N·trials points (issue 13).
+    let hits = std::f64::consts::PI * 0.09 / 2.0 * 16.0 * 200.0;
+    assert!((rows[0]["rare_hits"].as_f64().unwrap() - hits).abs() < 1e-9 * hits);
+}
+
+/// Issue 13: a narrow Gaussian, a small disk or a small cap concentrates
+/// ∫F² as the HDR map's sun does, and gets the same `rare` flag and note.
+/// The defect command: half of ∫F² of gaussian:sigma=1e-3 sits in the disk
+/// of radius σ√(ln 2), measure πσ² ln 2 = 2.18e-6, so 16 × 1000 points
+/// expect 0.035 of them there (it printed ratio 2.9e10 unflagged). The
+/// small disk (r = 1e-3: πr²/2 × 16 × 100 = 0.0025) and cap (θ0 = 0.5°:
+/// (1 − cos θ0)/4 × 12 × 100 = 0.011) likewise; the default Gaussian
+/// (0.149 × 16 × 100 = 239 hits) is not flagged.
+#[test]
+fn concentrated_analytic_integrands_are_flagged_rare() {
+    let run = |args: &[&str]| {
+        let out = mcvar(args);
+        let err = String::from_utf8_lossy(&out.stderr).to_string();
+        assert!(out.status.success(), "{args:?}: {err}");
+        String::from_utf8(out.stdout).unwrap()
+    };
+    let defect = [
+        "variance",
+        "--sampler",
+        "white",
+        "--integrand",
+        "gaussian:sigma=1e-3",
+        "--n",
+        "16",
+        "--trials",
+        "1000",
+        "--quiet",
+    ];
+    let text = run(&defect);
+    let row = text
+        .lines()
+        .find(|l| l.trim_start().starts_with("16 "))
+        .unwrap_or_else(|| panic!("no row for N = 16 in\n{text}"));
+    assert!(row.contains(" rare "), "{row}");
+    assert!(
+        text.contains("# rare: half of ∫F² sits on a tiny part of the domain, and the trials expect only 0.03 points in it at N = 16"),
+        "{text}"
+    );
+    let mut json = defect.to_vec();
+    json.extend(["--format", "json"]);
+    let v: serde_json::Value = serde_json::from_str(&run(&json)).unwrap();
+    let hits = std::f64::consts::PI * std::f64::consts::LN_2 * 1e-6 * 16.0 * 1000.0;
+    let got = v["rows"][0]["rare_hits"].as_f64().unwrap();
+    assert!((got - hits).abs() < 1e-12 * hits, "{got} vs {hits}");
+    for args in [
+        &[
+            "variance",
+            "--sampler",
+            "jittered",
+            "--integrand",
+            "disk:r=0.001",
+            "--n",
+            "16",
+            "--trials",
+            "100",
+            "--quiet",
+        ][..],
+        &[
+            "variance",
+            "--domain",
+            "sphere",
+            "--sampler",
+            "white",
+            "--integrand",
+            "cap:theta=0.5",
+            "--n",
+            "12",
+            "--trials",
+            "100",
+            "--quiet",
+        ][..],
+    ] {
+        let text = run(args);
+        assert!(
+            text.contains(" rare ") && text.contains("# rare:"),
+            "{args:?}:\n{text}"
+        );
+    }
+    let text = run(&[
+        "variance",
+        "--sampler",
+        "white",
+        "--integrand",
+        "gaussian",
+        "--n",
+        "16",
+        "--trials",
+        "100",
+        "--quiet",
+    ]);
+    assert!(!text.contains("rare"), "{text}");
 }
 
 #[test]

@@ -259,3 +259,130 @@ fn every_torus_integrand_matches_quadrature_and_parseval() {
         );
     }
 }
+
+/// The smallest set holding half of Σ e·w over pieces (e = F², w = measure),
+/// by sorting, independently of the library: largest e first, and either
+/// the crossing piece's fraction (`whole_ties` false: a plateau is split,
+/// the exact bathtub set of a continuous F) or every piece tied with it
+/// (`whole_ties` true: whole pixels, the rule for tabulated integrands).
+pub fn half_energy_by_sorting(mut pieces: Vec<(f64, f64)>, whole_ties: bool) -> f64 {
+    let total: f64 = pieces.iter().map(|(e, w)| e * w).sum();
+    pieces.sort_by(|a, b| b.0.total_cmp(&a.0));
+    let (mut held, mut measure) = (0.0, 0.0);
+    let mut i = 0;
+    while i < pieces.len() {
+        let (e, w) = pieces[i];
+        if held + e * w >= 0.5 * total {
+            if !whole_ties {
+                return measure + (0.5 * total - held) / e;
+            }
+            while i < pieces.len() && pieces[i].0 == e {
+                measure += pieces[i].1;
+                i += 1;
+            }
+            return measure;
+        }
+        held += e * w;
+        measure += w;
+        i += 1;
+    }
+    measure
+}
+
+/// Every torus integrand reports where half of ∫F² sits (issue 13): the
+/// registry's defaults and a few more (a wrapped disk, a narrow Gaussian
+/// under the closed form, wider ones computed by quadrature), each against
+/// the sorted midpoint values of a 1024 × 1024 grid (aligned with the
+/// 1024 × 512 map's pixels, so exact for it; for the smooth and indicator
+/// integrands the grid's error is that of counting cells across the set's
+/// edge: about 5e-5 of the measure for the disks (Gauss's circle problem),
+/// 1e-6 for the Gaussians, so 2e-4 leaves room, while a forgotten
+/// periodization (10% at σ = 0.25), a wrong power of σ or r, or a fraction
+/// of the wrong domain are off by far more). The measure lies in (0, 1] (the
+/// torus) and the share in [½, 1].
+#[test]
+fn every_torus_integrand_has_its_half_energy_set() {
+    use mcvar::integrand::TORUS_INTEGRANDS;
+    let m = 1024usize;
+    let mut specs: Vec<String> = TORUS_INTEGRANDS
+        .iter()
+        .map(|d| d.name.to_string())
+        .collect();
+    specs.extend(
+        [
+            "disk:r=0.4,cx=0.05,cy=0.9",
+            "disk:r=0.5",
+            "gaussian:sigma=0.05,cx=0.2,cy=0.97",
+            "gaussian:sigma=0.12",
+            "gaussian:sigma=0.5",
+        ]
+        .map(String::from),
+    );
+    for spec in &specs {
+        let f = torus_integrand(spec).unwrap();
+        let c = f
+            .concentration()
+            .unwrap_or_else(|| panic!("{spec}: no concentration"));
+        assert!(
+            c.measure > 0.0 && c.measure <= 1.0 && (0.5..=1.0).contains(&c.share),
+            "{spec}: {c:?}"
+        );
+        let w = 1.0 / (m * m) as f64;
+        let mut pieces = Vec::with_capacity(m * m);
+        for i in 0..m {
+            for j in 0..m {
+                let v = f.value(&[(i as f64 + 0.5) / m as f64, (j as f64 + 0.5) / m as f64]);
+                pieces.push((v * v, w));
+            }
+        }
+        let q = half_energy_by_sorting(pieces, f.tabulated());
+        let tol = if f.tabulated() { 1e-12 } else { 2e-4 };
+        assert!(
+            (c.measure - q).abs() <= tol * q,
+            "{spec}: measure {} vs sorted grid {q} (tolerance {tol} of it)",
+            c.measure
+        );
+    }
+}
+
+/// Closed forms: the disk's F² = F, so half its area πr²/2; the Gaussian's
+/// F² is, unperiodized, a Gaussian of width σ/√2, whose disk of radius R
+/// holds 1 − e^{−R²/σ²} of it: half at R = σ√(ln 2), area πσ² ln 2. The
+/// quadrature the library uses for wide Gaussians agrees with that closed
+/// form where both apply (σ ≤ 0.079, where the periodic images change ∫F²
+/// by under 1e-17), to 1e-6; at the default σ = 0.25 the images matter, and
+/// the closed form would be off by more than 1%.
+#[test]
+fn disk_and_gaussian_concentrations_match_their_closed_forms() {
+    use mcvar::integrand::torus::Gaussian;
+    let ln2 = std::f64::consts::LN_2;
+    for (r, cx) in [(0.1, 0.5), (0.25, 0.0), (0.5, 0.3)] {
+        let f = torus_integrand(&format!("disk:r={r},cx={cx}")).unwrap();
+        let c = f.concentration().unwrap();
+        assert!(
+            (c.measure - PI * r * r / 2.0).abs() < 1e-15,
+            "r = {r}: {c:?}"
+        );
+    }
+    for sigma in [1e-3, 0.02, 0.05, 0.079] {
+        let g = Gaussian::new(sigma, [0.5, 0.5]).unwrap();
+        let closed = PI * sigma * sigma * ln2;
+        let c = mcvar::integrand::TorusIntegrand::concentration(&g).unwrap();
+        assert!((c.measure - closed).abs() < 1e-15 * closed, "σ = {sigma}");
+        if sigma >= 0.05 {
+            let q = g.concentration_by_quadrature().unwrap();
+            assert!(
+                (q.measure - closed).abs() < 1e-6 * closed,
+                "σ = {sigma}: quadrature {} vs closed form {closed}",
+                q.measure
+            );
+        }
+    }
+    let wide = torus_integrand("gaussian:sigma=0.25").unwrap();
+    let m = wide.concentration().unwrap().measure;
+    let closed = PI * 0.0625 * ln2;
+    assert!(
+        (m - closed).abs() > 0.01 * closed,
+        "{m} vs {closed}: the images should matter"
+    );
+}

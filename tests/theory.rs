@@ -516,6 +516,14 @@ impl SphereIntegrand for Smooth {
     fn class(&self) -> IntegrandClass {
         IntegrandClass::Smooth
     }
+    // Defined by its spectrum only (no values): no half-energy set, and the
+    // test below runs no study that would use one.
+    fn concentration(&self) -> Option<mcvar::integrand::Concentration> {
+        None
+    }
+    fn tabulated(&self) -> bool {
+        false
+    }
 }
 
 #[test]

@@ -41,9 +41,12 @@ pub enum Format {
 /// as piecewise-constant pixels (default: the shipped
 /// paper/data/venice_sunset_1k.hdr, compiled into the binary; paths cannot
 /// contain commas); a missing, truncated or corrupt file, another format or a
-/// zero-size image is a one-line error naming the file, exit code 2. `rare`
-/// in the flag column marks the rows where the trials expect too few samples
-/// of the map's sun, and a note under the table says so.
+/// zero-size image is a one-line error naming the file, exit code 2.
+///
+/// `rare` in the flag column marks the rows where the trials expect fewer
+/// than 30 points in the smallest set holding half of ∫F² (a map's sun, the
+/// disk of radius σ√(ln 2) of a narrow Gaussian, half a small disk or cap),
+/// for every integrand, and a note under the table says so.
 ///
 /// Table columns and flags: paper/reference.md. --format json writes one
 /// Study (rustdoc of mcvar::experiment::Study; field list in
@@ -169,10 +172,13 @@ fn table(s: &Study) -> String {
             m.mean,
             m.variance,
             m.variance_se,
-            if m.resolution_limited {
-                "fp-limit"
-            } else if !r.measurement_trusted() {
+            // Rare first: with no point in the concentrated set a trial's
+            // estimate can be exactly constant, a zero variance that is not
+            // rounding.
+            if !r.measurement_trusted() {
                 "rare"
+            } else if m.resolution_limited {
+                "fp-limit"
             } else {
                 ""
             },

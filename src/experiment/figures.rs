@@ -237,6 +237,7 @@ mod tests {
             sampler_name: "test",
             integrand_name: "f",
             concentration: None,
+            tabulated: false,
             sampler: name.into(),
             integrand: "f".into(),
             homogeneous: true,

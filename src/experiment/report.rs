@@ -162,7 +162,12 @@ pub fn report_markdown(
         });
         let rate = s.theory.and_then(|t| t.exponent());
         let rare = format!(
-            "not comparable: at some N the trials expect fewer than {RARE_HITS} points on the sun, so the measured variance misses it (see the real integrands below)"
+            "not comparable: at some N the trials expect fewer than {RARE_HITS} points in the set holding half of ∫F², so the measured variance misses it{}",
+            if s.tabulated() {
+                " (see the real integrands below)"
+            } else {
+                ""
+            }
         );
         let verdict = match (s.slope, rate) {
             _ if !s.measurement_trusted() => &rare,
@@ -285,7 +290,7 @@ fn slope_text(s: Option<Slope>) -> String {
 /// predicted slopes per sampler.
 fn real_integrands_section(out: &mut String, studies: &[Study]) {
     use std::fmt::Write as _;
-    let real: Vec<&Study> = studies.iter().filter(|s| s.concentrated()).collect();
+    let real: Vec<&Study> = studies.iter().filter(|s| s.tabulated()).collect();
     if real.is_empty() {
         return;
     }

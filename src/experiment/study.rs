@@ -158,10 +158,12 @@ pub struct Row {
     /// The prediction's details.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub prediction: Option<Prediction>,
-    /// For integrands whose energy concentrates ([`crate::integrand::Concentration`]):
-    /// how many of the trials' N·trials points are expected in the set that
-    /// holds half of ∫F². Below [`RARE_HITS`] the measured variance (and so
-    /// `ratio` and `z`) is not to be trusted: most trials never sample it.
+    /// How many of the trials' N·trials points are expected in the smallest
+    /// set that holds half of ∫F² ([`crate::integrand::Concentration`]: the
+    /// map's sun, the disk of radius σ√(ln 2) of a Gaussian, half a disk or
+    /// cap); absent only when ∫F² = 0. Below [`RARE_HITS`] the measured
+    /// variance (and so `ratio` and `z`) is not to be trusted: most trials
+    /// never sample that set.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rare_hits: Option<f64>,
 }
@@ -214,10 +216,14 @@ pub struct Study {
     /// The integrand's descriptor name ([`TorusIntegrand::name`]).
     #[serde(skip)]
     pub integrand_name: &'static str,
-    /// Where the integrand's energy concentrates, for tabulated integrands
+    /// Where the integrand's energy concentrates
     /// ([`crate::integrand::Concentration`]).
     #[serde(skip)]
     pub concentration: Option<crate::integrand::Concentration>,
+    /// Whether the integrand is tabulated (pixels of a file,
+    /// [`TorusIntegrand::tabulated`]).
+    #[serde(skip)]
+    pub tabulated: bool,
     /// The sampler's canonical spec with its wrappers: `+shift` when
     /// homogenized on the torus, `+rotate` on S² and H², `+fold` on H².
     pub sampler: String,
@@ -246,10 +252,10 @@ impl Study {
         self.rows.iter().all(Row::measurement_trusted)
     }
 
-    /// True when the integrand concentrates its energy (a tabulated one: its
-    /// rows carry [`Row::rare_hits`]).
-    pub fn concentrated(&self) -> bool {
-        self.rows.iter().any(|r| r.rare_hits.is_some())
+    /// True when the integrand is tabulated (an image or environment map):
+    /// the report's section on real integrands shows these.
+    pub fn tabulated(&self) -> bool {
+        self.tabulated
     }
 }
 
@@ -303,12 +309,14 @@ pub fn run_study_with(
             Ok(Row::new(measured, prediction))
         },
     )?;
-    let rows = with_rare_hits(rows, f.concentration(), recipe.trials);
+    let concentration = f.concentration();
+    let rows = with_rare_hits(rows, concentration, recipe.trials);
     let theory = sampler
         .profile()
         .map(|p| variance_rate(p, f.class(), sampler.dim()));
     Ok(Study {
-        concentration: f.concentration(),
+        concentration,
+        tabulated: f.tabulated(),
         ..finish_study(
             Domain::Torus,
             (sampler.name(), sampler.spec()),
@@ -427,9 +435,11 @@ pub fn run_sphere_study_with(
             Ok(Row::new(measured, prediction))
         },
     )?;
-    let rows = with_rare_hits(rows, f.concentration(), recipe.trials);
+    let concentration = f.concentration();
+    let rows = with_rare_hits(rows, concentration, recipe.trials);
     Ok(Study {
-        concentration: f.concentration(),
+        concentration,
+        tabulated: f.tabulated(),
         ..finish_study(
             f.domain().into(),
             (sampler.name(), sampler.spec()),
@@ -507,6 +517,7 @@ fn finish_study(
     Study {
         domain,
         concentration: None,
+        tabulated: false,
         sampler_name,
         integrand_name,
         sampler,

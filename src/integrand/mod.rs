@@ -1,6 +1,7 @@
 //! Integrands with exact integrals and exact Fourier coefficients.
 
 pub mod envelope;
+pub mod half_energy;
 pub mod sphere;
 pub mod torus;
 
@@ -10,13 +11,18 @@ use crate::theory::IntegrandClass;
 pub use envelope::Envelope;
 use rustfft::num_complex::Complex64;
 
-/// Where an integrand's energy sits: the smallest set of its pieces (pixels)
-/// holding at least half of ∫F² (largest |F| first), its measure as a
-/// fraction of the domain, and the share of ∫F² it holds. A Monte Carlo
-/// trial of N points lands in it about N·`measure` times; when the trials
-/// of a study together expect few such hits, their sample variance misses
-/// most of the true variance (a heavy tail), and its z-score is meaningless:
-/// the HDR map's sun is one such set (a pixel of 1024 × 512 with 75% of ∫F²).
+/// Where an integrand's energy sits: the smallest set holding at least half
+/// of ∫F² (a superlevel set of |F|, largest |F| first: the bathtub
+/// principle), its measure as a fraction of the domain (the probability
+/// that one uniform sample point lands in it), and the share of ∫F² it
+/// holds. Every integrand reports it: in closed form (disk, cap, the narrow
+/// Gaussian), by quadrature ([`half_energy`]: Y_l^m, the wide Gaussian) or
+/// from its pixels (largest first, whole pixels). A Monte Carlo trial of N
+/// points lands in it about N·`measure` times; when the trials of a study
+/// together expect few such hits, their sample variance misses most of the
+/// true variance (a heavy tail), and its z-score is meaningless: the HDR
+/// map's sun is one such set (a pixel of 1024 × 512 with 75% of ∫F²), and
+/// so is the disk of radius σ√(ln 2) of a Gaussian with small σ.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Concentration {
     /// The set's measure, as a fraction of the domain's.
@@ -94,11 +100,12 @@ pub trait TorusIntegrand: Send + Sync {
     fn envelope(&self, rho_min: f64) -> Envelope;
     /// The integrand's class in §6, which fixes the theoretical rates.
     fn class(&self) -> IntegrandClass;
-    /// Where its energy concentrates, for tabulated integrands (see
-    /// [`Concentration`]); None for the analytic ones.
-    fn concentration(&self) -> Option<Concentration> {
-        None
-    }
+    /// Where its energy concentrates ([`Concentration`]); None only when
+    /// F² integrates to 0.
+    fn concentration(&self) -> Option<Concentration>;
+    /// True for the tabulated integrands (pixels read from a file), false
+    /// for the analytic ones: the report's real-integrand section selects by it.
+    fn tabulated(&self) -> bool;
 }
 
 /// What an integrand is, written once in its own file: name, summary,

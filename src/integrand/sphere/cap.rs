@@ -4,6 +4,7 @@ use super::SphereIntegrand;
 use super::SphereIntegrandDescriptor;
 use crate::domain::SphereDomain;
 use crate::error::{Error, Param, Result};
+use crate::integrand::Concentration;
 use crate::params::Key;
 use crate::special::legendre::legendre_p_all;
 use crate::theory::IntegrandClass;
@@ -104,6 +105,17 @@ impl SphereIntegrand for Cap {
     fn class(&self) -> IntegrandClass {
         IntegrandClass::WorstCase
     }
+    /// F² = F: half the cap, 2π(1 − x0)/2 of 4π, i.e. (1 − x0)/4 (as for the
+    /// disk, any half of an indicator's support holds half of ∫F²).
+    fn concentration(&self) -> Option<Concentration> {
+        Some(Concentration {
+            measure: 0.25 * (1.0 - self.x0),
+            share: 0.5,
+        })
+    }
+    fn tabulated(&self) -> bool {
+        false
+    }
 }
 
 /// The cap θ < θ0 ≤ 90° on H². Its even extension is the cap plus its
@@ -162,6 +174,17 @@ impl SphereIntegrand for HemiCap {
     }
     fn class(&self) -> IntegrandClass {
         IntegrandClass::WorstCase
+    }
+    /// Half the cap, as a fraction of H²'s 2π (the sampling measure on H²):
+    /// π(1 − x0)/2π = (1 − x0)/2.
+    fn concentration(&self) -> Option<Concentration> {
+        Some(Concentration {
+            measure: 0.5 * (1.0 - self.cap.x0),
+            share: 0.5,
+        })
+    }
+    fn tabulated(&self) -> bool {
+        false
     }
 }
 

@@ -502,6 +502,9 @@ impl SphereIntegrand for Envmap {
             (0..rows * g.w).map(|k| (g.values[k], g.omega[k / g.w] / mu)),
         )
     }
+    fn tabulated(&self) -> bool {
+        true
+    }
 }
 
 /// The registry entry: the environment map of Fig. 6's real integrands.

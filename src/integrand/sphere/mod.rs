@@ -45,11 +45,13 @@ pub trait SphereIntegrand: Send + Sync {
     fn band_limit(&self) -> Option<usize> {
         None
     }
-    /// Where its energy concentrates, for tabulated integrands (see
-    /// [`crate::integrand::Concentration`]); None for the analytic ones.
-    fn concentration(&self) -> Option<crate::integrand::Concentration> {
-        None
-    }
+    /// Where its energy concentrates ([`crate::integrand::Concentration`]),
+    /// as a fraction of its own domain (S² or H²); None only when F²
+    /// integrates to 0.
+    fn concentration(&self) -> Option<crate::integrand::Concentration>;
+    /// True for the tabulated integrands (pixels read from a file), false
+    /// for the analytic ones: the report's real-integrand section selects by it.
+    fn tabulated(&self) -> bool;
 }
 
 /// A sphere integrand's descriptor; it builds on S² or H².

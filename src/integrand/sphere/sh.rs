@@ -4,7 +4,9 @@ use super::SphereIntegrand;
 use super::SphereIntegrandDescriptor;
 use crate::domain::SphereDomain;
 use crate::error::{Error, Param, Result};
+use crate::integrand::{Concentration, half_energy};
 use crate::params::Key;
+use crate::special::legendre::pbar;
 use crate::special::sph_harm::ylm_real;
 use crate::theory::IntegrandClass;
 use std::f64::consts::PI;
@@ -16,6 +18,61 @@ pub struct Sh {
     pub l: usize,
     /// Order.
     pub m: i64,
+}
+
+/// θ cells of the quadrature in [`Sh::concentration`]: 1024 per degree
+/// (about 300 per half-wavelength of P̄_l^m) and at least 16384, at most 2^18.
+fn theta_cells(l: usize) -> usize {
+    (1024 * (l + 1)).clamp(1 << 14, 1 << 18)
+}
+
+impl Sh {
+    /// The half-energy set of Y_{l,m}² on S² ([`Concentration`]), by
+    /// quadrature; there is no closed form in general (Y_0^0 gives ½,
+    /// Y_1^m gives 1 − 2^{−1/3}: tests/sphere_integrands.rs).
+    ///
+    /// Y² = P̄_l^{|m|}(cos θ)²·b(φ), b = 1 for m = 0 and 2cos²(mφ) (or
+    /// 2sin², equidistributed) otherwise. With θ on K uniform cells
+    /// ([`theta_cells`]) under the density sin θ/2 of a uniform point:
+    /// - m = 0: [`half_energy::profile`] with P̄² linear between the nodes;
+    /// - m ≠ 0: φ exactly, [`half_energy::separable`] with the trapezoid
+    ///   rule in θ: for ψ uniform, with α = arccos √(r/2),
+    ///   P(2cos²ψ > r) = 2α/π and E[2cos²ψ; 2cos²ψ > r] = (2α + sin 2α)/π.
+    ///
+    /// Converged (measured by doubling K): m ≠ 0 to about 1e-9 of the
+    /// measure (l ≤ 40); m = 0 to 1e-8 at l = 1 (and 1.4e-8 from the
+    /// closed form), 4e-7 at l = 8, 1.5e-6 at l = 40 (the linear
+    /// interpolation errs most at the poles' peaks). About 20–100 ms.
+    fn half_energy_set(&self) -> Option<Concentration> {
+        let k = theta_cells(self.l);
+        let ma = self.m.unsigned_abs() as usize;
+        let h = PI / k as f64;
+        let a: Vec<(f64, f64)> = (0..=k)
+            .map(|i| {
+                let t = if i == k { PI } else { i as f64 * h };
+                let (s, c) = t.sin_cos();
+                (t, pbar(self.l, ma, c, s.max(0.0)).powi(2))
+            })
+            .collect();
+        if ma == 0 {
+            return half_energy::profile(&a, |t| 0.5 * t.sin());
+        }
+        let outer: Vec<(f64, f64)> = a
+            .iter()
+            .enumerate()
+            .map(|(i, &(t, v))| {
+                let trap = if i == 0 || i == k { 0.5 } else { 1.0 };
+                (trap * h * 0.5 * t.sin(), v)
+            })
+            .collect();
+        half_energy::separable(&outer, 2.0, |r| {
+            if r >= 2.0 {
+                return (0.0, 0.0);
+            }
+            let alpha = (r / 2.0).sqrt().acos();
+            (2.0 * alpha / PI, (2.0 * alpha + (2.0 * alpha).sin()) / PI)
+        })
+    }
 }
 
 fn spectrum(l: usize, lmax: usize) -> Vec<f64> {
@@ -56,6 +113,12 @@ impl SphereIntegrand for Sh {
     }
     fn band_limit(&self) -> Option<usize> {
         Some(self.l)
+    }
+    fn concentration(&self) -> Option<Concentration> {
+        self.half_energy_set()
+    }
+    fn tabulated(&self) -> bool {
+        false
     }
 }
 
@@ -110,6 +173,14 @@ impl SphereIntegrand for HemiSh {
     }
     fn band_limit(&self) -> Option<usize> {
         Some(self.sh.l)
+    }
+    /// Y² is even (Y(−x) = (−1)^l Y(x)), so the half-energy set on S² is
+    /// symmetric and H² holds half of it and half of ∫Y²: the same fraction.
+    fn concentration(&self) -> Option<Concentration> {
+        self.sh.half_energy_set()
+    }
+    fn tabulated(&self) -> bool {
+        false
     }
 }
 

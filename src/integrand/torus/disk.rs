@@ -3,7 +3,7 @@
 use crate::domain::torus::torus_delta;
 use crate::error::{Error, Param, Result};
 use crate::integrand::TorusIntegrandDescriptor;
-use crate::integrand::{Envelope, TorusIntegrand};
+use crate::integrand::{Concentration, Envelope, TorusIntegrand};
 use crate::params::Key;
 use crate::special::bessel::{j1, j1_squared_envelope};
 use crate::theory::IntegrandClass;
@@ -95,6 +95,19 @@ impl TorusIntegrand for Disk {
     }
     fn class(&self) -> IntegrandClass {
         IntegrandClass::WorstCase
+    }
+    /// F² = F is 1 on the disk, whose area πr² (r ≤ ½: no overlap with its
+    /// periodic copies) is that of the unit torus: any half of it holds
+    /// half of ∫F², and no set of smaller measure can (F² ≤ 1), so the
+    /// measure is πr²/2.
+    fn concentration(&self) -> Option<Concentration> {
+        Some(Concentration {
+            measure: 0.5 * PI * self.r * self.r,
+            share: 0.5,
+        })
+    }
+    fn tabulated(&self) -> bool {
+        false
     }
 }
 

@@ -2,7 +2,7 @@
 
 use crate::error::{Error, Param, Result};
 use crate::integrand::TorusIntegrandDescriptor;
-use crate::integrand::{Envelope, TorusIntegrand};
+use crate::integrand::{Concentration, Envelope, TorusIntegrand, half_energy};
 use crate::params::Key;
 use crate::theory::IntegrandClass;
 use rustfft::num_complex::Complex64;
@@ -87,7 +87,80 @@ impl Gaussian {
             1.0 + sum
         }
     }
+
+    /// The half-energy set (see [`TorusIntegrand::concentration`]) by
+    /// quadrature, for any σ. F² = g₁(x)²·g₁(y)² is separable, and g₁ is
+    /// even and decreasing on [0, ½] (the wrapped normal is unimodal), so
+    /// {g₁(y)² > r} is |y| < Y(r): P = 2Y, E = G(Y) = ∫_{−Y}^{Y} g₁²,
+    /// G from the Fourier series of g₁², whose coefficients are
+    /// c_k = Σ_m e^{−2π²σ²(m² + (k−m)²)}: G(y) = 2y·c₀ + Σ_{k≥1} 2c_k sin(2πky)/(πk).
+    /// Y and G are tabulated at y_j = j/(2J) and interpolated linearly in
+    /// g₁² (J = 4096); the outer x is the trapezoid rule on the same nodes
+    /// ([`half_energy::separable`]). Accurate to about 1e-6 of the measure
+    /// for σ ≥ 0.05 (tests/integrands.rs compares it with the closed form
+    /// at small σ); below that use [`TorusIntegrand::concentration`].
+    pub fn concentration_by_quadrature(&self) -> Option<Concentration> {
+        const J: usize = 4096;
+        let a = 2.0 * PI * PI * self.sigma * self.sigma;
+        let kmax = 2 * terms_for(a);
+        // c_k for k = 0..=kmax; Σ over m with both factors above 1e-18.
+        let c: Vec<f64> = (0..=kmax)
+            .map(|k| {
+                (-kmax..=kmax)
+                    .map(|m| (-a * ((m * m + (k - m) * (k - m)) as f64)).exp())
+                    .sum()
+            })
+            .collect();
+        let big_g = |y: f64| {
+            let tail: f64 = (1..=kmax as usize)
+                .rev()
+                .map(|k| 2.0 * c[k] * (TAU * k as f64 * y).sin() / (PI * k as f64))
+                .sum();
+            2.0 * y * c[0] + tail
+        };
+        // (y_j, b_j = g₁(y_j)², G(y_j)), b made non-increasing against rounding.
+        let mut table: Vec<(f64, f64, f64)> = Vec::with_capacity(J + 1);
+        for j in 0..=J {
+            let y = j as f64 / (2 * J) as f64;
+            let mut b = self.g1(y).powi(2);
+            if let Some(&(_, prev, _)) = table.last() {
+                b = b.min(prev);
+            }
+            table.push((y, b, big_g(y)));
+        }
+        let (b0, g_all) = (table[0].1, table[J].2);
+        let inner = |r: f64| {
+            if r >= b0 {
+                return (0.0, 0.0);
+            }
+            if r < table[J].1 {
+                return (1.0, g_all);
+            }
+            // The first node with b ≤ r: b_{j−1} > r ≥ b_j.
+            let j = table.partition_point(|t| t.1 > r).clamp(1, J);
+            let ((y0, b_0, g0), (y1, b_1, g1)) = (table[j - 1], table[j]);
+            let f = if b_0 > b_1 {
+                (b_0 - r) / (b_0 - b_1)
+            } else {
+                1.0
+            };
+            (2.0 * (y0 + f * (y1 - y0)), g0 + f * (g1 - g0))
+        };
+        // x ∈ [−½, ½] by symmetry over [0, ½]: trapezoid weights summing to 1.
+        let h = 1.0 / J as f64;
+        let outer: Vec<(f64, f64)> = table
+            .iter()
+            .enumerate()
+            .map(|(j, t)| (if j == 0 || j == J { 0.5 * h } else { h }, t.1))
+            .collect();
+        half_energy::separable(&outer, b0, inner)
+    }
 }
+
+/// Below this σ the Gaussian's half-energy set is the disk of the closed
+/// form: the periodic images change F² near it by e^{−(1−2R)/(2σ²)} and
+/// ∫F² by about 4e^{−1/(4σ²)}, under 2e-17 here.
+pub const CLOSED_FORM_SIGMA: f64 = 0.079;
 
 impl TorusIntegrand for Gaussian {
     fn name(&self) -> &'static str {
@@ -131,6 +204,25 @@ impl TorusIntegrand for Gaussian {
     }
     fn class(&self) -> IntegrandClass {
         IntegrandClass::Smooth
+    }
+    /// Unperiodized, F² = e^{−|x−c|²/σ²}/(2πσ²)² is a Gaussian of width
+    /// σ/√2; the disk of radius R about c holds 1 − e^{−R²/σ²} of its
+    /// integral, half at R² = σ² ln 2: measure πσ² ln 2 of the unit torus.
+    /// That holds while the disk is far inside the cell and the images are
+    /// negligible (σ ≤ [`CLOSED_FORM_SIGMA`]); a wider Gaussian is computed
+    /// by [`Gaussian::concentration_by_quadrature`].
+    fn concentration(&self) -> Option<Concentration> {
+        if self.sigma <= CLOSED_FORM_SIGMA {
+            Some(Concentration {
+                measure: PI * std::f64::consts::LN_2 * self.sigma * self.sigma,
+                share: 0.5,
+            })
+        } else {
+            self.concentration_by_quadrature()
+        }
+    }
+    fn tabulated(&self) -> bool {
+        false
     }
 }
 

@@ -96,6 +96,9 @@ impl TorusIntegrand for Image {
     fn concentration(&self) -> Option<crate::integrand::Concentration> {
         self.pixels.concentration()
     }
+    fn tabulated(&self) -> bool {
+        true
+    }
 }
 
 /// The registry entry: Fig. 6(c), a real integrand.

@@ -146,4 +146,7 @@ impl TorusIntegrand for Pixels {
         let m = 1.0 / self.values.len() as f64;
         Concentration::of_pieces(self.values.iter().map(|&v| (v, m)))
     }
+    fn tabulated(&self) -> bool {
+        true
+    }
 }
