@@ -378,6 +378,15 @@ fn disk_and_gaussian_concentrations_match_their_closed_forms() {
             );
         }
     }
+    // Wide enough to be constant in f64 (F = 1 + 2e^{−2π²σ²}cos… rounds
+    // to 1 from σ ≈ 1.5): half the torus, as for any constant.
+    for sigma in ["2", "1e6", "1e300"] {
+        let c = torus_integrand(&format!("gaussian:sigma={sigma}"))
+            .unwrap()
+            .concentration()
+            .unwrap_or_else(|| panic!("σ = {sigma}: none"));
+        assert!((c.measure - 0.5).abs() < 1e-9, "σ = {sigma}: {c:?}");
+    }
     let wide = torus_integrand("gaussian:sigma=0.25").unwrap();
     let m = wide.concentration().unwrap().measure;
     let closed = PI * 0.0625 * ln2;

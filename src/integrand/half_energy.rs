@@ -107,13 +107,22 @@ pub fn profile(nodes: &[(f64, f64)], density: impl Fn(f64) -> f64) -> Option<Con
         }
         (m, e)
     };
+    // Whole cells, once.
+    let whole: Vec<(f64, f64)> = nodes
+        .windows(2)
+        .map(|c| part(c[0].0, c[1].0, c[0], c[1]))
+        .collect();
     half_energy(amax, |s| {
         let (mut m, mut e) = (0.0, 0.0);
-        for c in nodes.windows(2) {
+        for (c, w) in nodes.windows(2).zip(&whole) {
             let ((t0, a0), (t1, a1)) = (c[0], c[1]);
             let (p, q) = match (a0 > s, a1 > s) {
                 (false, false) => continue,
-                (true, true) => (t0, t1),
+                (true, true) => {
+                    m += w.0;
+                    e += w.1;
+                    continue;
+                }
                 // The linear a crosses s at tc.
                 (true, false) => (t0, t0 + (a0 - s) / (a0 - a1) * (t1 - t0)),
                 (false, true) => (t0 + (s - a0) / (a1 - a0) * (t1 - t0), t1),

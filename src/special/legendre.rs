@@ -144,6 +144,65 @@ pub fn column_offset(lmax: usize, m: usize) -> usize {
     m * (lmax + 1) - m * m.saturating_sub(1) / 2
 }
 
+/// P̄_l^m(cos θ) for one (l, m) at many points: [`pbar`]'s recurrences
+/// with their coefficients formed once (the same operations, so the same
+/// values to the bit).
+pub struct PbarColumn {
+    l: usize,
+    m: usize,
+    /// −√((2k+1)/(2k)), k = 1..=m.
+    sectoral: Vec<f64>,
+    /// (a_dm, b_dm) for d = m+2..=l.
+    ab: Vec<(f64, f64)>,
+}
+
+impl PbarColumn {
+    /// The column of degree `l` and order `m` ≤ l.
+    pub fn new(l: usize, m: usize) -> Self {
+        debug_assert!(m <= l);
+        let sectoral = (1..=m)
+            .map(|k| {
+                let kf = k as f64;
+                -((2.0 * kf + 1.0) / (2.0 * kf)).sqrt()
+            })
+            .collect();
+        let mf = m as f64;
+        let ab = (m + 2..=l)
+            .map(|d| {
+                let lf = d as f64;
+                let a = ((4.0 * lf * lf - 1.0) / (lf * lf - mf * mf)).sqrt();
+                let l1 = lf - 1.0;
+                (a, ((l1 * l1 - mf * mf) / (4.0 * l1 * l1 - 1.0)).sqrt())
+            })
+            .collect();
+        PbarColumn { l, m, sectoral, ab }
+    }
+
+    /// P̄_l^m at x = cos θ, s = sin θ ≥ 0; equal to [`pbar`]`(l, m, x, s)`.
+    pub fn at(&self, x: f64, s: f64) -> f64 {
+        let u = s * s / (1.0 + x.abs());
+        let sign = if x < 0.0 { -1.0 } else { 1.0 };
+        let mut pmm = SCALE / (4.0 * std::f64::consts::PI).sqrt();
+        for c in &self.sectoral {
+            pmm *= c * s;
+            if pmm.abs() < f64::MIN_POSITIVE {
+                return 0.0;
+            }
+        }
+        if self.l == self.m {
+            return pmm * INV_SCALE;
+        }
+        let mut p2 = pmm;
+        let mut p1 = (2.0 * self.m as f64 + 3.0).sqrt() * x * pmm;
+        for &(a, b) in &self.ab {
+            let p = a * (sign * (p1 - u * p1) - b * p2);
+            p2 = p1;
+            p1 = p;
+        }
+        p1 * INV_SCALE
+    }
+}
+
 /// One value P̄_l^m(cos θ), 0 ≤ m ≤ l, by the same recurrences as
 /// [`LegendreTable::eval`] with coefficients formed on the fly: O(l), no allocation.
 pub fn pbar(l: usize, m: usize, x: f64, s: f64) -> f64 {
@@ -174,4 +233,24 @@ pub fn pbar(l: usize, m: usize, x: f64, s: f64) -> f64 {
         p1 = p;
     }
     p1 * INV_SCALE
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_column_equals_pbar_to_the_bit() {
+        for (l, m) in [(0, 0), (1, 0), (1, 1), (4, 0), (7, 3), (40, 40), (300, 17)] {
+            let col = PbarColumn::new(l, m);
+            for t in [0.0f64, 1e-9, 0.3, 1.0, 1.57, 2.0, 3.1, std::f64::consts::PI] {
+                let (s, x) = t.sin_cos();
+                assert_eq!(
+                    col.at(x, s).to_bits(),
+                    pbar(l, m, x, s).to_bits(),
+                    "{l} {m} {t}"
+                );
+            }
+        }
+    }
 }

@@ -6,10 +6,10 @@ use crate::domain::SphereDomain;
 use crate::error::{Error, Param, Result};
 use crate::integrand::{Concentration, half_energy};
 use crate::params::Key;
-use crate::special::legendre::pbar;
+use crate::special::legendre::PbarColumn;
 use crate::special::sph_harm::ylm_real;
 use crate::theory::IntegrandClass;
-use std::f64::consts::PI;
+use std::f64::consts::{FRAC_PI_2, PI};
 
 /// F = Y_{l,m} (real, orthonormal) on S²: ∫F = √(4π)·δ_l0, P_F(l') = δ_ll'/(2l+1).
 #[derive(Debug, Clone, Copy)]
@@ -20,10 +20,10 @@ pub struct Sh {
     pub m: i64,
 }
 
-/// θ cells of the quadrature in [`Sh::concentration`]: 1024 per degree
-/// (about 300 per half-wavelength of P̄_l^m) and at least 16384, at most 2^18.
+/// θ cells on [0, π/2] of the quadrature in [`Sh::concentration`]: 512 per
+/// degree (about 300 per half-wavelength of P̄_l^m), at least 8192, at most 2^17.
 fn theta_cells(l: usize) -> usize {
-    (1024 * (l + 1)).clamp(1 << 14, 1 << 18)
+    (512 * (l + 1)).clamp(1 << 13, 1 << 17)
 }
 
 impl Sh {
@@ -32,8 +32,10 @@ impl Sh {
     /// Y_1^m gives 1 − 2^{−1/3}: tests/sphere_integrands.rs).
     ///
     /// Y² = P̄_l^{|m|}(cos θ)²·b(φ), b = 1 for m = 0 and 2cos²(mφ) (or
-    /// 2sin², equidistributed) otherwise. With θ on K uniform cells
-    /// ([`theta_cells`]) under the density sin θ/2 of a uniform point:
+    /// 2sin², equidistributed) otherwise, and P̄² is even about the equator
+    /// (P̄_l^m(−x) = (−1)^{l+m}P̄_l^m(x)), so θ runs over [0, π/2] only, on K
+    /// uniform cells ([`theta_cells`]) under the density sin θ of a uniform
+    /// point on the upper half (the same fraction as on S²):
     /// - m = 0: [`half_energy::profile`] with P̄² linear between the nodes;
     /// - m ≠ 0: φ exactly, [`half_energy::separable`] with the trapezoid
     ///   rule in θ: for ψ uniform, with α = arccos √(r/2),
@@ -42,27 +44,29 @@ impl Sh {
     /// Converged (measured by doubling K): m ≠ 0 to about 1e-9 of the
     /// measure (l ≤ 40); m = 0 to 1e-8 at l = 1 (and 1.4e-8 from the
     /// closed form), 4e-7 at l = 8, 1.5e-6 at l = 40 (the linear
-    /// interpolation errs most at the poles' peaks). About 20–100 ms.
+    /// interpolation errs most at the poles' peaks). About 2–30 ms for
+    /// l ≤ 40, 1.6 s at the largest l = 2048.
     fn half_energy_set(&self) -> Option<Concentration> {
         let k = theta_cells(self.l);
         let ma = self.m.unsigned_abs() as usize;
-        let h = PI / k as f64;
+        let h = FRAC_PI_2 / k as f64;
+        let column = PbarColumn::new(self.l, ma);
         let a: Vec<(f64, f64)> = (0..=k)
             .map(|i| {
-                let t = if i == k { PI } else { i as f64 * h };
+                let t = if i == k { FRAC_PI_2 } else { i as f64 * h };
                 let (s, c) = t.sin_cos();
-                (t, pbar(self.l, ma, c, s.max(0.0)).powi(2))
+                (t, column.at(c.max(0.0), s).powi(2))
             })
             .collect();
         if ma == 0 {
-            return half_energy::profile(&a, |t| 0.5 * t.sin());
+            return half_energy::profile(&a, f64::sin);
         }
         let outer: Vec<(f64, f64)> = a
             .iter()
             .enumerate()
             .map(|(i, &(t, v))| {
                 let trap = if i == 0 || i == k { 0.5 } else { 1.0 };
-                (trap * h * 0.5 * t.sin(), v)
+                (trap * h * t.sin(), v)
             })
             .collect();
         half_energy::separable(&outer, 2.0, |r| {

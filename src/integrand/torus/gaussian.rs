@@ -103,11 +103,15 @@ impl Gaussian {
         const J: usize = 4096;
         let a = 2.0 * PI * PI * self.sigma * self.sigma;
         let kmax = 2 * terms_for(a);
-        // c_k for k = 0..=kmax; Σ over m with both factors above 1e-18.
+        // c_k for k = 0..=kmax; Σ over m with both factors above 1e-18 (the
+        // m = k = 0 term is 1 even where a overflows to ∞).
         let c: Vec<f64> = (0..=kmax)
             .map(|k| {
                 (-kmax..=kmax)
-                    .map(|m| (-a * ((m * m + (k - m) * (k - m)) as f64)).exp())
+                    .map(|m| match m * m + (k - m) * (k - m) {
+                        0 => 1.0,
+                        e => (-a * e as f64).exp(),
+                    })
                     .sum()
             })
             .collect();
