@@ -4,14 +4,14 @@
 //! By the bathtub principle (Lieb & Loss, *Analysis*, Thm. 1.14) the
 //! smallest set S with ∫_S F² ≥ ½∫F² is a superlevel set {F² > s} (plus
 //! part of the level set {F² = s} when F² has a plateau there). With
-//! M(s) = P(F² > s) and E(s) = E[F²; F² > s] under the sampling measure
+//! M(s) = P(F² > s) and E(s) = E\[F²; F² > s\] under the sampling measure
 //! (uniform on T², S², H²), both decrease in s; [`half_energy`] bisects s
 //! for E(s) = ½E(0) and interpolates between the two brackets, which is
 //! exact across a plateau (there E is linear in M with slope s).
 //!
 //! Two quadratures feed it:
 //! - [`separable`]: F² = a(x)·b(y) with x discretised (weights w_k, values
-//!   a_k) and y handled by a closed form or table: P(b > r) and E[b; b > r]
+//!   a_k) and y handled by a closed form or table: P(b > r) and E\[b; b > r\]
 //!   at r = s/a_k. Both are continuous in s, so the sums are too
 //!   (the real Y_l^m with m ≠ 0, the periodic Gaussian).
 //! - [`profile`]: F² of one variable t, tabulated at nodes and taken
@@ -62,7 +62,7 @@ pub fn half_energy(smax: f64, eval: impl Fn(f64) -> (f64, f64)) -> Option<Concen
 
 /// F² = a(x)·b(y) under a product probability measure: `outer` holds the
 /// quadrature weights w_k (summing to 1) and values a_k ≥ 0 of x,
-/// `inner(r)` returns (P(b > r), E[b; b > r]) for r ≥ 0, and `bmax` ≥ max b.
+/// `inner(r)` returns (P(b > r), E\[b; b > r\]) for r ≥ 0, and `bmax` ≥ max b.
 pub fn separable(
     outer: &[(f64, f64)],
     bmax: f64,

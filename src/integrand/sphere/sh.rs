@@ -39,7 +39,7 @@ impl Sh {
     /// - m = 0: [`half_energy::profile`] with P̄² linear between the nodes;
     /// - m ≠ 0: φ exactly, [`half_energy::separable`] with the trapezoid
     ///   rule in θ: for ψ uniform, with α = arccos √(r/2),
-    ///   P(2cos²ψ > r) = 2α/π and E[2cos²ψ; 2cos²ψ > r] = (2α + sin 2α)/π.
+    ///   P(2cos²ψ > r) = 2α/π and E\[2cos²ψ; 2cos²ψ > r\] = (2α + sin 2α)/π.
     ///
     /// Converged (measured by doubling K): m ≠ 0 to about 1e-9 of the
     /// measure (l ≤ 40); m = 0 to 1e-8 at l = 1 (and 1.4e-8 from the
