@@ -353,6 +353,11 @@ fn concentrated_analytic_integrands_are_flagged_rare() {
         text.contains("# rare: half of ∫F² sits on a tiny part of the domain, and the trials expect only 0.03 points in it at N = 16"),
         "{text}"
     );
+    // The issue saw slope +7.7 over more N: the note covers the slope too.
+    assert!(
+        text.contains("ratio, z and the slope are not to be trusted there"),
+        "{text}"
+    );
     let mut json = defect.to_vec();
     json.extend(["--format", "json"]);
     let v: serde_json::Value = serde_json::from_str(&run(&json)).unwrap();

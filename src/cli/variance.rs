@@ -192,7 +192,8 @@ fn table(s: &Study) -> String {
             out,
             "# rare: half of ∫F² sits on a tiny part of the domain, and the trials expect only {:.2} \
              points in it at N = {} (under {} at the rows marked): their variance misses it, so \
-             ratio and z are not to be trusted there; the prediction is the variance (raise --trials)",
+             ratio, z and the slope are not to be trusted there; the prediction is the variance \
+             (raise --trials)",
             r.rare_hits.unwrap_or(0.0),
             r.measured.n,
             mcvar::experiment::study::RARE_HITS
