@@ -294,3 +294,56 @@ fn truncation_bound_is_honest() {
         assert!(coarse.truncation_bound <= 1e-2 * coarse.variance);
     }
 }
+
+/// `Row::rare_hits` is the expected number of the trials' N·trials points
+/// in the smallest set holding half of ∫F² (issue 13): for the Gaussian of
+/// σ = 0.05 that set is the disk of radius σ√(ln 2) about its centre
+/// (closed form: F² is a Gaussian of width σ/√2; the periodic images are
+/// below 1e-17 here), and homogenized samplers put each point uniformly on
+/// T², so counting the points of independent trials (stream seed 99, not
+/// the study's) in that disk must give rare_hits up to noise. The count is
+/// a sum of N·trials Bernoulli(m) for white noise, with a smaller variance
+/// for the stratified jittered and Latin-hypercube patterns (Owen 1997:
+/// LHS at most N/(N−1) × MC), so 5 binomial standard deviations give a
+/// false alarm rate under 1e-6 per sampler (expected 557 hits, sd 23.5).
+#[test]
+fn rare_hits_count_the_points_in_the_half_energy_set() {
+    use mcvar::domain::torus::torus_delta;
+    use mcvar::experiment::{PredictMode, Progress, Recipe, run_study};
+    let (sigma, c) = (0.05, [0.3, 0.7]);
+    let spec = format!("gaussian:sigma={sigma},cx={},cy={}", c[0], c[1]);
+    let r2 = sigma * sigma * std::f64::consts::LN_2;
+    let (n, trials) = (256usize, 400usize);
+    let recipe = Recipe {
+        n: vec![n],
+        trials,
+        predict: PredictMode::None,
+        ..Recipe::default()
+    };
+    for s in ["white", "jittered", "latin-hypercube"] {
+        let study = run_study(s, &spec, &recipe, &Progress::new(false)).unwrap();
+        let expected = study.rows[0].rare_hits.unwrap();
+        let m = expected / (n * trials) as f64;
+        assert!((m - PI * r2).abs() < 1e-15, "{s}: measure {m}");
+        let sampler = build_sampler(s, 2, true).unwrap();
+        let tag = sampler.stream_tag();
+        let mut hits = 0usize;
+        for t in 0..trials {
+            let p = sampler
+                .sample(n, &mut stream(99, &tag, n as u64, t as u64))
+                .unwrap();
+            hits += p
+                .points()
+                .filter(|x| {
+                    let (dx, dy) = (torus_delta(x[0], c[0]), torus_delta(x[1], c[1]));
+                    dx * dx + dy * dy < r2
+                })
+                .count();
+        }
+        let sd = (expected * (1.0 - m)).sqrt();
+        assert!(
+            (hits as f64 - expected).abs() < 5.0 * sd,
+            "{s}: {hits} points in the set, rare_hits {expected} (sd {sd})"
+        );
+    }
+}
