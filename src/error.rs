@@ -123,16 +123,16 @@ impl fmt::Display for Param {
             Param::Sampler => "sampler",
             Param::Integrand => "integrand",
             Param::SamplerKey { sampler, key } => {
-                return write!(f, "sampler key {sampler}:{key}");
+                return write!(f, "sampler key {}:{}", excerpt(sampler), excerpt(key));
             }
             Param::IntegrandKey { integrand, key } => {
-                return write!(f, "integrand key {integrand}:{key}");
+                return write!(f, "integrand key {}:{}", excerpt(integrand), excerpt(key));
             }
             Param::ImageSize => "image size",
             Param::PixelValue => "pixel value",
             Param::AngularPower => "angular power length",
             Param::Spectrum => "spectrum",
-            Param::SamplerName(name) => return write!(f, "sampler {name}"),
+            Param::SamplerName(name) => return write!(f, "sampler {}", excerpt(name)),
             Param::SpectrumPoint => "spectrum point",
             Param::BoundFamily => "bound family",
             Param::Other(name) => name,
@@ -232,3 +232,45 @@ impl std::error::Error for Error {}
 
 /// The crate's result type.
 pub type Result<T> = std::result::Result<T, Error>;
+
+/// The most characters of user input an error message echoes.
+pub const EXCERPT_CHARS: usize = 40;
+
+/// `text` as an error message may echo it: whole when it has at most
+/// [`EXCERPT_CHARS`] characters, else its first [`EXCERPT_CHARS`] and `…`.
+/// Control characters (a NUL-filled line, an escape sequence) print as `�`,
+/// so that no input can garble the terminal or the one-line format.
+pub fn excerpt(text: &str) -> String {
+    excerpt_to(text, EXCERPT_CHARS)
+}
+
+/// [`excerpt`] with a cap of `max` characters (for messages that are not
+/// user input, such as a decoder's own error).
+pub fn excerpt_to(text: &str, max: usize) -> String {
+    let mut out: String = text
+        .chars()
+        .take(max)
+        .map(|c| if c.is_control() { '\u{fffd}' } else { c })
+        .collect();
+    if text.chars().nth(max).is_some() {
+        out.push('…');
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn excerpt_keeps_short_text_and_cuts_long_text() {
+        assert_eq!(excerpt("0.1 abc"), "0.1 abc");
+        let forty = "x".repeat(40);
+        assert_eq!(excerpt(&forty), forty, "40 characters are not cut");
+        let long = "é".repeat(1000);
+        let e = excerpt(&long);
+        assert_eq!(e.chars().count(), 41, "40 characters and the ellipsis");
+        assert!(e.ends_with('…'));
+        assert_eq!(excerpt("a\0b\n"), "a\u{fffd}b\u{fffd}");
+    }
+}

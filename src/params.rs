@@ -1,6 +1,20 @@
 //! Parameter specs written `NAME:key=value,key=value`, e.g. `disk:r=0.3,cx=0.5`.
 
-use crate::error::{Error, Param, Result};
+use crate::error::{Error, Param, Result, excerpt};
+
+/// `x` as a spec label or a message prints it: Rust's shortest round-trip
+/// decimal (`0.25`, `60`, `0.5641895835477563`) for 1e-5 ≤ |x| < 1e16 and 0,
+/// the exponent form (`1e308`, `1e-320`, `-2.5e17`) outside, so that no
+/// value prints as hundreds of digits. Every label of a value in the normal
+/// range is byte-identical to `format!("{x}")`.
+pub fn num(x: f64) -> String {
+    let a = x.abs();
+    if x == 0.0 || !x.is_finite() || (1e-5..1e16).contains(&a) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
 
 /// What a spec describes: a sampler or an integrand.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -50,7 +64,7 @@ impl Spec {
         if name.is_empty() {
             return Err(Error::param(
                 kind.param(),
-                text,
+                excerpt(text),
                 "a name, optionally followed by :key=value,...",
             ));
         }
@@ -60,8 +74,8 @@ impl Spec {
                 let Some((k, v)) = item.split_once('=') else {
                     return Err(Error::param(
                         kind.param(),
-                        text,
-                        format!("`{item}` is not key=value"),
+                        excerpt(text),
+                        format!("`{}` is not key=value", excerpt(item)),
                     ));
                 };
                 let k = k.trim().to_string();
@@ -71,8 +85,8 @@ impl Spec {
                 {
                     return Err(Error::param(
                         kind.param(),
-                        text,
-                        format!("key `{k}` is given twice"),
+                        excerpt(text),
+                        format!("key `{}` is given twice", excerpt(&k)),
                     ));
                 }
                 entries.push((k, v.trim().to_string(), false));
@@ -101,7 +115,7 @@ impl Spec {
             None => Ok(default),
             Some(v) => match v.parse::<f64>() {
                 Ok(x) if x.is_finite() => Ok(x),
-                _ => Err(Error::param(label, v, "a finite number")),
+                _ => Err(Error::param(label, excerpt(&v), "a finite number")),
             },
         }
     }
@@ -119,11 +133,12 @@ impl Spec {
 
     /// An integer key from 1 to `max`, or `default` when absent.
     pub fn count(&mut self, key: &str, default: usize, max: usize) -> Result<usize> {
+        let text = self.text(key);
         let x = self.f64(key, default as f64)?;
         if x.fract() != 0.0 || x < 1.0 || x > max as f64 {
             return Err(Error::param(
                 self.kind.key(&self.name, key),
-                x,
+                excerpt(&text.unwrap_or_default()),
                 format!("an integer from 1 to {max}"),
             ));
         }
@@ -132,15 +147,26 @@ impl Spec {
 
     /// A number key in the open interval (lo, hi), or `default` when absent.
     pub fn within(&mut self, key: &str, default: f64, lo: f64, hi: f64) -> Result<f64> {
+        let text = self.text(key);
         let x = self.f64(key, default)?;
         if !(x > lo && x < hi) {
             return Err(Error::param(
                 self.kind.key(&self.name, key),
-                x,
-                format!("a number with {lo} < {key} < {hi}"),
+                excerpt(&text.unwrap_or_else(|| num(x))),
+                format!("a number with {} < {key} < {}", num(lo), num(hi)),
             ));
         }
         Ok(x)
+    }
+
+    /// The text given for `key`, if any, without marking it read: what an
+    /// error about the key echoes (the user's text, not a reprint of the
+    /// parsed number).
+    pub fn text(&self, key: &str) -> Option<String> {
+        self.entries
+            .iter()
+            .find(|(k, _, _)| k == key)
+            .map(|(_, v, _)| v.clone())
     }
 
     fn take(&mut self, key: &str) -> Option<String> {
@@ -166,7 +192,11 @@ impl Spec {
                     allowed.join(", ")
                 )
             };
-            return Err(Error::param(self.kind.key(&self.name, k), v, allowed));
+            return Err(Error::param(
+                self.kind.key(&self.name, k),
+                excerpt(v),
+                allowed,
+            ));
         }
         Ok(())
     }
@@ -232,5 +262,51 @@ mod tests {
         assert!(s.f64("r", 0.25).is_err());
         let mut s = Spec::parse(SpecKind::Integrand, "disk:r=inf").unwrap();
         assert!(s.f64("r", 0.25).is_err());
+    }
+
+    #[test]
+    fn num_prints_normal_values_as_display_and_extremes_in_exponent_form() {
+        // The normal range is exactly Rust's Display (the labels the golden
+        // snapshots pin); the oracle is the literal text of each value.
+        for (x, text) in [
+            (0.0, "0"),
+            (0.25, "0.25"),
+            (60.0, "60"),
+            (0.5641895835477563, "0.5641895835477563"),
+            (1e-5, "0.00001"),
+            (9999999999999998.0, "9999999999999998"),
+            (-0.7, "-0.7"),
+            (1e16, "1e16"),
+            (1e308, "1e308"),
+            (1e-320, "1e-320"),
+            (-2.5e17, "-2.5e17"),
+            (9.99e-6, "9.99e-6"),
+            (f64::INFINITY, "inf"),
+        ] {
+            assert_eq!(num(x), text, "{x:e}");
+        }
+    }
+
+    #[test]
+    fn errors_echo_the_users_text_briefly() {
+        let mut s = Spec::parse(SpecKind::Sampler, "bnot:iterations=1e308").unwrap();
+        let e = s.count("iterations", 10, 1000).unwrap_err().to_string();
+        assert_eq!(
+            e,
+            "invalid sampler key bnot:iterations = 1e308: an integer from 1 to 1000"
+        );
+        let mut s = Spec::parse(SpecKind::Sampler, "step:alpha=1e-320").unwrap();
+        let e = s.within("alpha", 0.5, 0.1, 1.0).unwrap_err().to_string();
+        assert_eq!(
+            e,
+            "invalid sampler key step:alpha = 1e-320: a number with 0.1 < alpha < 1"
+        );
+        let long = format!("disk:r={}", "9".repeat(500));
+        let mut s = Spec::parse(SpecKind::Integrand, &long).unwrap();
+        let e = s.within("r", 0.25, 0.0, 0.5).unwrap_err().to_string();
+        assert!(e.len() < 120, "{e}");
+        let s = Spec::parse(SpecKind::Integrand, &format!("disk:q={}", "x".repeat(500))).unwrap();
+        let e = s.finish(&["r"]).unwrap_err().to_string();
+        assert!(e.len() < 120, "{e}");
     }
 }

@@ -136,7 +136,7 @@ pub fn parse_n_list(text: &str) -> Result<Vec<usize>> {
             t.trim().parse::<usize>().map_err(|_| {
                 Error::param(
                     Param::N,
-                    text,
+                    mcvar::error::excerpt(text),
                     "a comma-separated list of positive integers",
                 )
             })
@@ -228,7 +228,7 @@ pub fn run(a: Args) -> Result<()> {
     if !(a.target_fraction > 0.0 && a.target_fraction < 1.0) {
         return Err(Error::param(
             own("--target-fraction"),
-            a.target_fraction,
+            mcvar::params::num(a.target_fraction),
             "a fraction in (0, 1)",
         ));
     }

@@ -143,7 +143,7 @@ pub fn torus_integrand(text: &str) -> Result<Box<dyn TorusIntegrand>> {
         let names: Vec<&str> = TORUS_INTEGRANDS.iter().map(|s| s.name).collect();
         return Err(Error::param(
             Param::Integrand,
-            &spec.name,
+            crate::error::excerpt(&spec.name),
             format!("one of {}", names.join(", ")),
         ));
     };

@@ -89,7 +89,7 @@ pub fn torus_sampler(text: &str, dim: usize) -> Result<Box<dyn TorusSampler>> {
         let names: Vec<&str> = torus::REGISTRY.iter().map(|s| s.name).collect();
         return Err(Error::param(
             Param::Sampler,
-            &spec.name,
+            crate::error::excerpt(&spec.name),
             format!("one of {}", names.join(", ")),
         ));
     };

@@ -114,7 +114,7 @@ impl CornellRecipe {
         if self.radius.is_nan() || self.radius <= 0.0 {
             return Err(Error::param(
                 Param::Radius,
-                self.radius,
+                crate::params::num(self.radius),
                 "a positive distance in mm, or inf",
             ));
         }

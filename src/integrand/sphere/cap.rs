@@ -29,7 +29,7 @@ impl Cap {
         if !(theta_deg > 0.0 && theta_deg < 180.0) {
             return Err(Error::param(
                 Param::integrand_key("cap", "theta"),
-                theta_deg,
+                crate::params::num(theta_deg),
                 "a half-angle in degrees with 0 < theta < 180",
             ));
         }
@@ -77,7 +77,7 @@ impl SphereIntegrand for Cap {
         DESCRIPTOR.name
     }
     fn spec(&self) -> String {
-        format!("cap:theta={}", self.theta_deg)
+        format!("cap:theta={}", crate::params::num(self.theta_deg))
     }
     fn domain(&self) -> SphereDomain {
         SphereDomain::Sphere
@@ -120,7 +120,7 @@ impl HemiCap {
         if !(theta_deg > 0.0 && theta_deg <= 90.0) {
             return Err(Error::param(
                 Param::integrand_key("cap", "theta"),
-                theta_deg,
+                crate::params::num(theta_deg),
                 "a half-angle in degrees with 0 < theta <= 90 on the hemisphere",
             ));
         }

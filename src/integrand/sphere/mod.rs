@@ -68,7 +68,7 @@ pub fn sphere_integrand(text: &str, domain: SphereDomain) -> Result<Box<dyn Sphe
         let names: Vec<&str> = SPHERE_INTEGRANDS.iter().map(|s| s.name).collect();
         return Err(Error::param(
             Param::Integrand,
-            &spec.name,
+            crate::error::excerpt(&spec.name),
             format!("one of {} on the sphere", names.join(", ")),
         ));
     };

@@ -135,14 +135,14 @@ pub const DESCRIPTOR: SphereIntegrandDescriptor = SphereIntegrandDescriptor {
         if !((0.0..=2048.0).contains(&l) && l.fract() == 0.0) {
             return Err(Error::param(
                 Param::integrand_key("sh", "l"),
-                l,
+                crate::params::num(l),
                 "an integer from 0 to 2048",
             ));
         }
         if !(m.fract() == 0.0 && m.abs() <= l) {
             return Err(Error::param(
                 Param::integrand_key("sh", "m"),
-                m,
+                crate::params::num(m),
                 format!("an integer with |m| <= l = {l}"),
             ));
         }

@@ -28,7 +28,7 @@ impl Disk {
         if !(r > 0.0 && r <= 0.5) {
             return Err(Error::param(
                 Param::integrand_key("disk", "r"),
-                r,
+                crate::params::num(r),
                 "a radius with 0 < r <= 0.5",
             ));
         }
@@ -41,7 +41,12 @@ impl TorusIntegrand for Disk {
         DESCRIPTOR.name
     }
     fn spec(&self) -> String {
-        format!("disk:r={},cx={},cy={}", self.r, self.c[0], self.c[1])
+        format!(
+            "disk:r={},cx={},cy={}",
+            crate::params::num(self.r),
+            crate::params::num(self.c[0]),
+            crate::params::num(self.c[1])
+        )
     }
     fn dim(&self) -> usize {
         2

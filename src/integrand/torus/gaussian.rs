@@ -49,7 +49,7 @@ impl Gaussian {
         if !(sigma > 0.0 && sigma.is_finite()) {
             return Err(Error::param(
                 Param::integrand_key("gaussian", "sigma"),
-                sigma,
+                crate::params::num(sigma),
                 "a width with sigma > 0",
             ));
         }
@@ -96,7 +96,9 @@ impl TorusIntegrand for Gaussian {
     fn spec(&self) -> String {
         format!(
             "gaussian:sigma={},cx={},cy={}",
-            self.sigma, self.c[0], self.c[1]
+            crate::params::num(self.sigma),
+            crate::params::num(self.c[0]),
+            crate::params::num(self.c[1])
         )
     }
     fn dim(&self) -> usize {

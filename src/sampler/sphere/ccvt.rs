@@ -796,7 +796,7 @@ pub const DESCRIPTOR: SphereDescriptor = Descriptor {
             } else {
                 Err(Error::param(
                     Param::sampler_key("ccvt", key),
-                    v,
+                    crate::params::num(v),
                     format!("an integer from {lo} to {hi}"),
                 ))
             }

@@ -143,7 +143,7 @@ pub fn sphere_sampler(
         let names: Vec<&str> = REGISTRY.iter().map(|s| s.name).collect();
         return Err(Error::param(
             Param::Sampler,
-            &spec.name,
+            crate::error::excerpt(&spec.name),
             format!("one of {} on the sphere", names.join(", ")),
         ));
     };

@@ -52,7 +52,7 @@ impl SphereSampler for SpherePoissonDisk {
         DESCRIPTOR.name
     }
     fn spec(&self) -> String {
-        format!("poisson-disk:rho={}", self.rho)
+        format!("poisson-disk:rho={}", crate::params::num(self.rho))
     }
     fn check_n(&self, n: usize) -> Result<()> {
         check_positive(n)

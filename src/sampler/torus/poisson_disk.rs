@@ -191,7 +191,7 @@ impl TorusSampler for PoissonDisk {
         DESCRIPTOR.name
     }
     fn spec(&self) -> String {
-        format!("poisson-disk:rho={}", self.rho)
+        format!("poisson-disk:rho={}", crate::params::num(self.rho))
     }
     fn dim(&self) -> usize {
         2
@@ -282,7 +282,7 @@ pub(crate) fn rho_key(spec: &mut Spec) -> Result<f64> {
     if !(rho > 0.0 && rho < 1.0) {
         return Err(Error::param(
             Param::sampler_key("poisson-disk", "rho"),
-            rho,
+            crate::params::num(rho),
             "a relative radius with 0 < rho < 1",
         ));
     }

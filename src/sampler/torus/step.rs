@@ -237,9 +237,13 @@ impl TorusSampler for Step {
     }
     fn spec(&self) -> String {
         if self.iterations == DEFAULT_ITERATIONS {
-            format!("step:alpha={}", self.alpha)
+            format!("step:alpha={}", crate::params::num(self.alpha))
         } else {
-            format!("step:alpha={},iterations={}", self.alpha, self.iterations)
+            format!(
+                "step:alpha={},iterations={}",
+                crate::params::num(self.alpha),
+                self.iterations
+            )
         }
     }
     fn dim(&self) -> usize {
@@ -388,7 +392,7 @@ pub(crate) fn check_alpha(alpha: f64) -> Result<()> {
     } else {
         Err(Error::param(
             Param::sampler_key("step", "alpha"),
-            alpha,
+            crate::params::num(alpha),
             format!(
                 "a band width with 0 < alpha <= 1/sqrt(pi) = {ALPHA_MAX:.10} (beyond it the target RDF g(0) = 1 - pi alpha^2 is negative: no point set realizes it)"
             ),
