@@ -3,10 +3,10 @@
 use super::Domain;
 use super::output::{emit, json_compact};
 use super::own;
-use super::pointio::read_txt;
 use clap::ValueEnum;
 use mcvar::experiment::Progress;
 use mcvar::experiment::study::build_sampler;
+use mcvar::io::points::{check_unit_vectors, read_txt};
 use mcvar::sampler::sphere::{SphereDomain, sphere_sampler};
 use mcvar::spectrum::SpectrumGrid;
 use mcvar::spectrum::angular::AngularEstimator;
@@ -103,19 +103,23 @@ pub struct Args {
     #[arg(long, requires = "sampler")]
     n: Option<usize>,
     /// Realizations to average (with --sampler).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, conflicts_with = "input")]
     realizations: usize,
     /// The seed (with --sampler).
-    #[arg(long, default_value_t = 2015)]
+    #[arg(long, default_value_t = 2015, conflicts_with = "input")]
     seed: u64,
     /// The dimension d (with --sampler).
-    #[arg(long, default_value_t = 2)]
+    #[arg(long, default_value_t = 2, conflicts_with = "input")]
     dim: usize,
     /// Tabulate the sampler's closed-form mean spectrum ⟨P_S⟩ (white, E-40 for
     /// jittered, the grid, Latin hypercube) instead of measuring periodograms.
     #[arg(long, requires = "sampler")]
     closed_form: bool,
-    /// Read point sets in the txt format instead (one point per line, `#` between realizations).
+    /// Read point sets in the txt format instead (one point per line, `#`
+    /// between realizations; `-` reads standard input). The file sets N, d and
+    /// the realizations, so --sampler, --n, --dim, --realizations and --seed
+    /// are errors beside it. Lines are capped at 64 KiB and the points at 2^26
+    /// (src/io/points.rs).
     #[arg(long)]
     input: Option<PathBuf>,
     /// The largest frequency K on the torus: the grid is ‖ω‖∞ ≤ K.
@@ -362,7 +366,7 @@ fn run_spherical(a: Args, domain: SphereDomain) -> Result<()> {
         }
         (None, Some(path)) => {
             let sets = read_txt(path, false)?;
-            check_unit_vectors(&sets, path, hemi)?;
+            check_unit_vectors(&sets, &path.display().to_string(), hemi)?;
             (
                 path.display().to_string(),
                 mean_angular_spectrum_of(&sets, lmax, hemi)?,
@@ -395,46 +399,4 @@ fn run_spherical(a: Args, domain: SphereDomain) -> Result<()> {
         }
     };
     emit(a.out.as_deref(), &text)
-}
-
-/// Points read for the sphere must be unit vectors (to 1e-6), and on the
-/// hemisphere have z ≥ 0.
-fn check_unit_vectors(
-    sets: &[mcvar::domain::PointSet],
-    path: &std::path::Path,
-    hemi: bool,
-) -> Result<()> {
-    let name = path.display().to_string();
-    for (r, set) in sets.iter().enumerate() {
-        if set.dim != 3 {
-            return Err(Error::Input {
-                path: name,
-                message: format!("{} coordinates per point; the sphere needs x y z", set.dim),
-            });
-        }
-        for (k, p) in set.points().enumerate() {
-            let norm = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
-            if (norm - 1.0).abs() > 1e-6 {
-                return Err(Error::Input {
-                    path: name,
-                    message: format!(
-                        "point {} of realization {} has |p| = {norm}: not on the unit sphere",
-                        k + 1,
-                        r + 1
-                    ),
-                });
-            }
-            if hemi && p[2] < 0.0 {
-                return Err(Error::Input {
-                    path: name,
-                    message: format!(
-                        "point {} of realization {} has z < 0: not on the upper hemisphere",
-                        k + 1,
-                        r + 1
-                    ),
-                });
-            }
-        }
-    }
-    Ok(())
 }

@@ -1,7 +1,10 @@
 //! Input files: high-dynamic-range images (Radiance .hdr and OpenEXR) for the
-//! `image` and `envmap` integrands (issue 7).
+//! `image` and `envmap` integrands (issue 7), and point sets in the txt
+//! format. Every reader is bounded (issue 13): line and header caps, sizes
+//! checked before decoding, and errors that echo only an excerpt.
 
 pub mod hdr;
+pub mod points;
 
 pub use hdr::{BUILTIN, BUILTIN_NAME, HdrImage, decode, load_image};
 
