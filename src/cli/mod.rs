@@ -10,8 +10,10 @@ mod sample;
 mod spectrum;
 mod variance;
 
-use clap::{Parser, Subcommand};
+use clap::error::{ContextKind, ContextValue, ErrorKind};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use mcvar::{Error, Param};
+use std::any::TypeId;
 
 /// Variance analysis for Monte Carlo integration (Pilleboue et al. 2015)
 ///
@@ -47,11 +49,39 @@ enum Command {
     Chart(chart::Args),
 }
 
+/// The command line's grammar: the derived one, with every option that takes
+/// a value accepting a negative number as that value (`--n -5`, `--radius
+/// -1`), so that the value parser, not clap's "unexpected argument", judges
+/// it.
+pub fn command() -> clap::Command {
+    Cli::command().mut_subcommands(|sc| {
+        sc.mut_args(|a| {
+            if a.get_action().takes_values() {
+                a.allow_negative_numbers(true)
+            } else {
+                a
+            }
+        })
+    })
+}
+
+/// Parses `args` (the program name first).
+fn parse(args: &[std::ffi::OsString]) -> Result<Cli, clap::Error> {
+    let mut cmd = command();
+    let matches = cmd.try_get_matches_from_mut(args)?;
+    Cli::from_arg_matches(&matches).map_err(|e| e.format(&mut cmd))
+}
+
 /// Parses the command line, runs it, and returns the exit code.
 pub fn run() -> i32 {
-    let cli = match Cli::try_parse() {
+    let args: Vec<std::ffi::OsString> = std::env::args_os().collect();
+    let cli = match parse(&args) {
         Ok(c) => c,
         Err(e) => {
+            if let Some(line) = value_error(&e, &args) {
+                eprintln!("mcvar: error: {line}");
+                return 2;
+            }
             // clap prints usage errors to stderr and exits 2, help and version to stdout with 0.
             let _ = e.print();
             return e.exit_code();
@@ -72,6 +102,74 @@ pub fn run() -> i32 {
             eprintln!("mcvar: error: {}", message(&e));
             e.exit_code()
         }
+    }
+}
+
+/// A value clap could not parse (a negative or too large integer, text for a
+/// number, a name outside a list) as the house's one line, `invalid --n = -5:
+/// a whole number from 1 to 67108864`; `None` for every other clap error
+/// (unknown flags, missing values, help, version), which clap prints itself.
+fn value_error(e: &clap::Error, args: &[std::ffi::OsString]) -> Option<String> {
+    if !matches!(
+        e.kind(),
+        ErrorKind::ValueValidation | ErrorKind::InvalidValue
+    ) {
+        return None;
+    }
+    let text = |kind| match e.get(kind) {
+        Some(ContextValue::String(s)) => Some(s.clone()),
+        _ => None,
+    };
+    // "--n <N>": the flag is the first word.
+    let arg = text(ContextKind::InvalidArg)?;
+    let flag = arg.split_whitespace().next()?.to_string();
+    let value = text(ContextKind::InvalidValue)?;
+    let allowed = match e.get(ContextKind::ValidValue) {
+        Some(ContextValue::Strings(valid)) if !valid.is_empty() => {
+            format!("one of {}", valid.join(", "))
+        }
+        _ => allowed(&flag, args).unwrap_or_else(|| "a value".into()),
+    };
+    let value = if value.is_empty() {
+        "(missing)".to_string()
+    } else {
+        mcvar::error::excerpt(&value)
+    };
+    Some(format!("invalid {flag} = {value}: {allowed}"))
+}
+
+/// What a numeric flag allows, from its type (the range that parses) or, for
+/// --n and --dim, the library's own range; `None` for flags of other types.
+fn allowed(flag: &str, args: &[std::ffi::OsString]) -> Option<String> {
+    match flag {
+        "--n" => {
+            return Some(format!(
+                "a whole number from 1 to {}",
+                mcvar::sampler::MAX_N
+            ));
+        }
+        "--dim" => return Some("a whole number from 1 to 16".into()),
+        _ => {}
+    }
+    // The flag's type, in the subcommand named by the first argument.
+    let name = args.get(1)?.to_str()?;
+    let cmd = command();
+    let sub = cmd.find_subcommand(name)?;
+    let arg = sub
+        .get_arguments()
+        .find(|a| a.get_long().is_some_and(|l| flag == format!("--{l}")))?;
+    let id = arg.get_value_parser().type_id();
+    let whole = |max: u128| Some(format!("a whole number from 0 to {max}"));
+    if id == TypeId::of::<usize>() {
+        whole(usize::MAX as u128)
+    } else if id == TypeId::of::<u64>() {
+        whole(u64::MAX as u128)
+    } else if id == TypeId::of::<u32>() {
+        whole(u32::MAX as u128)
+    } else if id == TypeId::of::<f64>() {
+        Some("a number, such as 0.25 or 1e-3".into())
+    } else {
+        None
     }
 }
 
