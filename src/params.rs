@@ -187,7 +187,8 @@ impl Spec {
                 format!("`{}` takes no keys", self.name)
             } else {
                 format!(
-                    "unknown key `{k}`; `{}` takes {}",
+                    "unknown key `{}`; `{}` takes {}",
+                    excerpt(k),
                     self.name,
                     allowed.join(", ")
                 )

@@ -51,8 +51,10 @@ enum Command {
 
 /// The command line's grammar: the derived one, with every option that takes
 /// a value accepting a negative number as that value (`--n -5`, `--radius
-/// -1`), so that the value parser, not clap's "unexpected argument", judges
-/// it.
+/// -1`), so that the value parser or the library, not clap's "unexpected
+/// argument", judges it. (Not any hyphen value: `--radius --out x` must stay
+/// a missing value, not a radius named `--out`; `-inf` is given as
+/// `--radius=-inf`.)
 pub fn command() -> clap::Command {
     Cli::command().mut_subcommands(|sc| {
         sc.mut_args(|a| {
