@@ -100,7 +100,7 @@ pub struct Args {
     #[arg(long, conflicts_with = "input", required_unless_present = "input")]
     sampler: Option<String>,
     /// Points per realization (with --sampler).
-    #[arg(long, requires = "sampler")]
+    #[arg(long, requires = "sampler", conflicts_with = "input")]
     n: Option<usize>,
     /// Realizations to average (with --sampler).
     #[arg(long, default_value_t = 1, conflicts_with = "input")]
@@ -113,7 +113,7 @@ pub struct Args {
     dim: usize,
     /// Tabulate the sampler's closed-form mean spectrum ⟨P_S⟩ (white, E-40 for
     /// jittered, the grid, Latin hypercube) instead of measuring periodograms.
-    #[arg(long, requires = "sampler")]
+    #[arg(long, requires = "sampler", conflicts_with = "input")]
     closed_form: bool,
     /// Read point sets in the txt format instead (one point per line, `#`
     /// between realizations; `-` reads standard input). The file sets N, d and
