@@ -215,14 +215,16 @@ impl fmt::Display for Error {
                 value,
                 allowed,
             } => {
-                write!(f, "invalid {param} = {value}: {allowed}")
+                write!(f, "invalid {param} = {}: {allowed}", value_excerpt(value))
             }
             Error::NoClosedForm { sampler } => write!(
                 f,
                 "invalid {} = closed-form: {sampler} has no closed-form spectrum; use measured or auto",
                 Param::Predict
             ),
-            Error::Input { path, message } => write!(f, "cannot read {path}: {message}"),
+            Error::Input { path, message } => {
+                write!(f, "cannot read {}: {message}", excerpt_to(path, PATH_CHARS))
+            }
             Error::Output { path, message } => write!(f, "cannot write {path}: {message}"),
         }
     }
@@ -235,6 +237,19 @@ pub type Result<T> = std::result::Result<T, Error>;
 
 /// The most characters of user input an error message echoes.
 pub const EXCERPT_CHARS: usize = 40;
+
+/// The most characters of a parameter's value that an error prints (a second
+/// line of defence behind [`excerpt`]: values the library formats itself,
+/// such as a spec label, may be longer than an excerpt of user text).
+pub const VALUE_CHARS: usize = 80;
+
+/// The most characters of an input's path that an error prints.
+pub const PATH_CHARS: usize = 200;
+
+/// A value as an error prints it: at most [`VALUE_CHARS`] characters.
+pub fn value_excerpt(value: &str) -> String {
+    excerpt_to(value, VALUE_CHARS)
+}
 
 /// `text` as an error message may echo it: whole when it has at most
 /// [`EXCERPT_CHARS`] characters, else its first [`EXCERPT_CHARS`] and `…`.

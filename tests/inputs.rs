@@ -539,3 +539,60 @@ fn images_load_from_fifos_with_a_bounded_read() {
     assert!(written < 1 << 24, "{written} bytes went into the FIFO");
     let _ = std::fs::remove_file(fifo);
 }
+
+#[test]
+fn long_values_are_echoed_as_excerpts() {
+    // Every error prints at most 80 characters of a value and 200 of a path
+    // (`bad` checks one line of under 300 bytes).
+    let long = "1".repeat(5000);
+    let spec = format!("disk:r={long}");
+    let path = format!("/tmp/{}", "p".repeat(5000));
+    for args in [
+        vec![
+            "spectrum",
+            "--sampler",
+            "white",
+            "--n",
+            "16",
+            "--max-freq",
+            "2",
+            "--tolerance",
+            &long,
+        ],
+        vec![
+            "spectrum",
+            "--sampler",
+            "white",
+            "--n",
+            "16",
+            "--max-freq",
+            "2",
+            "--estimator",
+            &long,
+        ],
+        vec![
+            "variance",
+            "--sampler",
+            "white",
+            "--integrand",
+            &spec,
+            "--n",
+            "16",
+        ],
+        vec![
+            "variance",
+            "--sampler",
+            "white",
+            "--integrand",
+            "disk",
+            "--n",
+            &long,
+        ],
+        vec!["sample", "--sampler", &long, "--n", "16"],
+        vec!["reproduce", "--quick", "--only", &long],
+        vec!["spectrum", "--input", &path, "--max-freq", "2"],
+    ] {
+        let e = bad(&args);
+        assert!(e.starts_with("mcvar: error: "), "{e}");
+    }
+}

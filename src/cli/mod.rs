@@ -225,7 +225,10 @@ fn message(e: &Error) -> String {
             value,
             allowed,
         } => match flag(param) {
-            Some(f) => format!("invalid {f} = {value}: {allowed}"),
+            Some(f) => format!(
+                "invalid {f} = {}: {allowed}",
+                mcvar::error::value_excerpt(value)
+            ),
             None => e.to_string(),
         },
         Error::NoClosedForm { sampler } => format!(
