@@ -253,8 +253,9 @@ pub fn value_excerpt(value: &str) -> String {
 
 /// `text` as an error message may echo it: whole when it has at most
 /// [`EXCERPT_CHARS`] characters, else its first [`EXCERPT_CHARS`] and `…`.
-/// Control characters (a NUL-filled line, an escape sequence) print as `�`,
-/// so that no input can garble the terminal or the one-line format.
+/// Control characters (a NUL-filled line, an escape sequence) print as `�`
+/// and tabs as spaces, so that no input can garble the terminal or the
+/// one-line format.
 pub fn excerpt(text: &str) -> String {
     excerpt_to(text, EXCERPT_CHARS)
 }
@@ -265,7 +266,11 @@ pub fn excerpt_to(text: &str, max: usize) -> String {
     let mut out: String = text
         .chars()
         .take(max)
-        .map(|c| if c.is_control() { '\u{fffd}' } else { c })
+        .map(|c| match c {
+            '\t' => ' ',
+            c if c.is_control() => '\u{fffd}',
+            c => c,
+        })
         .collect();
     if text.chars().nth(max).is_some() {
         out.push('…');
@@ -287,5 +292,6 @@ mod tests {
         assert_eq!(e.chars().count(), 41, "40 characters and the ellipsis");
         assert!(e.ends_with('…'));
         assert_eq!(excerpt("a\0b\n"), "a\u{fffd}b\u{fffd}");
+        assert_eq!(excerpt("0.1\tabc"), "0.1 abc");
     }
 }
