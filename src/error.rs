@@ -123,16 +123,16 @@ impl fmt::Display for Param {
             Param::Sampler => "sampler",
             Param::Integrand => "integrand",
             Param::SamplerKey { sampler, key } => {
-                return write!(f, "sampler key {sampler}:{key}");
+                return write!(f, "sampler key {}:{}", excerpt(sampler), excerpt(key));
             }
             Param::IntegrandKey { integrand, key } => {
-                return write!(f, "integrand key {integrand}:{key}");
+                return write!(f, "integrand key {}:{}", excerpt(integrand), excerpt(key));
             }
             Param::ImageSize => "image size",
             Param::PixelValue => "pixel value",
             Param::AngularPower => "angular power length",
             Param::Spectrum => "spectrum",
-            Param::SamplerName(name) => return write!(f, "sampler {name}"),
+            Param::SamplerName(name) => return write!(f, "sampler {}", excerpt(name)),
             Param::SpectrumPoint => "spectrum point",
             Param::BoundFamily => "bound family",
             Param::Other(name) => name,
@@ -215,14 +215,16 @@ impl fmt::Display for Error {
                 value,
                 allowed,
             } => {
-                write!(f, "invalid {param} = {value}: {allowed}")
+                write!(f, "invalid {param} = {}: {allowed}", value_excerpt(value))
             }
             Error::NoClosedForm { sampler } => write!(
                 f,
                 "invalid {} = closed-form: {sampler} has no closed-form spectrum; use measured or auto",
                 Param::Predict
             ),
-            Error::Input { path, message } => write!(f, "cannot read {path}: {message}"),
+            Error::Input { path, message } => {
+                write!(f, "cannot read {}: {message}", excerpt_to(path, PATH_CHARS))
+            }
             Error::Output { path, message } => write!(f, "cannot write {path}: {message}"),
         }
     }
@@ -232,3 +234,64 @@ impl std::error::Error for Error {}
 
 /// The crate's result type.
 pub type Result<T> = std::result::Result<T, Error>;
+
+/// The most characters of user input an error message echoes.
+pub const EXCERPT_CHARS: usize = 40;
+
+/// The most characters of a parameter's value that an error prints (a second
+/// line of defence behind [`excerpt`]: values the library formats itself,
+/// such as a spec label, may be longer than an excerpt of user text).
+pub const VALUE_CHARS: usize = 80;
+
+/// The most characters of an input's path that an error prints.
+pub const PATH_CHARS: usize = 200;
+
+/// A value as an error prints it: at most [`VALUE_CHARS`] characters.
+pub fn value_excerpt(value: &str) -> String {
+    excerpt_to(value, VALUE_CHARS)
+}
+
+/// `text` as an error message may echo it: whole when it has at most
+/// [`EXCERPT_CHARS`] characters, else its first [`EXCERPT_CHARS`] and `…`.
+/// Control characters (a NUL-filled line, an escape sequence) print as `�`
+/// and tabs as spaces, so that no input can garble the terminal or the
+/// one-line format.
+pub fn excerpt(text: &str) -> String {
+    excerpt_to(text, EXCERPT_CHARS)
+}
+
+/// [`excerpt`] with a cap of `max` characters (for messages that are not
+/// user input, such as a decoder's own error).
+pub fn excerpt_to(text: &str, max: usize) -> String {
+    let mut out: String = text
+        .chars()
+        .take(max)
+        .map(|c| match c {
+            '\t' => ' ',
+            c if c.is_control() => '\u{fffd}',
+            c => c,
+        })
+        .collect();
+    if text.chars().nth(max).is_some() {
+        out.push('…');
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn excerpt_keeps_short_text_and_cuts_long_text() {
+        assert_eq!(excerpt("0.1 abc"), "0.1 abc");
+        let forty = "x".repeat(40);
+        assert_eq!(excerpt(&forty), forty, "40 characters are not cut");
+        let long = "é".repeat(1000);
+        let e = excerpt(&long);
+        assert_eq!(e.chars().count(), 41, "40 characters and the ellipsis");
+        assert!(e.ends_with('…'));
+        assert_eq!(excerpt("a\0b\n"), "a\u{fffd}b\u{fffd}");
+        assert_eq!(excerpt("0.1\tabc"), "0.1 abc");
+    }
+}
