@@ -29,7 +29,7 @@
 //!
 //! ## Module map
 //! Dependencies run one way, each module using only those before it
-//! (tests/layering.rs checks the source): `error`, `params`, `rng`,
+//! (tests/layering.rs checks the source): `error`, `params`, `budget`, `rng`,
 //! `special`, `io`, `plot` → `domain` (T^d, S², H², the one [`domain::Domain`];
 //! the neighbour grid) → `optim` (L-BFGS, line search) → `spectrum` → `theory` (§7's profiles, rates, bounds) → `integrand` →
 //! `sampler` (descriptors and registries) → `variance` → `scene` →
@@ -38,6 +38,7 @@
 
 #![warn(missing_docs)]
 
+pub mod budget;
 pub mod domain;
 pub mod error;
 pub mod experiment;

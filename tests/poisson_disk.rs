@@ -70,7 +70,7 @@ fn maximal_sets_leave_no_room_and_reach_the_jamming_density() {
     let r = 0.03;
     let mut fractions = Vec::new();
     for k in 0..8 {
-        let p = maximal(r, &mut stream(2, "maximal", 0, k));
+        let p = maximal(r, &mut stream(2, "maximal", 0, k)).unwrap();
         assert!(torus_min_distance(&p) >= r);
         fractions.push(p.len() as f64 * std::f64::consts::PI * r * r / 4.0);
         // No room: every probe of a 300² grid lies within r of a point.

@@ -26,11 +26,19 @@ use mcvar::{Error, Param};
 /// ~/.cache/mcvar; MCVAR_CACHE_DIR=off turns the disk cache off); the cache
 /// changes times only and is safe to delete. `mcvar <command> --help`
 /// documents each command; paper/reference.md its outputs.
+///
+/// A run whose estimated memory exceeds the budget is refused up front (exit 2),
+/// naming the parameter and the estimate: by default half the physical memory,
+/// set by --max-memory SIZE or MCVAR_MAX_MEMORY (bytes or K/M/G/T, powers of
+/// 1024, e.g. 512M, 1.5G). Work beyond 1e16 evaluations is refused likewise.
 #[derive(Parser)]
 #[command(name = "mcvar", version, about, verbatim_doc_comment)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// The memory budget, e.g. 512M or 1.5G [default: MCVAR_MAX_MEMORY, else half the physical memory].
+    #[arg(long, global = true, value_name = "SIZE", allow_hyphen_values = true)]
+    max_memory: Option<String>,
 }
 
 pub use mcvar::domain::Domain;
@@ -57,7 +65,7 @@ pub fn run() -> i32 {
             return e.exit_code();
         }
     };
-    let result = match cli.command {
+    let result = install_budget(cli.max_memory.as_deref()).and_then(|()| match cli.command {
         Command::List(a) => list::run(a),
         Command::Sample(a) => sample::run(a),
         Command::Spectrum(a) => spectrum::run(a),
@@ -65,7 +73,7 @@ pub fn run() -> i32 {
         Command::Reproduce(a) => reproduce::run(a),
         Command::Chart(a) => chart::run(a),
         Command::Render(a) => render::run(a),
-    };
+    });
     match result {
         Ok(()) => 0,
         Err(e) => {
@@ -73,6 +81,23 @@ pub fn run() -> i32 {
             e.exit_code()
         }
     }
+}
+
+/// Installs the memory budget: --max-memory, else MCVAR_MAX_MEMORY, else
+/// half the physical memory (see `mcvar::budget`).
+fn install_budget(flag: Option<&str>) -> Result<(), Error> {
+    use mcvar::budget::{self, Budget, Source};
+    let b = match flag {
+        Some(t) => Budget {
+            bytes: budget::parse_size(t).map_err(|allowed| {
+                Error::param(own("--max-memory"), budget::excerpt(t), allowed)
+            })?,
+            source: Source::Flag,
+        },
+        None => budget::from_env()?.unwrap_or_else(budget::machine_default),
+    };
+    budget::set(b);
+    Ok(())
 }
 
 /// A flag of the CLI's own, one the library has no [`Param`] for, as the

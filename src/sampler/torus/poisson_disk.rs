@@ -26,6 +26,7 @@
 //! N = 16. [`maximal`] runs to coverage at a given radius and returns however
 //! many points that is.
 
+use crate::budget::{self, bytes_of};
 use crate::domain::PointSet;
 use crate::domain::grid::TorusGrid;
 use crate::domain::torus::torus_delta;
@@ -35,10 +36,11 @@ use crate::rng::{Stream, below, uniform};
 use crate::sampler::descriptor::{
     Cost, Descriptor, Dims, Key, SlopeCheck, SlopeRule, TorusDescriptor,
 };
-use crate::sampler::{TorusSampler, check_positive};
+use crate::sampler::{MAX_N, TorusSampler, check_positive};
 use crate::theory::ProfileClass;
 use crate::theory::bounds::PaperBounds;
 use crate::theory::profile::SpectralProfile;
+use std::collections::HashMap;
 
 /// The generator's version in the realization caches: change it whenever
 /// a change of the algorithm changes the points it makes.
@@ -60,22 +62,162 @@ pub fn r_max(n: usize) -> f64 {
     (2.0 / (3f64.sqrt() * n as f64)).sqrt()
 }
 
+/// The most cells per axis of the background grid: 2^31, so that the k²
+/// cell numbers fit in 62 bits and a cell's side 1/k (≥ 4.7e-10) stays far
+/// above the resolution of coordinates in [0, 1) (2^−53). This bounds the
+/// radius below at r = √2/2^31 ≈ 6.6e-10.
+pub const MAX_CELLS_PER_AXIS: u64 = 1 << 31;
+
+/// Grids of at most this many cells per target point are stored densely
+/// (a Vec of cells, an explicit list of active cells); larger ones sparsely.
+/// The default ρ = 0.7 has k² ≈ √3·N/ρ² ≈ 3.5 N cells.
+const DENSE_CELLS_PER_POINT: u128 = 8;
+
+/// The cells per axis for radius r, k = ⌈√2/r⌉ (so 1/k ≤ r/√2 and a cell
+/// holds at most one point), or None when r is too small (or not finite)
+/// for k ≤ [`MAX_CELLS_PER_AXIS`].
+pub fn cells_per_axis(r: f64) -> Option<usize> {
+    let k = (std::f64::consts::SQRT_2 / r).ceil();
+    (k.is_finite() && k <= MAX_CELLS_PER_AXIS as f64).then(|| (k as usize).max(1))
+}
+
+/// True when the grid of k² cells is stored densely for `limit` points.
+fn dense(k: usize, limit: usize) -> bool {
+    (k as u128) * (k as u128) <= DENSE_CELLS_PER_POINT * limit as u128 + 4096
+}
+
+/// The peak bytes of [`rsa`] with k cells per axis and `limit` points, an
+/// estimate: dense, the cells (Option<[f64; 2]>, 24 bytes each), the active
+/// list (16 bytes a cell) and the first split's list (capacity twice the
+/// active cells, 32 bytes a cell); sparse, about 4 hash entries of ~48
+/// bytes per point (cells, moved active entries). Both: the points
+/// (16 bytes each) and the point set made of them.
+pub fn memory_estimate(k: usize, limit: usize) -> f64 {
+    let points = 32.0 * limit as f64;
+    if dense(k, limit) {
+        (k as f64) * (k as f64) * (24.0 + 16.0 + 32.0) + points
+    } else {
+        limit as f64 * 4.0 * 48.0 + points
+    }
+}
+
+/// Which cell holds which accepted point: a Vec of k² cells, or for a
+/// large sparse grid a map from the occupied cells' numbers.
+enum Cells {
+    Dense(Vec<Option<[f64; 2]>>),
+    Sparse(HashMap<usize, [f64; 2]>),
+}
+
+impl Cells {
+    #[inline]
+    fn get(&self, c: usize) -> Option<[f64; 2]> {
+        match self {
+            Cells::Dense(v) => v[c],
+            Cells::Sparse(m) => m.get(&c).copied(),
+        }
+    }
+
+    fn set(&mut self, c: usize, p: [f64; 2]) {
+        match self {
+            Cells::Dense(v) => v[c] = Some(p),
+            Cells::Sparse(m) => {
+                m.insert(c, p);
+            }
+        }
+    }
+}
+
+/// The active cells by their lower-left corners, with `Vec::swap_remove`'s
+/// semantics. The sparse form stands for the list of all k² level-0 cells
+/// in order, cell c at [(c / k)·s, (c mod k)·s], s = 1/k, and stores only
+/// the entries that removals moved: the same list, element for element, so
+/// the darts and points are the same as with the dense form.
+enum Active {
+    Dense(Vec<[f64; 2]>),
+    Sparse {
+        len: usize,
+        k: usize,
+        side: f64,
+        moved: HashMap<usize, [f64; 2]>,
+    },
+}
+
+impl Active {
+    fn level_zero(k: usize, side: f64, dense: bool) -> Self {
+        if dense {
+            Active::Dense(
+                (0..k * k)
+                    .map(|c| [(c / k) as f64 * side, (c % k) as f64 * side])
+                    .collect(),
+            )
+        } else {
+            Active::Sparse {
+                len: k * k,
+                k,
+                side,
+                moved: HashMap::new(),
+            }
+        }
+    }
+
+    fn len(&self) -> usize {
+        match self {
+            Active::Dense(v) => v.len(),
+            Active::Sparse { len, .. } => *len,
+        }
+    }
+
+    fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    #[inline]
+    fn get(&self, c: usize) -> [f64; 2] {
+        match self {
+            Active::Dense(v) => v[c],
+            Active::Sparse { k, side, moved, .. } => moved
+                .get(&c)
+                .copied()
+                .unwrap_or([(c / k) as f64 * side, (c % k) as f64 * side]),
+        }
+    }
+
+    fn swap_remove(&mut self, c: usize) {
+        let last_value = self.get(self.len() - 1);
+        match self {
+            Active::Dense(v) => {
+                v.swap_remove(c);
+            }
+            Active::Sparse { len, moved, .. } => {
+                let last = *len - 1;
+                if c != last {
+                    moved.insert(c, last_value);
+                }
+                moved.remove(&last);
+                *len = last;
+            }
+        }
+    }
+}
+
 /// The accepted points in a toroidal cell grid of at most one point per cell.
 struct Accepted {
     grid: TorusGrid,
     r: f64,
-    cells: Vec<Option<[f64; 2]>>,
+    cells: Cells,
     points: Vec<[f64; 2]>,
 }
 
 impl Accepted {
-    fn new(r: f64) -> Self {
-        // k cells per axis with 1/k ≤ r/√2, so a cell holds at most one point.
-        let k = ((std::f64::consts::SQRT_2 / r).ceil() as usize).max(1);
+    fn new(r: f64, k: usize, dense: bool) -> Self {
         Accepted {
             grid: TorusGrid::new(k),
             r,
-            cells: vec![None; k * k],
+            cells: if dense {
+                Cells::Dense(vec![None; k * k])
+            } else {
+                Cells::Sparse(HashMap::new())
+            },
             points: Vec::new(),
         }
     }
@@ -88,7 +230,7 @@ impl Accepted {
     fn near(&self, i: usize, j: usize, reach: usize, mut f: impl FnMut([f64; 2]) -> bool) -> bool {
         self.grid
             .near(i, j, reach)
-            .any(|c| self.cells[c].is_some_and(&mut f))
+            .any(|c| self.cells.get(c).is_some_and(&mut f))
     }
 
     fn reach(&self) -> usize {
@@ -118,7 +260,7 @@ impl Accepted {
     }
 
     fn insert(&mut self, p: [f64; 2]) {
-        self.cells[self.grid.index(p)] = Some(p);
+        self.cells.set(self.grid.index(p), p);
         self.points.push(p);
     }
 }
@@ -129,15 +271,12 @@ fn dist2(a: [f64; 2], b: [f64; 2]) -> f64 {
     dx * dx + dy * dy
 }
 
-/// Runs RSA at radius r until `limit` points or coverage.
-fn rsa(r: f64, limit: usize, rng: &mut Stream) -> Vec<[f64; 2]> {
-    let mut g = Accepted::new(r);
-    let k = g.grid.k();
+/// Runs RSA at radius r with k cells per axis ([`cells_per_axis`]) until
+/// `limit` points or coverage, on a dense or a sparse grid (the same points).
+fn rsa(r: f64, k: usize, limit: usize, dense: bool, rng: &mut Stream) -> Result<Vec<[f64; 2]>> {
+    let mut g = Accepted::new(r, k, dense);
     let mut side = 1.0 / k as f64;
-    // Active cells by their lower-left corners.
-    let mut active: Vec<[f64; 2]> = (0..k * k)
-        .map(|c| [(c / k) as f64 * side, (c % k) as f64 * side])
-        .collect();
+    let mut active = Active::level_zero(k, side, dense);
     for _level in 0..=MAX_LEVEL {
         let darts = active.len();
         for _ in 0..darts {
@@ -145,7 +284,7 @@ fn rsa(r: f64, limit: usize, rng: &mut Stream) -> Vec<[f64; 2]> {
                 break;
             }
             let c = below(rng, active.len() as u64) as usize;
-            let [x, y] = active[c];
+            let [x, y] = active.get(c);
             let p = [x + side * uniform(rng), y + side * uniform(rng)];
             let p = [
                 p[0].min(1.0 - f64::EPSILON / 2.0),
@@ -164,26 +303,67 @@ fn rsa(r: f64, limit: usize, rng: &mut Stream) -> Vec<[f64; 2]> {
             break;
         }
         // Split every active cell in four; keep the children not covered.
+        // (A sparse level-0 list gets here only after k² darts: a maximal
+        // set of a huge grid, checked against the budget first.)
+        let len = active.len();
+        budget::check_memory(
+            Param::sampler_key("poisson-disk", "rho"),
+            format!("r = {r:e}"),
+            bytes_of::<[f64; 2]>(4.0 * len as f64),
+            &format!("splitting {len} active cells"),
+        )?;
         let half = side / 2.0;
-        let mut next = Vec::with_capacity(active.len() * 2);
-        for &[x, y] in &active {
+        let mut next = Vec::with_capacity(len * 2);
+        for c in 0..len {
+            let [x, y] = active.get(c);
             for [cx, cy] in [[x, y], [x + half, y], [x, y + half], [x + half, y + half]] {
                 if !g.covered(cx, cy, half) {
                     next.push([cx, cy]);
                 }
             }
         }
-        active = next;
+        active = Active::Dense(next);
         side = half;
     }
-    g.points
+    Ok(g.points)
+}
+
+/// The grid of radius r for `limit` points, checked: its size against
+/// [`MAX_CELLS_PER_AXIS`], its memory against the budget.
+fn grid_for(r: f64, limit: usize, rho: f64, n: usize) -> Result<usize> {
+    let key = Param::sampler_key("poisson-disk", "rho");
+    let Some(k) = cells_per_axis(r) else {
+        let r_min = std::f64::consts::SQRT_2 / MAX_CELLS_PER_AXIS as f64;
+        return Err(Error::param(
+            key,
+            budget::short(rho),
+            format!(
+                "rho = {rho:e} gives a disk radius r = {r:.1e} at N = {n}, below the {r_min:.1e} \
+                 the background grid resolves (at most 2^31 cells per axis); use rho >= {:.1e} \
+                 (or white noise, which tiny disks approach)",
+                r_min / r_max(n.max(1))
+            ),
+        ));
+    };
+    budget::check_memory(
+        key,
+        budget::short(rho),
+        memory_estimate(k, limit),
+        &format!("Poisson disk's grid of {k}² cells for N = {n}"),
+    )?;
+    Ok(k)
 }
 
 /// A maximal Poisson-disk set of radius r on T²: RSA until no uncovered
 /// region remains (to cells of side 2^−40/k). The number of points is random.
-pub fn maximal(r: f64, rng: &mut Stream) -> PointSet {
-    let pts = rsa(r, usize::MAX, rng);
-    PointSet::from_points(pts)
+/// Fails when r is below the grid's resolution ([`MAX_CELLS_PER_AXIS`]) or
+/// the grid is over the memory budget.
+pub fn maximal(r: f64, rng: &mut Stream) -> Result<PointSet> {
+    // A maximal set has at most 1/(π(r/2)²) points (disjoint disks of radius r/2).
+    let most = (4.0 / (std::f64::consts::PI * r * r)).min(MAX_N as f64) as usize;
+    let k = grid_for(r, most, r, most)?;
+    let pts = rsa(r, k, usize::MAX, dense(k, most), rng)?;
+    Ok(PointSet::from_points(pts))
 }
 
 impl TorusSampler for PoissonDisk {
@@ -216,7 +396,8 @@ impl PoissonDisk {
     /// One realization without the cache ([`TorusSampler::sample`] caches it).
     pub fn generate(&self, n: usize, rng: &mut Stream) -> Result<PointSet> {
         let r = self.rho * r_max(n);
-        let pts = rsa(r, n, rng);
+        let k = grid_for(r, n, self.rho, n)?;
+        let pts = rsa(r, k, n, dense(k, n), rng)?;
         if pts.len() < n {
             return Err(Error::param(
                 Param::sampler_key("poisson-disk", "rho"),
@@ -296,3 +477,62 @@ pub const FLOOR_UNDER_RAMP: SlopeCheck = SlopeCheck {
              integrand's spectrum sits in the floor, the ramp makes the variance fall faster \
              than N^−1 (−1.19 to −1.27 over the quick recipe's N), towards −1 from below",
 };
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::stream;
+
+    /// The sparse grid stands for the dense one element for element, so both
+    /// draw the same darts: oracle, the dense form (the algorithm as it was
+    /// before the sparse form existed), bit for bit, at N points and run to
+    /// coverage (which goes through the split of a sparse level-0 list).
+    #[test]
+    fn sparse_and_dense_grids_give_the_same_points() {
+        for (rho, n) in [(0.7, 64), (0.3, 100), (0.05, 40), (0.75, 16)] {
+            let r = rho * r_max(n);
+            let k = cells_per_axis(r).unwrap();
+            for t in 0..4 {
+                let a = rsa(r, k, n, true, &mut stream(9, "pd", n as u64, t)).unwrap();
+                let b = rsa(r, k, n, false, &mut stream(9, "pd", n as u64, t)).unwrap();
+                assert_eq!(a, b, "rho {rho}, N {n}, trial {t}");
+            }
+        }
+        let r = 0.08;
+        let k = cells_per_axis(r).unwrap();
+        let a = rsa(r, k, usize::MAX, true, &mut stream(9, "max", 0, 0)).unwrap();
+        let b = rsa(r, k, usize::MAX, false, &mut stream(9, "max", 0, 0)).unwrap();
+        assert!(a.len() > 50);
+        assert_eq!(a, b);
+    }
+
+    #[test]
+    fn tiny_radii_are_refused_not_overflowed() {
+        for rho in [1e-10, 1e-12, 1e-20, 1e-300, 5e-324] {
+            let e = PoissonDisk { rho }
+                .generate(16, &mut stream(1, "pd", 16, 0))
+                .unwrap_err()
+                .to_string();
+            assert!(e.starts_with("invalid sampler key poisson-disk:rho"), "{e}");
+            assert!(e.contains("use rho >= 2.5e-9"), "{e}");
+            assert!(!e.contains("covered"), "{e}");
+        }
+        // √2/r ≤ 2^31 at rho = 2.5e-9, N = 16: r = 2.5e-9·0.2686 = 6.7e-10 ≥ 6.59e-10.
+        assert!(cells_per_axis(2.5e-9 * r_max(16)).is_some());
+    }
+
+    #[test]
+    fn small_radii_take_memory_by_points_not_by_cells() {
+        // rho = 1e-4, N = 16: k = ⌈√2/(1e-4·r_max)⌉, r_max = √(2/(√3·16)):
+        // 52 643 cells per axis (computed in Python),
+        // 2.8e9 cells: 66 GB dense; sparse, about 16·(4·48 + 32) bytes.
+        let k = cells_per_axis(1e-4 * r_max(16)).unwrap();
+        assert_eq!(k, 52_643);
+        assert!(!dense(k, 16));
+        assert!(memory_estimate(k, 16) < 1e4);
+        let p = PoissonDisk { rho: 1e-4 }
+            .generate(16, &mut stream(1, "pd", 16, 0))
+            .unwrap();
+        assert_eq!(p.len(), 16);
+    }
+}
