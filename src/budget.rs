@@ -267,8 +267,8 @@ pub fn check_work(
         param,
         value,
         format!(
-            "{what} takes about {evaluations:.1e} evaluations, more than the {MAX_WORK:.0e} mcvar \
-             starts (11.6 days at an optimistic {OPTIMISTIC_RATE:.0e} a second); lower it"
+            "{what} takes about {evaluations:.1e} evaluations, over mcvar's cap of {MAX_WORK:.0e} \
+             (11.6 days at an optimistic {OPTIMISTIC_RATE:.0e} a second); lower it"
         ),
     ))
 }

@@ -25,6 +25,8 @@ pub enum Param {
     Trials,
     /// The number of realizations of a sampler.
     Realizations,
+    /// The number of realizations of a measured spectrum behind a prediction.
+    SpectrumRealizations,
     /// The largest frequency K of a torus spectrum.
     MaxFreq,
     /// The NUFFT's error tolerance.
@@ -109,6 +111,7 @@ impl fmt::Display for Param {
             Param::Dim => "d",
             Param::Trials => "trials",
             Param::Realizations => "realizations",
+            Param::SpectrumRealizations => "spectrum realizations",
             Param::MaxFreq => "K",
             Param::Tolerance => "tolerance",
             Param::Lmax => "L",

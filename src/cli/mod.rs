@@ -115,6 +115,7 @@ fn flag(param: &Param) -> Option<&'static str> {
         Param::Dim => "--dim",
         Param::Trials => "--trials",
         Param::Realizations => "--realizations",
+        Param::SpectrumRealizations => "--spectrum-realizations",
         Param::MaxFreq => "--max-freq",
         Param::Tolerance => "--tolerance",
         Param::Lmax => "--lmax",

@@ -113,6 +113,8 @@ pub fn run(a: Args) -> Result<()> {
         // Fail on a bad sampler or N before the (slow) reference.
         mcvar::scene::render::mode_sampler(&a.sampler, mode, n)?;
     }
+    // And on a render over the memory budget or the work cap.
+    mcvar::scene::render::check_budget(n, &recipe)?;
     // Open the output first, so an unwritable path is bad input, not lost work.
     let out_name = a.out.display().to_string();
     let file = std::fs::File::create(&a.out).map_err(|e| {

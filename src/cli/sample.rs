@@ -122,6 +122,28 @@ pub fn run(a: Args) -> Result<()> {
             format!("from 1 to {} / N in all", mcvar::sampler::MAX_N),
         ));
     }
+    // One realization at a time (its text is written as it is made): the
+    // sampler's N·d doubles, and a wrapper's copy when one transforms it
+    // (shift, rotation, fold). A sampler's own working memory it checks itself.
+    let dim = if a.domain == Domain::Torus { a.dim } else { 3 };
+    let coords = a.n as f64 * dim as f64;
+    let copies = if a.shift || a.rotate || a.domain != Domain::Torus {
+        2.0
+    } else {
+        1.0
+    };
+    mcvar::budget::check_memory(
+        Param::N,
+        a.n,
+        copies * 8.0 * coords,
+        &format!("a realization of N points in d = {dim}"),
+    )?;
+    mcvar::budget::check_work(
+        Param::Realizations,
+        a.realizations,
+        a.realizations as f64 * coords,
+        "the realizations' coordinates",
+    )?;
     let tag = sampler.stream_tag();
     let sets = (0..a.realizations)
         .map(|r| sampler.sample(a.n, &mut stream(a.seed, &tag, a.n as u64, r as u64)))

@@ -10,7 +10,7 @@ use mcvar::experiment::study::build_sampler;
 use mcvar::sampler::sphere::{SphereDomain, sphere_sampler};
 use mcvar::spectrum::SpectrumGrid;
 use mcvar::spectrum::angular::AngularEstimator;
-use mcvar::spectrum::angular_mean::{check_lmax, mean_angular_spectrum, mean_angular_spectrum_of};
+use mcvar::spectrum::angular_mean::{check_lmax, mean_angular_power, mean_angular_spectrum_of};
 use mcvar::spectrum::estimator::{DEFAULT_TOLERANCE, Estimator, choose};
 use mcvar::spectrum::mean::{check_grid, mean_periodogram_est, mean_periodogram_of_est};
 use mcvar::spectrum::model::tabulate;
@@ -216,6 +216,7 @@ pub fn run(a: Args) -> Result<()> {
                     ));
                 }
                 check_grid(a.dim, max_freq)?;
+                check_output(a.dim, max_freq, a.format)?;
                 sampler.check_n(n)?;
                 let model = sampler.spectrum_model(n).ok_or_else(|| {
                     Error::param(
@@ -231,6 +232,7 @@ pub fn run(a: Args) -> Result<()> {
             } else {
                 sampler.check_n(n)?;
                 check_grid(a.dim, max_freq)?;
+                check_output(a.dim, max_freq, a.format)?;
                 let est = resolve(estimator, a.dim, n, max_freq)?;
                 let progress = Progress::new(!a.quiet);
                 progress.note(&format!(
@@ -256,6 +258,7 @@ pub fn run(a: Args) -> Result<()> {
             let sets = read_txt(path, true)?;
             let (dim, n) = sets.first().map_or((a.dim, 0), |s| (s.dim, s.len()));
             check_grid(dim, max_freq)?;
+            check_output(dim, max_freq, a.format)?;
             let est = resolve(estimator, dim, n, max_freq)?;
             (
                 path.display().to_string(),
@@ -293,6 +296,29 @@ pub fn run(a: Args) -> Result<()> {
         }
     };
     emit(a.out.as_deref(), &text)
+}
+
+/// Refuses an output over the memory budget, before anything is computed.
+/// Beside the grid ((2K+1)^d doubles), json builds a tree of one
+/// serde_json Value per frequency (32 bytes, plus 24 per row's Vec) and its
+/// text (at most 25 bytes a number: 17 digits, a sign, an exponent and a
+/// comma); the radial mean is K + 1 bins either way.
+fn check_output(dim: usize, k: u64, format: Format) -> Result<()> {
+    let cells = (2.0 * k as f64 + 1.0).powi(dim as i32);
+    let per = match format {
+        Format::Json => 8.0 + 32.0 + 24.0 / (2.0 * k as f64 + 1.0) + 25.0,
+        Format::Csv => 8.0,
+    };
+    mcvar::budget::check_memory(
+        Param::MaxFreq,
+        k,
+        cells * per + 128.0 * (k as f64 + 1.0),
+        &format!(
+            "the {:?} output of the (2K+1)^{dim} = {cells:.0} grid",
+            format
+        )
+        .to_lowercase(),
+    )
 }
 
 /// Auto resolved for (d, N, K), so that the progress line can name it.
@@ -349,7 +375,7 @@ fn run_spherical(a: Args, domain: SphereDomain) -> Result<()> {
                 sampler.spec(),
                 a.realizations
             ));
-            let s = mean_angular_spectrum(
+            let s = mean_angular_power(
                 sampler.as_ref(),
                 n,
                 a.realizations,

@@ -9,11 +9,12 @@ use crate::integrand::{TorusIntegrand, torus_integrand};
 use crate::sampler::sphere::{SphereDomain, SphereSampler, sphere_sampler};
 use crate::sampler::{Shifted, TorusSampler, torus_sampler};
 use crate::spectrum::angular::AngularEstimator;
-use crate::spectrum::angular_mean::{MAX_LMAX, mean_angular_spectrum};
+use crate::spectrum::angular_mean::{MAX_LMAX, check_angular_budget, mean_angular_spectrum};
 use crate::spectrum::angular_model::{MeasuredAngular, WhiteAngular};
-use crate::spectrum::mean::{check_grid, mean_periodogram_with};
+use crate::spectrum::mean::{check_grid, check_mean_budget, mean_periodogram_with};
 use crate::spectrum::{MeasuredSpectrum, SpectrumGrid};
 use crate::theory::{Rate, variance_rate};
+use crate::variance::estimate::{check_trial_memory, check_trials};
 use crate::variance::{
     Measurement, Moments, Prediction, PredictionOptions, Slope, fit_slope, measure, measure_sphere,
     predict, predict_sphere,
@@ -287,7 +288,30 @@ pub fn run_study_with(
         recipe,
         &label,
         progress,
-        |n| sampler.check_n(n),
+        |n| {
+            sampler.check_n(n)?;
+            // The budget, up front for every N: the trials, and a measured
+            // spectrum's realizations and grid where one will be measured.
+            check_trials(n, recipe.trials)?;
+            check_trial_memory(n, sampler.dim())?;
+            let measured = match recipe.predict {
+                PredictMode::Measured => true,
+                PredictMode::Auto => sampler.spectrum_model(n).is_none(),
+                PredictMode::ClosedForm | PredictMode::None => false,
+            };
+            if measured {
+                check_grid(sampler.dim(), recipe.spectrum_max_freq)?;
+                check_mean_budget(
+                    None,
+                    sampler.dim(),
+                    n,
+                    recipe.spectrum_realizations,
+                    recipe.spectrum_max_freq,
+                    Param::SpectrumRealizations,
+                )?;
+            }
+            Ok(())
+        },
         |n| {
             let measured = measure(sampler, f, n, recipe.trials, recipe.seed)?;
             let closed = match recipe.predict {
@@ -399,7 +423,31 @@ pub fn run_sphere_study_with(
         recipe,
         &label,
         progress,
-        |n| sampler.check_n(n),
+        |n| {
+            sampler.check_n(n)?;
+            // The budget, up front for every N: the trials, and a measured
+            // angular spectrum's realizations and degree where one will be.
+            check_trials(n, recipe.trials)?;
+            check_trial_memory(n, 3)?;
+            let white = matches!(recipe.predict, PredictMode::ClosedForm | PredictMode::Auto)
+                && sampler.is_white();
+            if !white && matches!(recipe.predict, PredictMode::Measured | PredictMode::Auto) {
+                let det = sampler.deterministic_spectrum();
+                let lmax = f
+                    .band_limit()
+                    .map_or(sphere_lmax(recipe, n, det), |b| b.max(1));
+                let m = if det { 1 } else { recipe.spectrum_realizations };
+                check_angular_budget(
+                    n,
+                    m,
+                    lmax,
+                    AngularEstimator::Auto,
+                    true,
+                    Param::SpectrumRealizations,
+                )?;
+            }
+            Ok(())
+        },
         |n| {
             let measured = measure_sphere(sampler, f, n, recipe.trials, recipe.seed)?;
             // A band-limited integrand needs the spectrum up to its band limit only.
@@ -594,18 +642,19 @@ fn predict_measured(
             }
         })
         .collect();
-    let (grid, each) = mean_periodogram_with(
+    // The per-realization predictions stream into their moments (in order).
+    let mut m = Moments::default();
+    let grid = mean_periodogram_with(
         sampler,
         n,
         recipe.spectrum_realizations,
         recipe.spectrum_seed,
         k,
         |g| g.power.iter().zip(&weights).map(|(p, w)| p * w).sum(),
+        |v| m.push(v / n as f64),
     )?;
     let mut p = predict(&MeasuredSpectrum::new(grid), f, n, recipe.prediction)?;
-    if each.len() >= 2 {
-        let mut m = Moments::default();
-        each.iter().for_each(|&v| m.push(v / n as f64));
+    if m.count >= 2 {
         p.variance_se = Some(m.mean_se());
     }
     Ok(p)

@@ -23,6 +23,7 @@
 use super::ao::{ShadingPoint, ao_hemisphere, ao_sphere, visible};
 use super::cornell::{Camera, cornell_scene};
 use super::raycast::Scene;
+use crate::budget;
 use crate::domain::PointSet;
 use crate::domain::sphere::Rotation;
 use crate::error::{Error, Param, Result};
@@ -195,6 +196,46 @@ pub fn realization_pool(
         .collect()
 }
 
+/// Refuses a render over the memory budget or the work cap, before the
+/// reference or the pool is made: N directions per pixel (None: the
+/// reference alone).
+///
+/// Memory: the pool, min(R, W·H) realizations of N unit vectors (3 doubles
+/// each); per thread, a realization being drawn and a wrapper's copy of it
+/// (rotation, fold); per pixel, its shading point (an Option of two 3-vectors,
+/// 56 bytes), its AO value and the reference's (an Option<f64> each, 16
+/// bytes). Work: a ray per direction per pixel, and the reference's rays
+/// (counted even when the reference is cached).
+pub fn check_budget(n: Option<usize>, recipe: &CornellRecipe) -> Result<()> {
+    let pixels = recipe.pixels() as f64;
+    let reference_rays = pixels * recipe.reference_rays as f64;
+    let per_pixel = pixels * (56.0 + 16.0 + 16.0);
+    let Some(n) = n else {
+        budget::check_memory(Param::Width, recipe.width, per_pixel, "the reference image")?;
+        return budget::check_work(
+            Param::ReferenceRays,
+            recipe.reference_rays,
+            reference_rays,
+            "the reference's rays",
+        );
+    };
+    let pool = recipe.pool.min(recipe.pixels()) as f64;
+    let set = budget::bytes_of::<f64>(3.0 * n as f64);
+    let threads = rayon::current_num_threads() as f64;
+    budget::check_memory(
+        Param::N,
+        n,
+        pool * set + threads * 2.0 * set + per_pixel,
+        &format!("the pool of {pool} realizations of N directions"),
+    )?;
+    budget::check_work(
+        Param::N,
+        n,
+        pixels * n as f64 + reference_rays,
+        &format!("{pixels} pixels of N rays each, and the reference's"),
+    )
+}
+
 /// The AO image of sampler `spec` with N points per pixel in `mode`.
 pub fn render_cornell(
     spec: &str,
@@ -204,6 +245,7 @@ pub fn render_cornell(
 ) -> Result<AoImage> {
     recipe.check()?;
     let sampler = mode_sampler(spec, mode, n)?;
+    check_budget(Some(n), recipe)?;
     let scene = cornell_scene()?;
     let pool = realization_pool(sampler.as_ref(), n, recipe)?;
     let rot_tag = format!("cornell/{}/{}", mode.name(), sampler.spec());

@@ -74,6 +74,33 @@ pub fn hemisphere_from_folded(mut p: Vec<f64>) -> Vec<f64> {
     p
 }
 
+/// The peak bytes of one angular spectrum of N points to degree L by
+/// `estimator` (an estimate for the memory budget). Direct: the Legendre
+/// table (two triangles of (L+1)(L+2)/2 doubles) and, per thread, a group's
+/// two sums of that size; addition: the N point references and the
+/// recurrence's coefficients. Both: the result.
+pub fn workspace_bytes(n: usize, lmax: usize, estimator: AngularEstimator, threads: usize) -> f64 {
+    let size = (lmax as f64 + 1.0) * (lmax as f64 + 2.0) / 2.0;
+    let out = 8.0 * (lmax as f64 + 1.0);
+    match estimator {
+        AngularEstimator::Direct => 16.0 * size + threads.max(1) as f64 * 16.0 * size + out,
+        AngularEstimator::Addition => 16.0 * n as f64 + 24.0 * lmax as f64 + out,
+        AngularEstimator::Auto => workspace_bytes(n, lmax, choose(n, lmax), threads),
+    }
+}
+
+/// The elementary evaluations of one angular spectrum (for the work cap):
+/// the operation counts [`choose`] compares, the smaller one for Auto.
+pub fn evaluations(n: usize, lmax: usize, estimator: AngularEstimator) -> f64 {
+    let direct = n as f64 * (lmax as f64 + 1.0) * (lmax as f64 + 2.0) / 2.0;
+    let addition = n as f64 * (n as f64 - 1.0) / 2.0 * lmax as f64;
+    match estimator {
+        AngularEstimator::Direct => direct,
+        AngularEstimator::Addition => addition,
+        AngularEstimator::Auto => direct.min(addition),
+    }
+}
+
 /// The direct SH estimator.
 pub fn direct(points: &PointSet, lmax: usize) -> Vec<f64> {
     let n = points.len();
@@ -91,17 +118,29 @@ pub fn direct(points: &PointSet, lmax: usize) -> Vec<f64> {
         }
         (re, im)
     };
-    let mut parts: Vec<(Vec<f64>, Vec<f64>)> =
-        points.coords.par_chunks(3 * GROUP).map(partial).collect();
-    let (mut s_re, mut s_im) = if parts.is_empty() {
-        (vec![0.0; size], vec![0.0; size])
-    } else {
-        parts.remove(0)
-    };
-    for (re, im) in &parts {
-        s_re.iter_mut().zip(re).for_each(|(a, b)| *a += b);
-        s_im.iter_mut().zip(im).for_each(|(a, b)| *a += b);
+    // A wave of groups (one per thread) at a time, so that at most that
+    // many groups' sums are held: the first group's sums, then each later
+    // one's added in group order, whatever the wave (the thread count
+    // changes the memory, never the order of the additions).
+    let groups: Vec<&[f64]> = points.coords.chunks(3 * GROUP).collect();
+    let wave = rayon::current_num_threads().max(1);
+    let mut sums: Option<(Vec<f64>, Vec<f64>)> = None;
+    for w in (0..groups.len()).step_by(wave) {
+        let parts: Vec<(Vec<f64>, Vec<f64>)> = groups[w..(w + wave).min(groups.len())]
+            .par_iter()
+            .map(|g| partial(g))
+            .collect();
+        for (re, im) in parts {
+            match &mut sums {
+                None => sums = Some((re, im)),
+                Some((s_re, s_im)) => {
+                    s_re.iter_mut().zip(&re).for_each(|(a, b)| *a += b);
+                    s_im.iter_mut().zip(&im).for_each(|(a, b)| *a += b);
+                }
+            }
+        }
     }
+    let (s_re, s_im) = sums.unwrap_or_else(|| (vec![0.0; size], vec![0.0; size]));
     let mut out = vec![0.0; lmax + 1];
     for (l, o) in out.iter_mut().enumerate() {
         let mut sum = 0.0;

@@ -1,8 +1,12 @@
 //! The mean angular spectrum of a sphere or hemisphere sampler over M
 //! realizations, in parallel and deterministic: each realization's spectrum
-//! is computed on its own (any thread) and they are summed in index order.
+//! is computed on its own (any thread) and they are summed in index order,
+//! a wave of realizations at a time.
 
-use super::angular::{AngularEstimator, angular_spectrum, hemisphere_from_folded};
+use super::angular::{
+    AngularEstimator, angular_spectrum, evaluations, hemisphere_from_folded, workspace_bytes,
+};
+use crate::budget;
 use crate::domain::PointSet;
 use crate::error::{Error, Param, Result};
 use rayon::prelude::*;
@@ -25,7 +29,8 @@ pub struct AngularSpectrum {
     /// P̆_S(l) for l = 0..=L; P̆_S(0) = N.
     pub power: Vec<f64>,
     /// Each realization's P_S(l), kept so that quantities linear in the
-    /// spectrum (S–24) get a standard error. Not serialized.
+    /// spectrum (S–24) get a standard error ([`mean_angular_spectrum`]);
+    /// empty from [`mean_angular_power`]. Not serialized.
     #[serde(skip)]
     pub each: Vec<Vec<f64>>,
 }
@@ -57,22 +62,78 @@ pub fn spectrum_of(
     }
 }
 
+/// Realizations per wave: computed in parallel, then added in index order.
+const WAVE: usize = 64;
+
+/// Checks a mean angular spectrum of m realizations of N points to degree L
+/// against the memory budget (an error on L, or on `realizations` when the
+/// realizations' spectra are kept) and the work cap (on `realizations`),
+/// before it allocates.
+pub fn check_angular_budget(
+    n: usize,
+    m: usize,
+    lmax: usize,
+    est: AngularEstimator,
+    keep_each: bool,
+    realizations: Param,
+) -> Result<()> {
+    let spectrum = 8.0 * (lmax as f64 + 1.0) + 24.0;
+    let threads = rayon::current_num_threads();
+    let in_flight = m.min(WAVE).min(threads) as f64;
+    // The total and a wave's spectra (WAVE + 1 spectra of L + 1 doubles);
+    // per realization in flight (at most one per thread), its points twice
+    // (the sampler's set and a wrapper's copy, 3N doubles each) and the
+    // estimator's workspace.
+    let bytes = spectrum * (1.0 + m.min(WAVE) as f64)
+        + in_flight * (48.0 * n as f64 + workspace_bytes(n, lmax, est, threads));
+    let what = format!("a mean angular spectrum of N = {n} points to L = {lmax}");
+    budget::check_memory(Param::Lmax, lmax, bytes, &what)?;
+    if keep_each {
+        // Every realization's spectrum, kept for the prediction's standard error.
+        budget::check_memory(
+            realizations.clone(),
+            m,
+            bytes + m as f64 * spectrum,
+            &format!("{what}, keeping each of the {m} realizations' spectra"),
+        )?;
+    }
+    budget::check_work(
+        realizations,
+        m,
+        m as f64 * (evaluations(n, lmax, est) + 3.0 * n as f64),
+        &format!("{m} angular spectra of N = {n} points to L = {lmax}"),
+    )
+}
+
+#[allow(clippy::too_many_arguments)]
 fn mean_over(
     n: usize,
     m: usize,
     lmax: usize,
     hemisphere: bool,
     est: AngularEstimator,
+    keep_each: bool,
+    realizations: Param,
     realization: impl Fn(usize) -> Result<PointSet> + Sync,
 ) -> Result<AngularSpectrum> {
-    // Memory: M·(L+1) values, at most a few MB for the recipes here.
-    let each: Vec<Vec<f64>> = (0..m)
-        .into_par_iter()
-        .map(|r| Ok(spectrum_of(&realization(r)?, lmax, hemisphere, est)))
-        .collect::<Result<_>>()?;
+    check_angular_budget(n, m, lmax, est, keep_each, realizations)?;
+    // A wave of realizations at a time, each wave's spectra added into the
+    // total in index order: the same additions in the same order as one pass
+    // over all of them, with a wave's spectra in memory (and every one only
+    // when `keep_each`).
     let mut total = vec![0.0; lmax + 1];
-    for s in &each {
-        total.iter_mut().zip(s).for_each(|(a, v)| *a += v);
+    let mut each = Vec::new();
+    for wave in (0..m).step_by(WAVE) {
+        let spectra: Vec<Vec<f64>> = (wave..(wave + WAVE).min(m))
+            .into_par_iter()
+            .map(|r| Ok(spectrum_of(&realization(r)?, lmax, hemisphere, est)))
+            .collect::<Result<_>>()?;
+        for s in &spectra {
+            total.iter_mut().zip(s).for_each(|(a, v)| *a += v);
+        }
+        if keep_each {
+            each.extend(spectra);
+        }
     }
     total.iter_mut().for_each(|v| *v /= m as f64);
     Ok(AngularSpectrum {
@@ -113,7 +174,29 @@ pub fn mean_angular_spectrum(
         return Err(Error::param(Param::Realizations, 0, "at least 1"));
     }
     let hemi = sampler.on_hemisphere();
-    mean_over(n, m, lmax, hemi, est, |r| {
+    mean_over(n, m, lmax, hemi, est, true, Param::Realizations, |r| {
+        sampler.realization(n, seed, r as u64)
+    })
+}
+
+/// [`mean_angular_spectrum`] without the realizations' spectra (`each` is
+/// empty): memory bounded by a wave of spectra, whatever m; the mean is
+/// bitwise the same.
+pub fn mean_angular_power(
+    sampler: &(impl SpherePoints + ?Sized),
+    n: usize,
+    m: usize,
+    seed: u64,
+    lmax: usize,
+    est: AngularEstimator,
+) -> Result<AngularSpectrum> {
+    sampler.check_points(n)?;
+    check_lmax(lmax)?;
+    if m == 0 {
+        return Err(Error::param(Param::Realizations, 0, "at least 1"));
+    }
+    let hemi = sampler.on_hemisphere();
+    mean_over(n, m, lmax, hemi, est, false, Param::Realizations, |r| {
         sampler.realization(n, seed, r as u64)
     })
 }
@@ -138,6 +221,8 @@ pub fn mean_angular_spectrum_of(
         lmax,
         hemisphere,
         AngularEstimator::Auto,
+        false,
+        Param::Input,
         |r| Ok(sets[r].clone()),
     )
 }

@@ -173,6 +173,26 @@ impl PeriodogramPlan {
         }
     }
 
+    /// The bytes of this workspace on `n`-point sets, an estimate for the
+    /// memory budget (see each estimator's `workspace_bytes`).
+    pub fn workspace_bytes(&self, n: usize) -> f64 {
+        match self {
+            PeriodogramPlan::Exact(p) => p.workspace_bytes(),
+            PeriodogramPlan::Nufft(p) => p.workspace_bytes(n),
+        }
+    }
+
+    /// Elementary evaluations of one periodogram of `n` points (for the work
+    /// cap): exact, N·(2K+1)^d terms; NUFFT, N·w^d spreading terms plus
+    /// n^d·log2(n^d) for the FFT and (2K+1)^d outputs.
+    pub fn evaluations(&self, n: usize, dim: usize, k: u64) -> f64 {
+        let g = (2.0 * k as f64 + 1.0).powi(dim as i32);
+        match self {
+            PeriodogramPlan::Exact(_) => n as f64 * g,
+            PeriodogramPlan::Nufft(p) => p.evaluations(n) + g,
+        }
+    }
+
     /// The periodogram of one point set.
     pub fn compute(&mut self, points: &PointSet) -> SpectrumGrid {
         match self {

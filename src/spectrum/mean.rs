@@ -5,6 +5,7 @@
 
 use super::SpectrumGrid;
 use super::estimator::{Estimator, PeriodogramPlan};
+use crate::budget;
 use crate::domain::PointSet;
 use crate::error::{Error, Param, Result};
 use rayon::prelude::*;
@@ -53,7 +54,7 @@ pub fn mean_periodogram_est(
     k: u64,
     estimator: Estimator,
 ) -> Result<SpectrumGrid> {
-    mean_periodogram_with_est(sampler, n, m, seed, k, estimator, |_| 0.0).map(|(g, _)| g)
+    mean_periodogram_with_est(sampler, n, m, seed, k, estimator, |_| 0.0, |_| ())
 }
 
 /// The mean periodogram of given point sets (e.g. read from a file).
@@ -83,13 +84,57 @@ pub fn mean_periodogram_of_est(
         estimator,
         |r| Ok(sets[r].clone()),
         |_| 0.0,
+        |_| (),
     )
-    .map(|(g, _)| g)
 }
 
-/// The mean periodogram, and `each(P_r)` for every realization r in order:
-/// a scalar per realization (such as a prediction linear in P_r), from which
-/// a standard error follows.
+/// Checks a mean periodogram of m realizations of N points on the grid
+/// ‖ω‖∞ ≤ K against the memory budget (an error on K) and the work cap (an
+/// error on `realizations`), before it allocates. `plan` is the resolved
+/// workspace; None before it is built (the exact kernel's then stands for it). The parallel tasks in flight are at most the threads.
+pub fn check_mean_budget(
+    plan: Option<&PeriodogramPlan>,
+    dim: usize,
+    n: usize,
+    m: usize,
+    k: u64,
+    realizations: Param,
+) -> Result<()> {
+    let cells = (2.0 * k as f64 + 1.0).powi(dim as i32);
+    let grid = 8.0 * cells;
+    let tasks = (m.div_ceil(BLOCK).min(WAVE)) as f64;
+    let in_flight = tasks.min(rayon::current_num_threads() as f64);
+    let workspace = plan.map_or(super::periodogram::workspace_bytes(dim, k), |p| {
+        p.workspace_bytes(n)
+    });
+    // The running total (one grid); a wave's block sums, collected before
+    // they are added (one grid per task); per task in flight, a clone of the
+    // plan's workspace, its block sum and the realization's periodogram (two
+    // grids), and the realization's points twice (the sampler's set and a
+    // wrapper's copy, N·d doubles each).
+    let bytes =
+        grid + tasks * grid + in_flight * (workspace + 2.0 * grid + 16.0 * n as f64 * dim as f64);
+    budget::check_memory(
+        Param::MaxFreq,
+        k,
+        bytes,
+        &format!("a mean periodogram on the (2K+1)^{dim} = {cells:.0} frequencies of the grid"),
+    )?;
+    // Per realization: the periodogram and the N·d coordinates drawn.
+    let per = plan.map_or(n as f64 * cells, |p| p.evaluations(n, dim, k));
+    budget::check_work(
+        realizations,
+        m,
+        m as f64 * (per + n as f64 * dim as f64),
+        &format!("{m} periodograms of N = {n} points on {cells:.0} frequencies"),
+    )
+}
+
+/// The mean periodogram, and `each(P_r)` for every realization r, handed to
+/// `sink` in realization order: a scalar per realization (such as a
+/// prediction linear in P_r), from which a standard error follows. Nothing
+/// per realization is kept: memory is a wave of block sums.
+#[allow(clippy::too_many_arguments)]
 fn mean_over_with(
     dim: usize,
     k: u64,
@@ -98,11 +143,13 @@ fn mean_over_with(
     estimator: Estimator,
     realization: impl Fn(usize) -> Result<PointSet> + Sync,
     each: impl Fn(&SpectrumGrid) -> f64 + Sync,
-) -> Result<(SpectrumGrid, Vec<f64>)> {
+    mut sink: impl FnMut(f64),
+) -> Result<SpectrumGrid> {
+    check_mean_budget(None, dim, n, m, k, Param::Realizations)?;
     // One plan, resolved (Auto) and set up once; each task works on a clone.
     let proto = PeriodogramPlan::new(dim, n, k, estimator)?;
+    check_mean_budget(Some(&proto), dim, n, m, k, Param::Realizations)?;
     let mut total = SpectrumGrid::zeros(dim, k, n);
-    let mut scalars = Vec::with_capacity(m);
     let blocks = m.div_ceil(BLOCK);
     for wave in (0..blocks).step_by(WAVE) {
         let sums: Vec<(SpectrumGrid, Vec<f64>)> = (wave..(wave + WAVE).min(blocks))
@@ -121,13 +168,14 @@ fn mean_over_with(
             .collect::<Result<_>>()?;
         for (s, v) in &sums {
             total.accumulate(s);
-            scalars.extend_from_slice(v);
+            v.iter().for_each(|&x| sink(x));
         }
     }
-    Ok((total.into_mean(), scalars))
+    Ok(total.into_mean())
 }
 
-/// [`mean_periodogram`], and `each(P_r)` for every realization in order.
+/// [`mean_periodogram`], and `each(P_r)` for every realization, handed to
+/// `sink` in realization order.
 pub fn mean_periodogram_with(
     sampler: &(impl TorusPoints + ?Sized),
     n: usize,
@@ -135,11 +183,13 @@ pub fn mean_periodogram_with(
     seed: u64,
     k: u64,
     each: impl Fn(&SpectrumGrid) -> f64 + Sync,
-) -> Result<(SpectrumGrid, Vec<f64>)> {
-    mean_periodogram_with_est(sampler, n, m, seed, k, Estimator::Exact, each)
+    sink: impl FnMut(f64),
+) -> Result<SpectrumGrid> {
+    mean_periodogram_with_est(sampler, n, m, seed, k, Estimator::Exact, each, sink)
 }
 
 /// [`mean_periodogram_with`] by the given estimator.
+#[allow(clippy::too_many_arguments)]
 pub fn mean_periodogram_with_est(
     sampler: &(impl TorusPoints + ?Sized),
     n: usize,
@@ -148,7 +198,8 @@ pub fn mean_periodogram_with_est(
     k: u64,
     estimator: Estimator,
     each: impl Fn(&SpectrumGrid) -> f64 + Sync,
-) -> Result<(SpectrumGrid, Vec<f64>)> {
+    sink: impl FnMut(f64),
+) -> Result<SpectrumGrid> {
     sampler.check_points(n)?;
     if m == 0 {
         return Err(Error::param(Param::Realizations, 0, "at least 1"));
@@ -162,5 +213,6 @@ pub fn mean_periodogram_with_est(
         estimator,
         |r| sampler.realization(n, seed, r as u64),
         each,
+        sink,
     )
 }

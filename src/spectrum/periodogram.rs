@@ -69,6 +69,19 @@ pub struct Periodogram {
     ph_im: Vec<f64>,
 }
 
+/// The bytes of a [`Periodogram`] workspace for (d, K) once it has run (see
+/// [`Periodogram::workspace_bytes`]), computed in f64 without building it.
+pub fn workspace_bytes(dim: usize, k: u64) -> f64 {
+    let side = 2.0 * k as f64 + 1.0;
+    let r = if dim == 1 {
+        1.0
+    } else {
+        (k as f64 + 1.0) * side.powi(dim as i32 - 2)
+    };
+    let c = side;
+    8.0 * (4.0 * r * c + CHUNK as f64 * (2.0 * r + 2.0 * c) + 2.0 * dim as f64 * (k as f64 + 1.0))
+}
+
 impl Periodogram {
     /// A workspace for dimension `dim` ≥ 1 and largest frequency `k` ≥ 1.
     pub fn new(dim: usize, k: u64) -> Self {
@@ -91,6 +104,13 @@ impl Periodogram {
             ph_re: vec![0.0; dim * (k + 1)],
             ph_im: vec![0.0; dim * (k + 1)],
         }
+    }
+
+    /// The bytes of this workspace once it has run (an estimate for the
+    /// memory budget): the Gram block g (4·R·C doubles), the GEMM factors of
+    /// a chunk (CHUNK·(2R + 2C) doubles) and the phase tables.
+    pub fn workspace_bytes(&self) -> f64 {
+        workspace_bytes(self.dim, self.k as u64)
     }
 
     /// The periodogram of one point set.

@@ -1,6 +1,7 @@
 //! Measured variance of the estimator I_N = (µ(T^d)/N)·Σ_k F(s_k) (eq. 1) over T trials.
 
 use super::Moments;
+use crate::budget;
 use crate::domain::sphere::{HEMISPHERE_MEASURE, SPHERE_MEASURE};
 use crate::error::{Error, Param, Result};
 use crate::integrand::TorusIntegrand;
@@ -13,6 +14,35 @@ use serde::Serialize;
 
 /// Trials per parallel block; blocks are merged in index order.
 const BLOCK: usize = 64;
+/// Blocks per wave: bounds the blocks' moments kept at once.
+const WAVE: usize = 1024;
+
+/// Refuses T trials of N points whose work is over the cap: each trial
+/// draws N points (d ≤ 16 coordinates, counted as one evaluation each) and
+/// evaluates F at each, about 2N evaluations a trial.
+pub fn check_trials(n: usize, trials: usize) -> Result<()> {
+    budget::check_work(
+        Param::Trials,
+        trials,
+        2.0 * trials as f64 * n as f64,
+        &format!("{trials} trials of N = {n} points"),
+    )
+}
+
+/// Refuses T trials of N points in dimension `dim` whose memory is over the
+/// budget: each trial in flight (at most one per thread) holds its points
+/// three times (the sampler's set, a wrapper's copy such as the shift, the
+/// integrand's view), N·d doubles each; a sampler's own working memory is
+/// its own to check.
+pub fn check_trial_memory(n: usize, dim: usize) -> Result<()> {
+    let threads = rayon::current_num_threads() as f64;
+    budget::check_memory(
+        Param::N,
+        n,
+        threads * 3.0 * budget::bytes_of::<f64>(n as f64 * dim as f64),
+        &format!("{threads} trials in flight of N points in d = {dim}"),
+    )
+}
 
 /// The measured statistics of I_N over T trials.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
@@ -54,6 +84,7 @@ pub fn measure(
             format!("the integrand {} lives in d = {}", f.spec(), f.dim()),
         ));
     }
+    check_trial_memory(n, sampler.dim())?;
     let tag = sampler.stream_tag();
     measure_with(n, trials, f.integral(), 1.0, |t| {
         let points = sampler.sample(n, &mut stream(seed, &tag, n as u64, t))?;
@@ -81,6 +112,7 @@ pub fn measure_sphere(
         SphereDomain::Sphere => SPHERE_MEASURE,
         SphereDomain::Hemisphere => HEMISPHERE_MEASURE,
     };
+    check_trial_memory(n, 3)?;
     let tag = sampler.stream_tag();
     measure_with(n, trials, f.integral(), mu, |t| {
         let points = sampler.sample(n, &mut stream(seed, &tag, n as u64, t))?;
@@ -104,19 +136,26 @@ pub fn measure_with(
             "at least 4 (the variance's standard error needs 4)",
         ));
     }
-    let blocks: Vec<Moments> = (0..trials.div_ceil(BLOCK))
-        .into_par_iter()
-        .map(|b| {
-            let mut m = Moments::default();
-            for t in b * BLOCK..((b + 1) * BLOCK).min(trials) {
-                let sum = sum_of_trial(t as u64)?;
-                m.push(mu * sum / n as f64 - exact);
-            }
-            Ok(m)
-        })
-        .collect::<Result<_>>()?;
+    check_trials(n, trials)?;
+    // Blocks run in parallel a wave at a time, and each wave's moments merge
+    // into the total in block order: the same merges, in the same order, as
+    // one pass over all blocks, with memory bounded by a wave.
+    let blocks = trials.div_ceil(BLOCK);
     let mut total = Moments::default();
-    blocks.iter().for_each(|b| total.merge(b));
+    for wave in (0..blocks).step_by(WAVE) {
+        let moments: Vec<Moments> = (wave..(wave + WAVE).min(blocks))
+            .into_par_iter()
+            .map(|b| {
+                let mut m = Moments::default();
+                for t in b * BLOCK..((b + 1) * BLOCK).min(trials) {
+                    let sum = sum_of_trial(t as u64)?;
+                    m.push(mu * sum / n as f64 - exact);
+                }
+                Ok(m)
+            })
+            .collect::<Result<_>>()?;
+        moments.iter().for_each(|b| total.merge(b));
+    }
     let variance = total.variance();
     // Rounding of a sum of N terms of size ≤ |∫F|-ish: a few ε·|∫F|·√N in I_N.
     let scale = exact.abs().max(mu * 1e-3);

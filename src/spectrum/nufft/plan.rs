@@ -138,6 +138,31 @@ impl Nufft {
         self.tolerance
     }
 
+    /// Elementary evaluations of one transform of `points` points, for the
+    /// work cap: N·w^d spreading terms and n^d·log2(n^d) for the FFTs.
+    pub fn evaluations(&self, points: usize) -> f64 {
+        let cells = (self.kernel.n as f64).powi(self.dim as i32);
+        points as f64 * (self.kernel.w as f64).powi(self.dim as i32) + cells * cells.log2().max(1.0)
+    }
+
+    /// The bytes of this workspace once it has run on `points`-point sets
+    /// (an estimate for the memory budget): the fine grid n^d and its
+    /// compensation (doubles), the two FFT stages of n^{d−1}·(K+1) complex
+    /// values, the FFT batch (BATCH·n complex), the spreader's per-point
+    /// buffers (an index, a key and d·w weights) and the kernel's tables.
+    pub fn workspace_bytes(&self, points: usize) -> f64 {
+        let n = self.kernel.n as f64;
+        let d = self.dim as i32;
+        let cells = n.powi(d);
+        let stage = n.powi(d - 1) * (self.k + 1) as f64;
+        let w = self.kernel.w as f64;
+        8.0 * 2.0 * cells
+            + 16.0 * 2.0 * stage
+            + 16.0 * BATCH as f64 * n
+            + points as f64 * (8.0 + 8.0 * self.dim as f64 * w)
+            + 8.0 * (self.kernel.corr.len() + self.kernel.horner.len()) as f64
+    }
+
     /// The dimension d.
     pub fn dim(&self) -> usize {
         self.dim
