@@ -14,6 +14,7 @@
 //! ρ = 0.75 failed in 20% to 97% of them (the candidates run out near jamming).
 
 use super::SphereSampler;
+use crate::budget;
 use crate::domain::PointSet;
 use crate::domain::sphere::uniform_point;
 use crate::error::{Error, Param, Result};
@@ -83,6 +84,16 @@ impl SpherePoissonDisk {
                 (p[2] / h).floor() as i64,
             )
         };
+        // Memory: the kept points (3 doubles each) and the cell map, at most
+        // one entry per kept point (a 24-byte key, a Vec of 24 bytes and its
+        // allocation, ~16 bytes; ~2x for the map's spare capacity): about
+        // 24 + 2·64 bytes a point, whatever rho (cells are hashed, not a grid).
+        budget::check_memory(
+            Param::sampler_key("poisson-disk", "rho"),
+            budget::short(self.rho),
+            n as f64 * (24.0 + 128.0),
+            &format!("Poisson disk on the sphere's {n} points and cell map"),
+        )?;
         let mut cells: HashMap<(i64, i64, i64), Vec<usize>> = HashMap::new();
         let mut kept: Vec<[f64; 3]> = Vec::with_capacity(n);
         let mut tried = 0usize;

@@ -101,123 +101,118 @@ pub fn memory_estimate(k: usize, limit: usize) -> f64 {
     }
 }
 
-/// Which cell holds which accepted point: a Vec of k² cells, or for a
-/// large sparse grid a map from the occupied cells' numbers.
-enum Cells {
-    Dense(Vec<Option<[f64; 2]>>),
-    Sparse(HashMap<usize, [f64; 2]>),
+/// Which cell holds which accepted point: a Vec of k² cells
+/// ([`DenseCells`]), or for a large sparse grid a map from the occupied
+/// cells' numbers ([`SparseCells`]). Generic, so the dense default pays no
+/// dispatch in its inner loop.
+trait Cells {
+    fn new(k: usize) -> Self;
+    fn get(&self, c: usize) -> Option<[f64; 2]>;
+    fn set(&mut self, c: usize, p: [f64; 2]);
 }
 
-impl Cells {
+struct DenseCells(Vec<Option<[f64; 2]>>);
+
+impl Cells for DenseCells {
+    fn new(k: usize) -> Self {
+        DenseCells(vec![None; k * k])
+    }
     #[inline]
     fn get(&self, c: usize) -> Option<[f64; 2]> {
-        match self {
-            Cells::Dense(v) => v[c],
-            Cells::Sparse(m) => m.get(&c).copied(),
-        }
+        self.0[c]
     }
-
+    #[inline]
     fn set(&mut self, c: usize, p: [f64; 2]) {
-        match self {
-            Cells::Dense(v) => v[c] = Some(p),
-            Cells::Sparse(m) => {
-                m.insert(c, p);
-            }
-        }
+        self.0[c] = Some(p);
     }
 }
 
-/// The active cells by their lower-left corners, with `Vec::swap_remove`'s
-/// semantics. The sparse form stands for the list of all k² level-0 cells
-/// in order, cell c at [(c / k)·s, (c mod k)·s], s = 1/k, and stores only
-/// the entries that removals moved: the same list, element for element, so
-/// the darts and points are the same as with the dense form.
-enum Active {
-    Dense(Vec<[f64; 2]>),
-    Sparse {
-        len: usize,
-        k: usize,
-        side: f64,
-        moved: HashMap<usize, [f64; 2]>,
-    },
+struct SparseCells(HashMap<usize, [f64; 2]>);
+
+impl Cells for SparseCells {
+    fn new(_k: usize) -> Self {
+        SparseCells(HashMap::new())
+    }
+    #[inline]
+    fn get(&self, c: usize) -> Option<[f64; 2]> {
+        self.0.get(&c).copied()
+    }
+    #[inline]
+    fn set(&mut self, c: usize, p: [f64; 2]) {
+        self.0.insert(c, p);
+    }
 }
 
-impl Active {
-    fn level_zero(k: usize, side: f64, dense: bool) -> Self {
-        if dense {
-            Active::Dense(
-                (0..k * k)
-                    .map(|c| [(c / k) as f64 * side, (c % k) as f64 * side])
-                    .collect(),
-            )
-        } else {
-            Active::Sparse {
-                len: k * k,
-                k,
-                side,
-                moved: HashMap::new(),
-            }
-        }
-    }
+/// A list of active cells by their lower-left corners, with
+/// `Vec::swap_remove`'s semantics.
+trait ActiveList {
+    fn len(&self) -> usize;
+    fn get(&self, c: usize) -> [f64; 2];
+    fn swap_remove(&mut self, c: usize);
+}
 
+impl ActiveList for Vec<[f64; 2]> {
+    #[inline]
     fn len(&self) -> usize {
-        match self {
-            Active::Dense(v) => v.len(),
-            Active::Sparse { len, .. } => *len,
-        }
+        Vec::len(self)
     }
-
-    fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-
     #[inline]
     fn get(&self, c: usize) -> [f64; 2] {
-        match self {
-            Active::Dense(v) => v[c],
-            Active::Sparse { k, side, moved, .. } => moved
-                .get(&c)
-                .copied()
-                .unwrap_or([(c / k) as f64 * side, (c % k) as f64 * side]),
-        }
+        self[c]
     }
-
+    #[inline]
     fn swap_remove(&mut self, c: usize) {
-        let last_value = self.get(self.len() - 1);
-        match self {
-            Active::Dense(v) => {
-                v.swap_remove(c);
-            }
-            Active::Sparse { len, moved, .. } => {
-                let last = *len - 1;
-                if c != last {
-                    moved.insert(c, last_value);
-                }
-                moved.remove(&last);
-                *len = last;
-            }
+        Vec::swap_remove(self, c);
+    }
+}
+
+/// The level-0 active list of a sparse grid: it stands for the list of all
+/// k² cells in order, cell c at [(c / k)·s, (c mod k)·s], s = 1/k, and
+/// stores only the entries that removals moved: the same list, element for
+/// element, so the darts and points are those of the dense form.
+struct LazyActive {
+    len: usize,
+    k: usize,
+    side: f64,
+    moved: HashMap<usize, [f64; 2]>,
+}
+
+impl ActiveList for LazyActive {
+    fn len(&self) -> usize {
+        self.len
+    }
+    #[inline]
+    fn get(&self, c: usize) -> [f64; 2] {
+        self.moved.get(&c).copied().unwrap_or([
+            (c / self.k) as f64 * self.side,
+            (c % self.k) as f64 * self.side,
+        ])
+    }
+    fn swap_remove(&mut self, c: usize) {
+        let last = self.len - 1;
+        if c != last {
+            let v = self.get(last);
+            self.moved.insert(c, v);
         }
+        self.moved.remove(&last);
+        self.len = last;
     }
 }
 
 /// The accepted points in a toroidal cell grid of at most one point per cell.
-struct Accepted {
+struct Accepted<C> {
     grid: TorusGrid,
     r: f64,
-    cells: Cells,
+    cells: C,
     points: Vec<[f64; 2]>,
 }
 
-impl Accepted {
-    fn new(r: f64, k: usize, dense: bool) -> Self {
+impl<C: Cells> Accepted<C> {
+    fn new(r: f64, k: usize) -> Self {
         Accepted {
             grid: TorusGrid::new(k),
             r,
-            cells: if dense {
-                Cells::Dense(vec![None; k * k])
-            } else {
-                Cells::Sparse(HashMap::new())
-            },
+            cells: C::new(k),
             points: Vec::new(),
         }
     }
@@ -274,56 +269,99 @@ fn dist2(a: [f64; 2], b: [f64; 2]) -> f64 {
 /// Runs RSA at radius r with k cells per axis ([`cells_per_axis`]) until
 /// `limit` points or coverage, on a dense or a sparse grid (the same points).
 fn rsa(r: f64, k: usize, limit: usize, dense: bool, rng: &mut Stream) -> Result<Vec<[f64; 2]>> {
-    let mut g = Accepted::new(r, k, dense);
-    let mut side = 1.0 / k as f64;
-    let mut active = Active::level_zero(k, side, dense);
-    for _level in 0..=MAX_LEVEL {
-        let darts = active.len();
-        for _ in 0..darts {
-            if active.is_empty() || g.points.len() >= limit {
-                break;
-            }
-            let c = below(rng, active.len() as u64) as usize;
-            let [x, y] = active.get(c);
-            let p = [x + side * uniform(rng), y + side * uniform(rng)];
-            let p = [
-                p[0].min(1.0 - f64::EPSILON / 2.0),
-                p[1].min(1.0 - f64::EPSILON / 2.0),
-            ];
-            if g.conflicts(p) {
-                if g.covered(x, y, side) {
-                    active.swap_remove(c);
-                }
-            } else {
-                g.insert(p);
-                active.swap_remove(c);
-            }
-        }
-        if active.is_empty() || g.points.len() >= limit {
+    let side = 1.0 / k as f64;
+    if dense {
+        let active: Vec<[f64; 2]> = (0..k * k)
+            .map(|c| [(c / k) as f64 * side, (c % k) as f64 * side])
+            .collect();
+        rsa_on(Accepted::<DenseCells>::new(r, k), active, side, limit, rng)
+    } else {
+        let active = LazyActive {
+            len: k * k,
+            k,
+            side,
+            moved: HashMap::new(),
+        };
+        rsa_on(Accepted::<SparseCells>::new(r, k), active, side, limit, rng)
+    }
+}
+
+/// One level's darts: as many as there are active cells, until `limit`
+/// points or no active cell. True when done (either).
+fn throw<C: Cells>(
+    g: &mut Accepted<C>,
+    active: &mut impl ActiveList,
+    side: f64,
+    limit: usize,
+    rng: &mut Stream,
+) -> bool {
+    let darts = active.len();
+    for _ in 0..darts {
+        if active.len() == 0 || g.points.len() >= limit {
             break;
         }
-        // Split every active cell in four; keep the children not covered.
-        // (A sparse level-0 list gets here only after k² darts: a maximal
-        // set of a huge grid, checked against the budget first.)
-        let len = active.len();
-        budget::check_memory(
-            Param::sampler_key("poisson-disk", "rho"),
-            format!("r = {r:e}"),
-            bytes_of::<[f64; 2]>(4.0 * len as f64),
-            &format!("splitting {len} active cells"),
-        )?;
-        let half = side / 2.0;
-        let mut next = Vec::with_capacity(len * 2);
-        for c in 0..len {
-            let [x, y] = active.get(c);
-            for [cx, cy] in [[x, y], [x + half, y], [x, y + half], [x + half, y + half]] {
-                if !g.covered(cx, cy, half) {
-                    next.push([cx, cy]);
-                }
+        let c = below(rng, active.len() as u64) as usize;
+        let [x, y] = active.get(c);
+        let p = [x + side * uniform(rng), y + side * uniform(rng)];
+        let p = [
+            p[0].min(1.0 - f64::EPSILON / 2.0),
+            p[1].min(1.0 - f64::EPSILON / 2.0),
+        ];
+        if g.conflicts(p) {
+            if g.covered(x, y, side) {
+                active.swap_remove(c);
+            }
+        } else {
+            g.insert(p);
+            active.swap_remove(c);
+        }
+    }
+    active.len() == 0 || g.points.len() >= limit
+}
+
+/// Every active cell split in four, the children not covered kept. (A
+/// sparse level-0 list gets here only after k² darts: a maximal set of a
+/// huge grid, checked against the budget first.)
+fn split<C: Cells>(g: &Accepted<C>, active: &impl ActiveList, side: f64) -> Result<Vec<[f64; 2]>> {
+    let len = active.len();
+    budget::check_memory(
+        Param::sampler_key("poisson-disk", "rho"),
+        format!("r = {:e}", g.r),
+        bytes_of::<[f64; 2]>(4.0 * len as f64),
+        &format!("splitting {len} active cells"),
+    )?;
+    let half = side / 2.0;
+    let mut next = Vec::with_capacity(len * 2);
+    for c in 0..len {
+        let [x, y] = active.get(c);
+        for [cx, cy] in [[x, y], [x + half, y], [x, y + half], [x + half, y + half]] {
+            if !g.covered(cx, cy, half) {
+                next.push([cx, cy]);
             }
         }
-        active = Active::Dense(next);
-        side = half;
+    }
+    Ok(next)
+}
+
+/// Level 0 on `level0`, then levels 1..=MAX_LEVEL on split lists.
+fn rsa_on<C: Cells>(
+    mut g: Accepted<C>,
+    mut level0: impl ActiveList,
+    side: f64,
+    limit: usize,
+    rng: &mut Stream,
+) -> Result<Vec<[f64; 2]>> {
+    if throw(&mut g, &mut level0, side, limit, rng) {
+        return Ok(g.points);
+    }
+    let mut active = split(&g, &level0, side)?;
+    let mut side = side / 2.0;
+    for _level in 1..=MAX_LEVEL {
+        if throw(&mut g, &mut active, side, limit, rng) {
+            break;
+        }
+        active = split(&g, &active, side)?;
+        side /= 2.0;
     }
     Ok(g.points)
 }
