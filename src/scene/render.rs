@@ -203,7 +203,7 @@ pub fn realization_pool(
 /// Memory: the pool, min(R, W·H) realizations of N unit vectors (3 doubles
 /// each); per thread, a realization being drawn and a wrapper's copy of it
 /// (rotation, fold); per pixel, its shading point (an Option of two 3-vectors,
-/// 56 bytes), its AO value and the reference's (an Option<f64> each, 16
+/// 56 bytes), its AO value and the reference's (an `Option<f64>` each, 16
 /// bytes). Work: a ray per direction per pixel, and the reference's rays
 /// (counted even when the reference is cached).
 pub fn check_budget(n: Option<usize>, recipe: &CornellRecipe) -> Result<()> {

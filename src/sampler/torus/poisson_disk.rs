@@ -86,7 +86,7 @@ fn dense(k: usize, limit: usize) -> bool {
     (k as u128) * (k as u128) <= DENSE_CELLS_PER_POINT * limit as u128 + 4096
 }
 
-/// The peak bytes of [`rsa`] with k cells per axis and `limit` points, an
+/// The peak bytes of the RSA with k cells per axis and `limit` points, an
 /// estimate: dense, the cells (Option<[f64; 2]>, 24 bytes each), the active
 /// list (16 bytes a cell) and the first split's list (capacity twice the
 /// active cells, 32 bytes a cell); sparse, about 4 hash entries of ~48
