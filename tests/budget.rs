@@ -188,6 +188,19 @@ fn the_issue_13_commands_are_refused_up_front() {
                 "budget of 64.0 GiB (set by --max-memory)",
             ],
         ),
+        // The optimizers' O(N) working memory, measured per point (src/sampler/mod.rs).
+        (
+            &[
+                "sample",
+                "--sampler",
+                "step",
+                "--n",
+                "67108864",
+                "--max-memory",
+                "64G",
+            ],
+            &["--n = 67108864", "step's optimization", "384.0 GiB"],
+        ),
     ];
     for (args, needles) in cases {
         refused(args, needles);

@@ -144,6 +144,24 @@ pub(crate) fn check_positive(n: usize) -> Result<()> {
     }
 }
 
+/// Refuses an optimizing sampler's run over the memory budget: its working
+/// memory (power diagrams, Delaunay triangulations, neighbour lists and
+/// L-BFGS histories, all O(N)) as `bytes_per_point` × N. The constants the
+/// samplers pass are measured, not derived: the slope of peak RSS between
+/// N = 1024 and 8192 (`sample`, one realization; bnot 1.2 KiB a point, fpo
+/// 2.9 KiB, step 5.1 KiB), rounded up by a quarter or more.
+pub(crate) fn check_optimizer_memory(name: &str, n: usize, bytes_per_point: f64) -> Result<()> {
+    crate::budget::check_memory(
+        Param::N,
+        n,
+        bytes_per_point * n as f64,
+        &format!(
+            "{name}'s optimization of N points (about {} a point)",
+            crate::budget::human_bytes(bytes_per_point)
+        ),
+    )
+}
+
 /// The k with k^d = n, or an error naming the nearest perfect d-th powers.
 pub(crate) fn perfect_power_root(n: usize, dim: usize, sampler: &str) -> Result<usize> {
     check_positive(n)?;

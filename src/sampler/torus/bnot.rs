@@ -242,6 +242,7 @@ impl Bnot {
         rng: &mut Stream,
     ) -> Result<(PointSet, BnotReport)> {
         check_positive(n)?;
+        crate::sampler::check_optimizer_memory("bnot", n, 1536.0)?;
         let mut sites: Vec<[f64; 2]> = (0..n).map(|_| [uniform(rng), uniform(rng)]).collect();
         let mut w = vec![0.0; n];
         let mut report = BnotReport {

@@ -209,6 +209,7 @@ impl Fpo {
         rng: &mut Stream,
     ) -> Result<(PointSet, FpoReport)> {
         check_positive(n)?;
+        crate::sampler::check_optimizer_memory("fpo", n, 4096.0)?;
         let sites: Vec<[f64; 2]> = (0..n).map(|_| [uniform(rng), uniform(rng)]).collect();
         if n < 3 {
             // No Delaunay triangle to move into: the set is as spread as the

@@ -282,6 +282,7 @@ impl Step {
     ) -> Result<(PointSet, Report)> {
         check_positive(n)?;
         check_alpha(self.alpha)?;
+        crate::sampler::check_optimizer_memory("step", n, 6144.0)?;
         let pts: Vec<[f64; 2]> = (0..n).map(|_| [uniform(rng), uniform(rng)]).collect();
         if n == 1 {
             let report = Report {
