@@ -113,6 +113,8 @@ pub fn run(a: Args) -> Result<()> {
         // Fail on a bad sampler or N before the (slow) reference.
         mcvar::scene::render::mode_sampler(&a.sampler, mode, n)?;
     }
+    // And on a render over the memory budget or the work cap.
+    mcvar::scene::render::check_budget(n, &recipe)?;
     // Create the output's temporary first, so that an unwritable path
     // (a missing, read-only or non-directory folder) fails (exit 1) before
     // the slow reference; the PNG is renamed into place once it is whole.
