@@ -149,7 +149,11 @@ pub fn from_env() -> Result<Option<Budget>> {
                 })
             })
             .map_err(|allowed| {
-                Error::param(Param::Other(ENV.to_string()), crate::error::excerpt(&text), allowed)
+                Error::param(
+                    Param::Other(ENV.to_string()),
+                    crate::error::excerpt(&text),
+                    allowed,
+                )
             }),
     }
 }

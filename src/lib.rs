@@ -30,8 +30,8 @@
 //! ## Module map
 //! Dependencies run one way, each module using only those before it
 //! (tests/layering.rs checks the source): `error`, `params`, `budget`, `rng`,
-//! `special`, `plot` → `domain` (T^d, S², H², the one [`domain::Domain`];
-//! the neighbour grid) → `io` (image and point files) → `optim` (L-BFGS, line search) → `spectrum` → `theory` (§7's profiles, rates, bounds) → `integrand` →
+//! `special` → `domain` (T^d, S², H², the one [`domain::Domain`];
+//! the neighbour grid) → `io` (image and point files, checked output) → `plot` → `optim` (L-BFGS, line search) → `spectrum` → `theory` (§7's profiles, rates, bounds) → `integrand` →
 //! `sampler` (descriptors and registries) → `variance` → `scene` →
 //! `experiment` (studies, figures, the report and its verdicts) → the
 //! `mcvar` binary's `cli`, which parses arguments and writes files.

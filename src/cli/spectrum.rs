@@ -10,9 +10,13 @@ use mcvar::io::points::{check_unit_vectors, read_txt};
 use mcvar::sampler::sphere::{SphereDomain, sphere_sampler};
 use mcvar::spectrum::SpectrumGrid;
 use mcvar::spectrum::angular::AngularEstimator;
-use mcvar::spectrum::angular_mean::{check_lmax, mean_angular_power, mean_angular_spectrum_of};
+use mcvar::spectrum::angular_mean::{
+    check_angular_budget, check_lmax, mean_angular_power, mean_angular_spectrum_of,
+};
 use mcvar::spectrum::estimator::{DEFAULT_TOLERANCE, Estimator, choose};
-use mcvar::spectrum::mean::{check_grid, mean_periodogram_est, mean_periodogram_of_est};
+use mcvar::spectrum::mean::{
+    check_grid, check_mean_budget, mean_periodogram_est, mean_periodogram_of_est,
+};
 use mcvar::spectrum::model::tabulate;
 use mcvar::spectrum::radial::radial_mean;
 use mcvar::{Error, Param, Result};
@@ -238,6 +242,15 @@ pub fn run(a: Args) -> Result<()> {
                 check_grid(a.dim, max_freq)?;
                 check_output(a.dim, max_freq, a.format)?;
                 let est = resolve(estimator, a.dim, n, max_freq)?;
+                // Refused before the progress line says it starts.
+                check_mean_budget(
+                    None,
+                    a.dim,
+                    n,
+                    a.realizations,
+                    max_freq,
+                    Param::Realizations,
+                )?;
                 let progress = Progress::new(!a.quiet);
                 progress.note(&format!(
                     "{}: mean periodogram of {} realizations, N = {n}, K = {}, {}",
@@ -373,6 +386,16 @@ fn run_spherical(a: Args, domain: SphereDomain) -> Result<()> {
             let sampler = sphere_sampler(spec, false, hemi)?;
             let n =
                 a.n.ok_or_else(|| Error::param(Param::N, "(missing)", "--sampler needs --n"))?;
+            sampler.check_n(n)?;
+            // Refused before the progress line says it starts.
+            check_angular_budget(
+                n,
+                a.realizations,
+                lmax,
+                AngularEstimator::Auto,
+                false,
+                Param::Realizations,
+            )?;
             let progress = Progress::new(!a.quiet);
             progress.note(&format!(
                 "{}: angular spectrum of {} realizations, N = {n}, L = {lmax}",
