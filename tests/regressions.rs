@@ -3,8 +3,13 @@
 //! address space) and `timeout` (120 s), so that a regression to a panic,
 //! an unbounded allocation or a hang fails here instead of taking the
 //! machine down: an abort on allocation failure is exit 134, a timeout 124.
+//!
+//! The defects that need files or two processes are tested where their fix
+//! lives: a 1 GB sparse point file or image, FIFOs and `--input` beside
+//! sampler flags in tests/inputs.rs; a damaged cell, two runs on one folder,
+//! swept temporaries and `--out-dir FILE` in tests/outputs.rs; the narrow
+//! Gaussian's `rare` flag in tests/cli.rs; a small budget in tests/budget.rs.
 
-use std::path::PathBuf;
 use std::process::{Command, Output};
 
 /// Runs the binary under an address-space limit and a timeout.
@@ -19,12 +24,6 @@ fn limited(args: &[&str], env: &[(&str, &str)]) -> Output {
         c.env(k, v);
     }
     c.output().expect("sh runs")
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("mcvar-regressions-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
 }
 
 /// `args` exits with `code` and its stderr starts with `start`, in one short
@@ -138,9 +137,49 @@ const CASES: &[(&[&str], i32, &str)] = &[
             "16",
             "--out",
             "/dev/null",
+            "--max-memory",
+            "64G",
         ],
         2,
-        "mcvar: error: invalid --n = 67108864: the pool of 64 realizations of N directions needs about 102.0 GiB of memory, over the memory budget",
+        // 64 realizations × 2^26 directions × 3 doubles = 96 GiB, and the
+        // rays: pinned to a 64 GiB budget so that no machine accepts it.
+        "mcvar: error: invalid --n = 67108864: the pool of 64 realizations of N directions needs about 102.0 GiB of memory, over the memory budget of 64.0 GiB (set by --max-memory)",
+    ),
+    // Folded in from tests/budget.rs: a measured spectrum kept for the
+    // prediction, and an optimizer's O(N) working memory (src/sampler/mod.rs).
+    (
+        &[
+            "variance",
+            "--domain",
+            "sphere",
+            "--sampler",
+            "white",
+            "--integrand",
+            "cap",
+            "--n",
+            "12",
+            "--trials",
+            "100",
+            "--predict",
+            "measured",
+            "--spectrum-realizations",
+            "100000000000",
+        ],
+        2,
+        "mcvar: error: invalid --spectrum-realizations = 100000000000:",
+    ),
+    (
+        &[
+            "sample",
+            "--sampler",
+            "step",
+            "--n",
+            "67108864",
+            "--max-memory",
+            "64G",
+        ],
+        2,
+        "mcvar: error: invalid --n = 67108864:",
     ),
     (
         &[
@@ -351,107 +390,4 @@ fn every_defect_of_issue_13_ends_with_its_exit_code_and_message() {
     for (args, code, start) in CASES {
         check(args, *code, start);
     }
-}
-
-#[test]
-fn out_dirs_that_are_files_are_not_directories() {
-    let file = tmp("a-file");
-    std::fs::write(&file, "x").unwrap();
-    let f = file.to_str().unwrap();
-    let start = format!("mcvar: error: cannot write {f}: not a directory");
-    check(&["reproduce", "--quick", "--out-dir", f], 1, &start);
-    check(
-        &["chart", "speed-accuracy", "--quick", "--out-dir", f],
-        1,
-        &start,
-    );
-    // A render into a folder that is a file fails before the reference.
-    let png = format!("{f}/x.png");
-    let out = limited(
-        &[
-            "render",
-            "cornell",
-            "--sampler",
-            "white",
-            "--n",
-            "12",
-            "--out",
-            &png,
-        ],
-        &[],
-    );
-    assert_eq!(
-        out.status.code(),
-        Some(1),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-}
-
-#[test]
-fn input_files_conflict_with_sampler_flags_and_huge_files_fail_fast() {
-    let three = tmp("three.txt");
-    std::fs::write(&three, "0.1 0.2 0.3\n0.4 0.5 0.6\n").unwrap();
-    let t = three.to_str().unwrap();
-    for flag in [["--dim", "2"], ["--realizations", "0"]] {
-        let args = [
-            "spectrum",
-            "--input",
-            t,
-            "--max-freq",
-            "2",
-            flag[0],
-            flag[1],
-        ];
-        let out = limited(&args, &[]);
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
-        assert!(
-            err.contains("cannot be used with") && err.contains(flag[0]),
-            "{err}"
-        );
-    }
-    // A 1 GB sparse file of zeros: refused after its first 64 KiB, with a
-    // short line (before: 2.1 GB read and a 1,073,741,920-byte message).
-    let sparse = tmp("sparse.txt");
-    std::fs::File::create(&sparse)
-        .unwrap()
-        .set_len(1 << 30)
-        .unwrap();
-    let s = sparse.to_str().unwrap();
-    check(
-        &["spectrum", "--input", s, "--max-freq", "4"],
-        2,
-        &format!("mcvar: error: cannot read {s}: line 1 is longer than 65536 bytes"),
-    );
-    let _ = std::fs::remove_file(&sparse);
-}
-
-#[test]
-fn a_narrow_gaussian_is_flagged_rare() {
-    // Before: ratio 2.9e10, z -2.9e10, slope +7.7 and no flag.
-    let args = [
-        "variance",
-        "--sampler",
-        "white",
-        "--integrand",
-        "gaussian:sigma=1e-3",
-        "--n",
-        "16",
-        "--trials",
-        "1000",
-        "--quiet",
-    ];
-    let out = limited(&args, &[]);
-    assert_eq!(out.status.code(), Some(0));
-    let table = String::from_utf8_lossy(&out.stdout);
-    let row = table
-        .lines()
-        .find(|l| l.trim_start().starts_with("16 "))
-        .expect("the N = 16 row");
-    assert!(row.contains(" rare "), "{table}");
-    assert!(
-        table.contains("# rare: half of ∫F² sits on a tiny part of the domain"),
-        "{table}"
-    );
 }
