@@ -168,15 +168,7 @@ pub fn mean_angular_spectrum(
     lmax: usize,
     est: AngularEstimator,
 ) -> Result<AngularSpectrum> {
-    sampler.check_points(n)?;
-    check_lmax(lmax)?;
-    if m == 0 {
-        return Err(Error::param(Param::Realizations, 0, "at least 1"));
-    }
-    let hemi = sampler.on_hemisphere();
-    mean_over(n, m, lmax, hemi, est, true, Param::Realizations, |r| {
-        sampler.realization(n, seed, r as u64)
-    })
+    mean_of_sampler(sampler, n, m, seed, lmax, est, true)
 }
 
 /// [`mean_angular_spectrum`] without the realizations' spectra (`each` is
@@ -190,13 +182,26 @@ pub fn mean_angular_power(
     lmax: usize,
     est: AngularEstimator,
 ) -> Result<AngularSpectrum> {
+    mean_of_sampler(sampler, n, m, seed, lmax, est, false)
+}
+
+/// [`mean_angular_spectrum`] (`keep_each`) or [`mean_angular_power`].
+fn mean_of_sampler(
+    sampler: &(impl SpherePoints + ?Sized),
+    n: usize,
+    m: usize,
+    seed: u64,
+    lmax: usize,
+    est: AngularEstimator,
+    keep_each: bool,
+) -> Result<AngularSpectrum> {
     sampler.check_points(n)?;
     check_lmax(lmax)?;
     if m == 0 {
         return Err(Error::param(Param::Realizations, 0, "at least 1"));
     }
     let hemi = sampler.on_hemisphere();
-    mean_over(n, m, lmax, hemi, est, false, Param::Realizations, |r| {
+    mean_over(n, m, lmax, hemi, est, keep_each, Param::Realizations, |r| {
         sampler.realization(n, seed, r as u64)
     })
 }
