@@ -268,13 +268,6 @@ pub fn check_work(
     ))
 }
 
-/// `x` as Display or in scientific notation, whichever is shorter (Display
-/// on a tie): `0.7`, `1e-20`, not a 300-digit decimal.
-pub fn short(x: f64) -> String {
-    let (d, e) = (x.to_string(), format!("{x:e}"));
-    if e.len() < d.len() { e } else { d }
-}
-
 /// Bytes of `count` values of type T, in f64.
 pub fn bytes_of<T>(count: f64) -> f64 {
     count * std::mem::size_of::<T>() as f64

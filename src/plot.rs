@@ -8,7 +8,8 @@
 //! read back exactly. Both are made in memory and written whole by
 //! [`crate::io::output::write_file`].
 
-use crate::error::{Error, Result};
+use crate::error::Result;
+use crate::io::output::output_error;
 use plotters::prelude::*;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -101,13 +102,6 @@ fn decades(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
     Some((lo, hi))
 }
 
-fn plotting(e: impl std::fmt::Display, path: &Path) -> Error {
-    Error::Output {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    }
-}
-
 /// Draws `charts` side by side (one row) into an SVG file of `width` ×
 /// `height` pixels per chart.
 pub fn write_svg(charts: &[Chart], path: &Path, width: u32, height: u32) -> Result<()> {
@@ -154,7 +148,7 @@ fn draw_grid(
     let rows = charts.len().div_ceil(cols).max(1);
     let root = SVGBackend::with_string(text, (width * cols as u32, height * rows as u32))
         .into_drawing_area();
-    root.fill(&WHITE).map_err(|e| plotting(e, path))?;
+    root.fill(&WHITE).map_err(|e| output_error(path, e))?;
     let areas = root.split_evenly((rows, cols));
     for (chart, area) in charts.iter().zip(areas) {
         let pts = || chart.series.iter().flat_map(|s| s.points.iter());
@@ -170,7 +164,7 @@ fn draw_grid(
             .x_label_area_size(42)
             .y_label_area_size(64)
             .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
-            .map_err(|e| plotting(e, path))?;
+            .map_err(|e| output_error(path, e))?;
         c.configure_mesh()
             .x_desc(chart.x_label.as_str())
             .y_desc(chart.y_label.as_str())
@@ -178,7 +172,7 @@ fn draw_grid(
             .y_label_formatter(&|v| tick_label(*v))
             .label_style(("sans-serif", 13))
             .draw()
-            .map_err(|e| plotting(e, path))?;
+            .map_err(|e| output_error(path, e))?;
         let colours = series_colours(&chart.series);
         for (s, &(colour, derived)) in chart.series.iter().zip(&colours) {
             let data: Vec<(f64, f64)> = s
@@ -191,7 +185,7 @@ fn draw_grid(
             let drawn = match s.style {
                 Style::LineMarkers => {
                     c.draw_series(data.iter().map(|&p| Circle::new(p, 3, colour.filled())))
-                        .map_err(|e| plotting(e, path))?;
+                        .map_err(|e| output_error(path, e))?;
                     c.draw_series(LineSeries::new(data.clone(), colour.stroke_width(2)))
                 }
                 Style::Line => c.draw_series(LineSeries::new(data.clone(), colour.stroke_width(1))),
@@ -202,7 +196,7 @@ fn draw_grid(
                     colour.stroke_width(1),
                 )),
             }
-            .map_err(|e| plotting(e, path))?;
+            .map_err(|e| output_error(path, e))?;
             // A derived series shares its parent's colour and legend entry.
             if !derived {
                 drawn.label(s.name.as_str()).legend(move |(x, y)| {
@@ -216,9 +210,9 @@ fn draw_grid(
             .border_style(BLACK)
             .label_font(("sans-serif", 12))
             .draw()
-            .map_err(|e| plotting(e, path))?;
+            .map_err(|e| output_error(path, e))?;
     }
-    root.present().map_err(|e| plotting(e, path))?;
+    root.present().map_err(|e| output_error(path, e))?;
     Ok(())
 }
 

@@ -1,7 +1,7 @@
 //! Writing results to a file or to stdout.
 
-use mcvar::io::output::{sweep_temps, write_file};
-use mcvar::{Error, Result};
+use mcvar::io::output::{output_error, sweep_temps, write_file};
+use mcvar::Result;
 use std::io::Write;
 use std::path::Path;
 
@@ -25,10 +25,7 @@ pub fn emit(out: Option<&Path>, text: &str) -> Result<()> {
             stdout
                 .write_all(text.as_bytes())
                 .and_then(|_| stdout.flush())
-                .map_err(|e| Error::Output {
-                    path: "stdout".into(),
-                    message: e.to_string(),
-                })
+                .map_err(|e| output_error(Path::new("stdout"), e))
         }
     }
 }

@@ -91,10 +91,6 @@ pub struct Args {
     fresh: bool,
 }
 
-fn out_err(path: &Path, e: std::io::Error) -> Error {
-    output_error(path, e)
-}
-
 /// PNGs of the reference and of every sampler's image at the recipe's third
 /// N (192), in DIR/cornell/.
 fn write_cornell_images(
@@ -161,14 +157,14 @@ pub fn run(a: Args) -> Result<()> {
     // cells keep finished work for a resumed run.
     for p in [&csv, &jsonl] {
         if p.exists() {
-            std::fs::remove_file(p).map_err(|e| out_err(p, e))?;
+            std::fs::remove_file(p).map_err(|e| output_error(p, e))?;
         }
     }
     // Finished cells are kept as they finish: an interrupted run, started
     // again with the same folder, resumes where it stopped.
     let cells = dir.join("cells");
     if a.fresh && cells.exists() {
-        std::fs::remove_dir_all(&cells).map_err(|e| out_err(&cells, e))?;
+        std::fs::remove_dir_all(&cells).map_err(|e| output_error(&cells, e))?;
     }
     sweep_temps(&cells);
     recipe.cells = Some(CellStore::new(&cells));

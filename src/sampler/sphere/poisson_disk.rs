@@ -90,7 +90,7 @@ impl SpherePoissonDisk {
         // 24 + 2·64 bytes a point, whatever rho (cells are hashed, not a grid).
         budget::check_memory(
             Param::sampler_key("poisson-disk", "rho"),
-            budget::short(self.rho),
+            crate::params::num(self.rho),
             n as f64 * (24.0 + 128.0),
             &format!("Poisson disk on the sphere's {n} points and cell map"),
         )?;

@@ -374,7 +374,7 @@ fn grid_for(r: f64, limit: usize, rho: f64, n: usize) -> Result<usize> {
         let r_min = std::f64::consts::SQRT_2 / MAX_CELLS_PER_AXIS as f64;
         return Err(Error::param(
             key,
-            budget::short(rho),
+            crate::params::num(rho),
             format!(
                 "rho = {rho:e} gives a disk radius r = {r:.1e} at N = {n}, below the {r_min:.1e} \
                  the background grid resolves (at most 2^31 cells per axis); use rho >= {:.1e} \
@@ -385,7 +385,7 @@ fn grid_for(r: f64, limit: usize, rho: f64, n: usize) -> Result<usize> {
     };
     budget::check_memory(
         key,
-        budget::short(rho),
+        crate::params::num(rho),
         memory_estimate(k, limit),
         &format!("Poisson disk's grid of {k}² cells for N = {n}"),
     )?;
