@@ -1,7 +1,7 @@
 //! Writing results to a file or to stdout.
 
-use mcvar::io::output::{output_error, sweep_temps, write_file};
 use mcvar::Result;
+use mcvar::io::output::{output_error, sweep_beside, write_file};
 use std::io::Write;
 use std::path::Path;
 
@@ -11,13 +11,7 @@ pub fn emit(out: Option<&Path>, text: &str) -> Result<()> {
     match out {
         Some(path) => {
             // Leftover temporaries of killed runs go first (a short scan).
-            if let Some(parent) = path.parent() {
-                sweep_temps(if parent.as_os_str().is_empty() {
-                    Path::new(".")
-                } else {
-                    parent
-                });
-            }
+            sweep_beside(path);
             write_file(path, text)
         }
         None => {

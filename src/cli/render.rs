@@ -2,7 +2,7 @@
 //! (§8, Fig. 6(f)) as a PNG, with its MSE against the jittered reference.
 
 use clap::ValueEnum;
-use mcvar::io::output::{OutputFile, sweep_temps};
+use mcvar::io::output::{OutputFile, sweep_beside};
 use mcvar::scene::png::encode_png;
 use mcvar::scene::reference::reference;
 use mcvar::scene::{AoMode, CornellRecipe, image_mse, render_cornell};
@@ -119,9 +119,7 @@ pub fn run(a: Args) -> Result<()> {
     // (a missing, read-only or non-directory folder) fails (exit 1) before
     // the slow reference; the PNG is renamed into place once it is whole.
     let out_name = a.out.display().to_string();
-    if let Some(dir) = a.out.parent().filter(|d| !d.as_os_str().is_empty()) {
-        sweep_temps(dir);
-    }
+    sweep_beside(&a.out);
     let mut file = OutputFile::create(&a.out)?;
     let start = Instant::now();
     let reference_img = reference(&recipe)?;

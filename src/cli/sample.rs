@@ -6,7 +6,7 @@ use super::pointio::write_txt_set;
 use clap::ValueEnum;
 use mcvar::domain::PointSet;
 use mcvar::experiment::study::build_sampler;
-use mcvar::io::output::{OutputFile, output_error, sweep_temps};
+use mcvar::io::output::{OutputFile, output_error, sweep_beside};
 use mcvar::rng::{Stream, stream};
 use mcvar::sampler::TorusSampler;
 use mcvar::sampler::sphere::{SphereDomain, SphereSampler, sphere_sampler};
@@ -192,9 +192,7 @@ pub fn run(a: Args) -> Result<()> {
     };
     let result = match a.out.as_deref() {
         Some(path) => {
-            if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-                sweep_temps(dir);
-            }
+            sweep_beside(path);
             let mut file = OutputFile::create(path)?;
             match write(&mut file) {
                 Ok(()) => file.commit(),

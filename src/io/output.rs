@@ -306,6 +306,15 @@ pub fn sweep_temps(dir: &Path) -> usize {
     removed
 }
 
+/// [`sweep_temps`] in the folder that will hold `path` (`.` for a bare
+/// file name), before a command writes it.
+pub fn sweep_beside(path: &Path) -> usize {
+    match path.parent() {
+        Some(dir) if !dir.as_os_str().is_empty() => sweep_temps(dir),
+        _ => sweep_temps(Path::new(".")),
+    }
+}
+
 /// An advisory lock on a folder, held until dropped: the file
 /// `DIR/.mcvar.lock`, locked with std's `File::lock` (flock(2) on Linux,
 /// released by the system when the process ends, even by `kill -9`), with
