@@ -97,3 +97,18 @@ fn every_module_uses_only_the_modules_below_it() {
     }
     assert!(bad.is_empty(), "upward dependencies:\n{}", bad.join("\n"));
 }
+
+/// The README promises a build of pure Rust crates. npyz reads NPY headers
+/// with py_literal, a pest grammar, and pest 2.9 added stacker and psm,
+/// which compile assembly with a C toolchain: Cargo.lock pins pest at 2.8.1
+/// (Cargo.toml says why). This fails if a `cargo update` lifts the pin.
+#[test]
+fn the_lockfile_pulls_in_no_assembly_shims() {
+    let lock = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/Cargo.lock")).unwrap();
+    for shim in ["psm", "stacker"] {
+        assert!(
+            !lock.contains(&format!("name = \"{shim}\"")),
+            "Cargo.lock has {shim}; pin pest at 2.8.1 again (cargo update -p pest --precise 2.8.1, and pest_derive, pest_generator, pest_meta)"
+        );
+    }
+}

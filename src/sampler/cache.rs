@@ -254,6 +254,12 @@ impl<S: TorusSampler> TorusSampler for Cached<S> {
     fn stream_tag(&self) -> String {
         self.inner.stream_tag()
     }
+    fn realizations(&self, n: usize) -> Option<usize> {
+        self.inner.realizations(n)
+    }
+    fn external(&self) -> Option<String> {
+        self.inner.external()
+    }
 }
 
 impl<S: SphereSampler> SphereSampler for Cached<S> {
@@ -287,6 +293,12 @@ impl<S: SphereSampler> SphereSampler for Cached<S> {
     }
     fn stream_tag(&self) -> String {
         self.inner.stream_tag()
+    }
+    fn realizations(&self, n: usize) -> Option<usize> {
+        self.inner.realizations(n)
+    }
+    fn external(&self) -> Option<String> {
+        self.inner.external()
     }
 }
 

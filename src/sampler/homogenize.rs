@@ -51,6 +51,12 @@ impl<S: TorusSampler> TorusSampler for Shifted<S> {
     fn stream_tag(&self) -> String {
         self.inner.stream_tag()
     }
+    fn realizations(&self, n: usize) -> Option<usize> {
+        self.inner.realizations(n)
+    }
+    fn external(&self) -> Option<String> {
+        self.inner.external()
+    }
 }
 
 impl TorusSampler for Box<dyn TorusSampler> {
@@ -83,5 +89,11 @@ impl TorusSampler for Box<dyn TorusSampler> {
     }
     fn stream_tag(&self) -> String {
         (**self).stream_tag()
+    }
+    fn realizations(&self, n: usize) -> Option<usize> {
+        (**self).realizations(n)
+    }
+    fn external(&self) -> Option<String> {
+        (**self).external()
     }
 }

@@ -63,6 +63,20 @@ pub trait SphereSampler: Send + Sync {
     fn stream_tag(&self) -> String {
         format!("sphere/{}", self.spec())
     }
+    /// How many distinct realizations the sampler holds at N: `Some(R)` for
+    /// point sets read from outside mcvar (a file of R realizations), where
+    /// realization r ≥ R does not exist and a study of more trials is an
+    /// error or, in the recipes, runs with R; None for generators, which make
+    /// as many as asked.
+    fn realizations(&self, _n: usize) -> Option<usize> {
+        None
+    }
+    /// Where the points come from when they come from outside mcvar (a
+    /// file's path, a command line), for the report; None for the registered
+    /// samplers.
+    fn external(&self) -> Option<String> {
+        None
+    }
 }
 
 impl SphereSampler for Box<dyn SphereSampler> {
@@ -95,6 +109,12 @@ impl SphereSampler for Box<dyn SphereSampler> {
     }
     fn stream_tag(&self) -> String {
         (**self).stream_tag()
+    }
+    fn realizations(&self, n: usize) -> Option<usize> {
+        (**self).realizations(n)
+    }
+    fn external(&self) -> Option<String> {
+        (**self).external()
     }
 }
 

@@ -48,4 +48,10 @@ impl<S: SphereSampler> SphereSampler for Rotated<S> {
     fn stream_tag(&self) -> String {
         self.inner.stream_tag()
     }
+    fn realizations(&self, n: usize) -> Option<usize> {
+        self.inner.realizations(n)
+    }
+    fn external(&self) -> Option<String> {
+        self.inner.external()
+    }
 }
