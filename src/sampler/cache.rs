@@ -260,6 +260,9 @@ impl<S: TorusSampler> TorusSampler for Cached<S> {
     fn external(&self) -> Option<String> {
         self.inner.external()
     }
+    fn content_digest(&self, n: usize) -> Result<Option<u64>> {
+        self.inner.content_digest(n)
+    }
 }
 
 impl<S: SphereSampler> SphereSampler for Cached<S> {
@@ -299,6 +302,9 @@ impl<S: SphereSampler> SphereSampler for Cached<S> {
     }
     fn external(&self) -> Option<String> {
         self.inner.external()
+    }
+    fn content_digest(&self, n: usize) -> Result<Option<u64>> {
+        self.inner.content_digest(n)
     }
 }
 

@@ -57,6 +57,9 @@ impl<S: TorusSampler> TorusSampler for Shifted<S> {
     fn external(&self) -> Option<String> {
         self.inner.external()
     }
+    fn content_digest(&self, n: usize) -> Result<Option<u64>> {
+        self.inner.content_digest(n)
+    }
 }
 
 impl TorusSampler for Box<dyn TorusSampler> {
@@ -95,5 +98,8 @@ impl TorusSampler for Box<dyn TorusSampler> {
     }
     fn external(&self) -> Option<String> {
         (**self).external()
+    }
+    fn content_digest(&self, n: usize) -> Result<Option<u64>> {
+        (**self).content_digest(n)
     }
 }

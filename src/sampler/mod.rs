@@ -70,6 +70,13 @@ pub trait TorusSampler: Send + Sync {
     fn external(&self) -> Option<String> {
         None
     }
+    /// A digest of the points at N when they come from a file (a hash of
+    /// the file's bytes, computed while it is checked), so that a saved
+    /// result keyed by it is not reused after the file changes; None for
+    /// generators, whose points are a function of their spec and stream.
+    fn content_digest(&self, _n: usize) -> Result<Option<u64>> {
+        Ok(None)
+    }
 }
 
 impl<T: TorusSampler + ?Sized> crate::spectrum::mean::TorusPoints for T {

@@ -58,4 +58,7 @@ impl<S: SphereSampler> SphereSampler for Folded<S> {
     fn external(&self) -> Option<String> {
         self.inner.external()
     }
+    fn content_digest(&self, n: usize) -> Result<Option<u64>> {
+        self.inner.content_digest(n)
+    }
 }

@@ -54,4 +54,7 @@ impl<S: SphereSampler> SphereSampler for Rotated<S> {
     fn external(&self) -> Option<String> {
         self.inner.external()
     }
+    fn content_digest(&self, n: usize) -> Result<Option<u64>> {
+        self.inner.content_digest(n)
+    }
 }
