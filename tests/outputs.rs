@@ -537,3 +537,167 @@ fn sample_streams_the_bytes_it_formerly_built_in_memory() {
     no_temporaries(&dir);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// An NPY 1.0 file parsed by hand, after NumPy's format specification
+/// (numpy/lib/format.py, "Format Version 1.0": magic `\x93NUMPY`, version
+/// 1 0, u16 LE header length, a Python dict literal padded with spaces to a
+/// 16-byte boundary and ended by `\n`, then the data): independent of npyz,
+/// which writes it. Returns (shape, values) for `<f8` C-order arrays only.
+fn parse_npy(bytes: &[u8]) -> (Vec<usize>, Vec<f64>) {
+    assert_eq!(&bytes[..8], b"\x93NUMPY\x01\x00", "magic and version 1.0");
+    let len = u16::from_le_bytes([bytes[8], bytes[9]]) as usize;
+    let start = 10 + len;
+    assert_eq!(start % 16, 0);
+    let header: String = std::str::from_utf8(&bytes[10..start])
+        .unwrap()
+        .chars()
+        .filter(|c| !c.is_whitespace())
+        .collect();
+    assert!(header.contains("'descr':'<f8'"), "{header}");
+    assert!(header.contains("'fortran_order':False"), "{header}");
+    let from = header.find("'shape':(").unwrap() + 9;
+    let to = from + header[from..].find(')').unwrap();
+    let shape: Vec<usize> = header[from..to]
+        .split(',')
+        .filter(|t| !t.is_empty())
+        .map(|t| t.parse().unwrap())
+        .collect();
+    let values: Vec<f64> = bytes[start..]
+        .chunks_exact(8)
+        .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
+        .collect();
+    assert_eq!(bytes[start..].len() % 8, 0);
+    assert_eq!(values.len(), shape.iter().product::<usize>(), "{shape:?}");
+    (shape, values)
+}
+
+/// `sample --format npy` holds the same numbers as the txt format (whose
+/// shortest round-trip decimals parse back to the same doubles), shaped
+/// (R, N, d), on the torus in d = 3 and on the hemisphere; to a file and to
+/// stdout alike.
+#[test]
+fn sample_npy_is_the_txt_output_as_an_array() {
+    let dir = tmp("npy-sample");
+    for (args, shape) in [
+        (
+            vec![
+                "--sampler",
+                "jittered",
+                "--dim",
+                "3",
+                "--n",
+                "8",
+                "--realizations",
+                "3",
+            ],
+            vec![3, 8, 3],
+        ),
+        (
+            vec![
+                "--domain",
+                "hemisphere",
+                "--sampler",
+                "white",
+                "--n",
+                "5",
+                "--realizations",
+                "2",
+                "--rotate",
+            ],
+            vec![2, 5, 3],
+        ),
+    ] {
+        let mut txt_args = vec!["sample"];
+        txt_args.extend(&args);
+        let txt = mcvar(&dir, &txt_args);
+        assert!(txt.status.success(), "{}", stderr(&txt));
+        let expect: Vec<f64> = String::from_utf8(txt.stdout)
+            .unwrap()
+            .split_whitespace()
+            .filter(|t| *t != "#")
+            .map(|t| t.parse().unwrap())
+            .collect();
+        let file = dir.join("points.npy");
+        let mut npy_args = txt_args.clone();
+        npy_args.extend(["--format", "npy", "--out", file.to_str().unwrap()]);
+        let o = mcvar(&dir, &npy_args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let (got_shape, values) = parse_npy(&std::fs::read(&file).unwrap());
+        assert_eq!(got_shape, shape);
+        assert_eq!(values, expect);
+        npy_args.truncate(npy_args.len() - 2);
+        let o = mcvar(&dir, &npy_args);
+        assert_eq!(parse_npy(&o.stdout).1, expect, "stdout");
+    }
+}
+
+/// `spectrum --format npy` is json's `power` grid (torus, (2K+1)^d, C order
+/// as json's nested arrays are indexed) or its `angular` list (sphere).
+#[test]
+fn spectrum_npy_is_the_json_grid() {
+    let dir = tmp("npy-spectrum");
+    for (args, key, shape) in [
+        (
+            vec![
+                "--sampler",
+                "jittered",
+                "--n",
+                "16",
+                "--realizations",
+                "3",
+                "--max-freq",
+                "3",
+            ],
+            "power",
+            vec![7, 7],
+        ),
+        (
+            vec![
+                "--sampler",
+                "white",
+                "--dim",
+                "3",
+                "--n",
+                "10",
+                "--max-freq",
+                "2",
+            ],
+            "power",
+            vec![5, 5, 5],
+        ),
+        (
+            vec![
+                "--domain",
+                "sphere",
+                "--sampler",
+                "fibonacci",
+                "--n",
+                "20",
+                "--lmax",
+                "6",
+            ],
+            "angular",
+            vec![7],
+        ),
+    ] {
+        let mut json_args = vec!["spectrum", "--quiet"];
+        json_args.extend(&args);
+        let o = mcvar(&dir, &json_args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        fn flatten(v: &serde_json::Value, out: &mut Vec<f64>) {
+            match v {
+                serde_json::Value::Array(a) => a.iter().for_each(|x| flatten(x, out)),
+                x => out.push(x.as_f64().unwrap()),
+            }
+        }
+        let mut expect = Vec::new();
+        flatten(&v[key], &mut expect);
+        json_args.extend(["--format", "npy"]);
+        let o = mcvar(&dir, &json_args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let (got_shape, values) = parse_npy(&o.stdout);
+        assert_eq!(got_shape, shape);
+        assert_eq!(values, expect);
+    }
+}

@@ -6,6 +6,7 @@ use super::pointio::write_txt_set;
 use clap::ValueEnum;
 use mcvar::domain::PointSet;
 use mcvar::experiment::study::build_sampler;
+use mcvar::io::npy::NpyOut;
 use mcvar::io::output::{OutputFile, output_error, sweep_beside};
 use mcvar::rng::{Stream, stream};
 use mcvar::sampler::TorusSampler;
@@ -19,6 +20,7 @@ use std::path::{Path, PathBuf};
 pub enum Format {
     Txt,
     Json,
+    Npy,
 }
 
 /// Generate point sets
@@ -38,7 +40,9 @@ pub enum Format {
 /// txt output: one point per line, coordinates separated by spaces, a line
 /// `#` between realizations, as utk and psa write it (`mcvar spectrum
 /// --input` reads it). json: domain, sampler (its canonical spec), n, dim,
-/// seed, and realizations, a list of point lists.
+/// seed, and realizations, a list of point lists. npy: one float64 array of
+/// shape (R, N, d) (d = 3 on the sphere), NumPy's format 1.0, C order
+/// (`numpy.load`; `mcvar variance --sampler file:path=…` reads it back).
 ///
 /// Examples:
 ///
@@ -163,6 +167,10 @@ pub fn run(a: Args) -> Result<()> {
     let write = |out: &mut dyn Write| -> std::io::Result<()> {
         match a.format {
             Format::Txt => doc.write_txt(out),
+            Format::Npy => {
+                let dim = doc.first.borrow().as_ref().map_or(0, |s| s.dim);
+                doc.write_npy(out, [a.realizations, a.n, dim].map(|x| x as u64))
+            }
             Format::Json => {
                 // The same bytes as serde_json::to_string_pretty of the
                 // json! object this replaced: its keys sorted, so declared
@@ -245,6 +253,17 @@ impl Points<'_> {
             write_txt_set(out, &self.get(r)?, r == 0)?;
         }
         Ok(())
+    }
+}
+
+impl Points<'_> {
+    /// The npy format: one (R, N, d) array, one realization at a time.
+    fn write_npy(&self, out: &mut dyn Write, shape: [u64; 3]) -> std::io::Result<()> {
+        let mut npy = NpyOut::begin(out, &shape)?;
+        for r in 0..self.m {
+            npy.extend(&self.get(r)?.coords)?;
+        }
+        npy.finish()
     }
 }
 

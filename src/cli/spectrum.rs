@@ -1,7 +1,7 @@
 //! `mcvar spectrum`.
 
 use super::Domain;
-use super::output::{emit, json_compact};
+use super::output::{emit_bytes, json_compact};
 use super::own;
 use clap::ValueEnum;
 use mcvar::experiment::Progress;
@@ -28,6 +28,7 @@ use std::path::PathBuf;
 pub enum Format {
     Json,
     Csv,
+    Npy,
 }
 
 /// Mean periodogram and radial mean spectrum of a sampler or of point sets in a file
@@ -68,7 +69,11 @@ pub enum Format {
 ///   excluded; power is the mean over the bin's count frequencies.
 /// Sphere and hemisphere: domain, source, seed, n, realizations, lmax, and
 /// angular: the list of P̆_S(l) for l = 0..L, normalized so that white noise
-/// gives 1 (P̆_S(0) = N).
+/// gives 1 (P̆_S(0) = N). numpy.asarray(json.load(f)["power"]) is the grid.
+///
+/// npy output: the grid alone as a float64 array of shape (2K+1,)*d in C
+/// order, indexed like json's power (DC at [K, K, …]); on the sphere the
+/// angular spectrum, shape (L+1,). NumPy's format 1.0 (`numpy.load`).
 ///
 /// Examples:
 ///
@@ -141,7 +146,7 @@ pub struct Args {
     /// The largest degree L on the sphere or hemisphere.
     #[arg(long)]
     lmax: Option<usize>,
-    /// json: the grid and the radial mean; csv: the radial mean.
+    /// json: the grid and the radial mean; csv: the radial mean; npy: the grid (the angular spectrum on the sphere).
     #[arg(long, value_enum, default_value = "json")]
     format: Format,
     /// Output file (default: stdout).
@@ -164,6 +169,17 @@ fn nested(grid: &SpectrumGrid, level: usize, offset: usize) -> Value {
             .map(|i| nested(grid, level + 1, offset + i * stride))
             .collect(),
     )
+}
+
+/// `values` as NPY bytes of `shape`.
+fn npy(shape: &[u64], values: &[f64]) -> Result<Vec<u8>> {
+    mcvar::io::npy::to_bytes(shape, values).map_err(|e| {
+        Error::param(
+            own("--format"),
+            "npy",
+            format!("an array npyz can write ({e})"),
+        )
+    })
 }
 
 /// --estimator and --tolerance as an [`Estimator`], checked.
@@ -291,7 +307,7 @@ pub fn run(a: Args) -> Result<()> {
         }
     };
     let radial = radial_mean(&grid);
-    let text = match a.format {
+    let text: Vec<u8> = match a.format {
         Format::Json => json_compact(&json!({
             "domain": "torus",
             "source": source,
@@ -303,16 +319,18 @@ pub fn run(a: Args) -> Result<()> {
             "dc": grid.n,
             "power": nested(&grid, 0, 0),
             "radial": radial,
-        })),
+        }))
+        .into(),
         Format::Csv => {
             let mut out = String::from("frequency,power,count\n");
             for b in &radial {
                 let _ = writeln!(out, "{},{:e},{}", b.frequency, b.power, b.count);
             }
-            out
+            out.into()
         }
+        Format::Npy => npy(&vec![grid.side() as u64; grid.dim], &grid.power)?,
     };
-    emit(a.out.as_deref(), &text)
+    emit_bytes(a.out.as_deref(), &text)
 }
 
 /// Refuses an output over the memory budget, before anything is computed.
@@ -325,6 +343,7 @@ fn check_output(dim: usize, k: u64, format: Format) -> Result<()> {
     let per = match format {
         Format::Json => 8.0 + 32.0 + 24.0 / (2.0 * k as f64 + 1.0) + 25.0,
         Format::Csv => 8.0,
+        Format::Npy => 16.0,
     };
     mcvar::budget::check_memory(
         Param::MaxFreq,
@@ -429,7 +448,7 @@ fn run_spherical(a: Args, domain: SphereDomain) -> Result<()> {
             ));
         }
     };
-    let text = match a.format {
+    let text: Vec<u8> = match a.format {
         Format::Json => json_compact(&json!({
             "domain": if hemi { "hemisphere" } else { "sphere" },
             "source": source,
@@ -438,14 +457,16 @@ fn run_spherical(a: Args, domain: SphereDomain) -> Result<()> {
             "realizations": spectrum.realizations,
             "lmax": spectrum.lmax,
             "angular": spectrum.power,
-        })),
+        }))
+        .into(),
         Format::Csv => {
             let mut out = String::from("l,power\n");
             for (l, p) in spectrum.power.iter().enumerate() {
                 let _ = writeln!(out, "{l},{p:e}");
             }
-            out
+            out.into()
         }
+        Format::Npy => npy(&[spectrum.power.len() as u64], &spectrum.power)?,
     };
-    emit(a.out.as_deref(), &text)
+    emit_bytes(a.out.as_deref(), &text)
 }

@@ -1,10 +1,11 @@
 //! Input files: high-dynamic-range images (Radiance .hdr and OpenEXR) for the
 //! `image` and `envmap` integrands (issue 7), and point sets in the txt
 //! format; output files: [`output`], the one checked way every result is
-//! written. Every reader is bounded (issue 13): line and header caps, sizes
+//! written, and [`npy`], NumPy's array format. Every reader is bounded (issue 13): line and header caps, sizes
 //! checked before decoding, and errors that echo only an excerpt.
 
 pub mod hdr;
+pub mod npy;
 pub mod output;
 pub mod points;
 
