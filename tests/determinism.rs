@@ -17,7 +17,7 @@ fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
 #[test]
 fn measurement_spectrum_and_prediction_ignore_thread_count() {
     let s = build_sampler("jittered", 2, true).unwrap();
-    let f = torus_integrand("disk").unwrap();
+    let f = torus_integrand("disk", 2).unwrap();
     let run = || {
         let m = measure(s.as_ref(), f.as_ref(), 256, 700, 9).unwrap();
         let g = mean_periodogram(s.as_ref(), 256, 77, 9, 20).unwrap();

@@ -170,7 +170,7 @@ fn specs_build_or_fail_with_a_typed_error() {
                     prop_assert!(s.spec().len() < 200, "label {}", s.spec());
                 }
             }
-            let r = torus_integrand(&text);
+            let r = torus_integrand(&text, 2);
             typed(&format!("torus integrand {text}"), &r)?;
             if let Ok(f) = r {
                 prop_assert!(f.spec().len() < 200, "label {}", f.spec());

@@ -170,7 +170,7 @@ fn exr_files_load_with_their_values() {
     assert!(load_image(&p).is_err());
     // And as an integrand: the mean luminance.
     let p = write_exr("flat.exr", 4, 2, |_, _| [1.0, 2.0, 4.0]);
-    let f = torus_integrand(&format!("image:path={p}")).unwrap();
+    let f = torus_integrand(&format!("image:path={p}"), 2).unwrap();
     let want = 0.2126 + 0.7152 * 2.0 + 0.0722 * 4.0;
     assert!((f.integral() - want).abs() < 1e-15);
 }
@@ -202,7 +202,7 @@ fn edge_integral(omega: i64, a: f64, b: f64) -> (f64, f64) {
 
 #[test]
 fn the_image_integrand_is_exact() {
-    let f = torus_integrand("image").unwrap();
+    let f = torus_integrand("image", 2).unwrap();
     assert_eq!(f.spec(), "image:path=builtin:venice_sunset_1k.hdr");
     let img = builtin();
     let (w, h) = (img.width, img.height);
@@ -280,7 +280,7 @@ fn parseval_and_the_lattice_sum_for_the_image() {
 fn e10_prediction_matches_measurement_on_the_image() {
     // The sun holds most of ∫F² (hdr_stats.py), so N = 1024 and 6000 trials
     // (the sun pixel, 1/524288 of the area, is hit ~12 times in total by white noise).
-    let f = torus_integrand("image").unwrap();
+    let f = torus_integrand("image", 2).unwrap();
     for name in ["jittered", "white"] {
         for n in [256, 1024] {
             let s = build_sampler(name, 2, true).unwrap();

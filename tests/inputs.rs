@@ -423,9 +423,9 @@ fn extreme_numbers_in_keys_print_compactly() {
     // Labels: exponent form outside [1e-5, 1e16), Display inside.
     let s = mcvar::sampler::torus_sampler("step:alpha=1e-320", 2).unwrap();
     assert_eq!(s.spec(), "step:alpha=1e-320");
-    let f = mcvar::integrand::torus_integrand("gaussian:sigma=1e-7").unwrap();
+    let f = mcvar::integrand::torus_integrand("gaussian:sigma=1e-7", 2).unwrap();
     assert_eq!(f.spec(), "gaussian:sigma=1e-7,cx=0.5,cy=0.5");
-    let f = mcvar::integrand::torus_integrand("disk:r=0.3,cx=0.25").unwrap();
+    let f = mcvar::integrand::torus_integrand("disk:r=0.3,cx=0.25", 2).unwrap();
     assert_eq!(f.spec(), "disk:r=0.3,cx=0.25,cy=0.5");
 }
 

@@ -31,7 +31,7 @@ fn disk_hat_by_quadrature(r: f64, rho: f64) -> f64 {
 
 #[test]
 fn disk_fourier_coefficients_match_quadrature() {
-    let f = torus_integrand("disk:r=0.3,cx=0.5,cy=0.5").unwrap();
+    let f = torus_integrand("disk:r=0.3,cx=0.5,cy=0.5", 2).unwrap();
     for w in [[1i64, 0], [0, 3], [2, 5], [7, 7], [13, 2]] {
         let rho = ((w[0] * w[0] + w[1] * w[1]) as f64).sqrt();
         let amp = disk_hat_by_quadrature(0.3, rho);
@@ -57,7 +57,7 @@ fn gaussian_values_integrate_to_its_coefficients() {
         "gaussian:sigma=0.1,cx=0.3,cy=0.8",
         "gaussian:sigma=0.6",
     ] {
-        let f = torus_integrand(spec).unwrap();
+        let f = torus_integrand(spec, 2).unwrap();
         let m = 256;
         for w in [[0i64, 0], [1, 0], [2, -3]] {
             let (mut re, mut im) = (0.0, 0.0);
@@ -85,7 +85,7 @@ fn gaussian_parseval_against_real_space_sum() {
     // ∫|F|² = (∫ g₁²)², and by Poisson summation in real space
     // ∫_0^1 g₁² = Σ_n (g ⋆ g)(n) = Σ_n e^{−n²/(4σ²)}/(2σ√π): no Fourier series.
     for sigma in [0.05, 0.25, 0.6] {
-        let f = torus_integrand(&format!("gaussian:sigma={sigma}")).unwrap();
+        let f = torus_integrand(&format!("gaussian:sigma={sigma}"), 2).unwrap();
         let g1sq: f64 = (-20..=20i32)
             .map(|n| (-(n * n) as f64 / (4.0 * sigma * sigma)).exp())
             .sum::<f64>()
@@ -114,7 +114,7 @@ fn disk_parseval_with_asymptotic_tail() {
     // 3.4e-7 of πr², and the test allows 5e-6 (a wrong radius, a missing
     // factor or a wrong Bessel order shifts the sum by far more).
     let r = 0.25;
-    let f = torus_integrand("disk").unwrap();
+    let f = torus_integrand("disk", 2).unwrap();
     let big_r = 600i64;
     let mut sum = 0.0;
     for wx in -big_r..=big_r {
@@ -139,7 +139,7 @@ fn envelopes_bound_the_spectra() {
         "gaussian",
         "gaussian:sigma=0.02",
     ] {
-        let f = torus_integrand(spec).unwrap();
+        let f = torus_integrand(spec, 2).unwrap();
         let env = f.envelope(1.0);
         for wx in 0..200i64 {
             for wy in 0..40i64 {
@@ -158,7 +158,7 @@ fn envelopes_bound_the_spectra() {
 #[test]
 fn disk_values_integrate_to_pi_r_squared() {
     // Midpoint rule on a 2000² grid: the boundary error is O(r/m^{3/2}).
-    let f = torus_integrand("disk:r=0.3,cx=0.05,cy=0.9").unwrap();
+    let f = torus_integrand("disk:r=0.3,cx=0.05,cy=0.9", 2).unwrap();
     let m = 2000;
     let mut s = 0.0;
     for i in 0..m {
@@ -186,7 +186,7 @@ fn bad_parameters_are_errors() {
         "torus",
         "disk:r=nan",
     ] {
-        assert!(torus_integrand(spec).is_err(), "{spec}");
+        assert!(torus_integrand(spec, 2).is_err(), "{spec}");
     }
 }
 
@@ -206,7 +206,7 @@ fn every_torus_integrand_matches_quadrature_and_parseval() {
     use mcvar::integrand::envelope::tail_rho_min;
     let m = 2048usize;
     for d in TORUS_INTEGRANDS {
-        let f = torus_integrand(d.name).unwrap();
+        let f = torus_integrand(d.name, 2).unwrap();
         assert_eq!(f.name(), d.name);
         let (mut s1, mut s2) = (0.0f64, 0.0f64);
         for i in 0..m {
@@ -319,7 +319,7 @@ fn every_torus_integrand_has_its_half_energy_set() {
         .map(String::from),
     );
     for spec in &specs {
-        let f = torus_integrand(spec).unwrap();
+        let f = torus_integrand(spec, 2).unwrap();
         let c = f
             .concentration()
             .unwrap_or_else(|| panic!("{spec}: no concentration"));
@@ -357,7 +357,7 @@ fn disk_and_gaussian_concentrations_match_their_closed_forms() {
     use mcvar::integrand::torus::Gaussian;
     let ln2 = std::f64::consts::LN_2;
     for (r, cx) in [(0.1, 0.5), (0.25, 0.0), (0.5, 0.3)] {
-        let f = torus_integrand(&format!("disk:r={r},cx={cx}")).unwrap();
+        let f = torus_integrand(&format!("disk:r={r},cx={cx}"), 2).unwrap();
         let c = f.concentration().unwrap();
         assert!(
             (c.measure - PI * r * r / 2.0).abs() < 1e-15,
@@ -381,13 +381,13 @@ fn disk_and_gaussian_concentrations_match_their_closed_forms() {
     // Wide enough to be constant in f64 (F = 1 + 2e^{−2π²σ²}cos… rounds
     // to 1 from σ ≈ 1.5): half the torus, as for any constant.
     for sigma in ["2", "1e6", "1e300"] {
-        let c = torus_integrand(&format!("gaussian:sigma={sigma}"))
+        let c = torus_integrand(&format!("gaussian:sigma={sigma}"), 2)
             .unwrap()
             .concentration()
             .unwrap_or_else(|| panic!("σ = {sigma}: none"));
         assert!((c.measure - 0.5).abs() < 1e-9, "σ = {sigma}: {c:?}");
     }
-    let wide = torus_integrand("gaussian:sigma=0.25").unwrap();
+    let wide = torus_integrand("gaussian:sigma=0.25", 2).unwrap();
     let m = wide.concentration().unwrap().measure;
     let closed = PI * 0.0625 * ln2;
     assert!(

@@ -183,7 +183,7 @@ fn assert_unbiased(m: &mcvar::variance::Measurement, label: &str) {
 /// seeded, so a failure reproduces.
 #[test]
 fn every_sampler_is_unbiased_under_its_homogenization() {
-    let disk = torus_integrand("disk").unwrap();
+    let disk = torus_integrand("disk", 2).unwrap();
     for d in torus::REGISTRY {
         let s = Shifted {
             inner: torus_sampler(d.name, 2).unwrap(),
@@ -330,11 +330,20 @@ fn descriptor_key_defaults_are_the_built_defaults() {
         let b = sphere_sampler(&explicit(d.name, d.keys), false, false).unwrap();
         assert_eq!(a.spec(), b.spec(), "{}", d.name);
     }
+    // On T^4, where every centre key (cx, cy, cz, cw) is read, for the
+    // integrands of T^d; on T² for the others (disk, image).
     for d in mcvar::integrand::TORUS_INTEGRANDS {
-        let a = torus_integrand(d.name).unwrap();
+        let dim = if torus_integrand(d.name, 4).is_ok() {
+            4
+        } else {
+            2
+        };
+        let a = torus_integrand(d.name, dim).unwrap();
         assert_eq!(
             a.spec(),
-            torus_integrand(&explicit(d.name, d.keys)).unwrap().spec()
+            torus_integrand(&explicit(d.name, d.keys), dim)
+                .unwrap()
+                .spec()
         );
     }
     for d in mcvar::integrand::sphere::SPHERE_INTEGRANDS {

@@ -405,8 +405,8 @@ fn variance_under_a_profile_matches_e10_on_the_torus() {
     // Oracle 2: the crate's E–10 predictor (variance::predict, a one-minus sum
     // with a plateau) on a grid holding the profile, K ≥ 2·edge + 2 so the
     // grid's outer half is at the plateau γ and its truncation bound is 0.
-    let gauss = torus_integrand("gaussian:sigma=0.1").unwrap();
-    let disk = torus_integrand("disk").unwrap();
+    let gauss = torus_integrand("gaussian:sigma=0.1", 2).unwrap();
+    let disk = torus_integrand("disk", 2).unwrap();
     for p in some_profiles() {
         for n in [16.0, 100.0, 1024.0] {
             let v = variance_under(&p, n, gauss.as_ref());
@@ -454,7 +454,7 @@ fn a_smooth_integrand_keeps_its_digits_under_a_step() {
     // e^{−4π²σ²ρ²} of its energy is left (1e-22 of it at N = 64), which the
     // subtraction energy − Σ_ball would bury in rounding. Oracle: the direct
     // sum Σ_{‖ω‖∞≤40} P̆ |F̂|² (no cancellation; |F̂|² underflows by ρ ≈ 17).
-    let g = torus_integrand("gaussian").unwrap();
+    let g = torus_integrand("gaussian", 2).unwrap();
     let step = SpectralProfile::step(1.0 / PI.sqrt(), 1.0);
     let mut last = f64::INFINITY;
     for n in [4.0, 16.0, 36.0, 64.0, 100.0] {
@@ -569,7 +569,7 @@ fn papers_jittered_bounds_sandwich_the_exact_jittered_variance() {
             }
         }
         for spec in ["disk", "gaussian"] {
-            let f = torus_integrand(spec).unwrap();
+            let f = torus_integrand(spec, 2).unwrap();
             let exact = predict(&j, f.as_ref(), n as usize, PredictionOptions::default())
                 .unwrap()
                 .variance;
@@ -804,7 +804,7 @@ fn fitted_bounds_beside_the_papers_and_measured_variance_inside_them() {
         "\n{:<22} {:>6} | {:>11} {:>11} {:>11} | {:>11} {:>11}",
         "case", "N", "Var lower", "measured", "Var upper", "paper low", "paper up"
     );
-    let disk = torus_integrand("disk").unwrap();
+    let disk = torus_integrand("disk", 2).unwrap();
     let jit_s = build_sampler("jittered", 2, true).unwrap();
     let pj = paper_bounds(T2, "jittered").unwrap();
     for n in [64usize, 256, 1024, 4096] {

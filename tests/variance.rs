@@ -49,7 +49,7 @@ fn prediction_equals_measurement_for_homogeneous_samplers() {
     for s in ["white", "jittered", "regular", "latin-hypercube"] {
         let sampler = build_sampler(s, 2, true).unwrap();
         for fs in ["disk", "gaussian:sigma=0.1"] {
-            let f = torus_integrand(fs).unwrap();
+            let f = torus_integrand(fs, 2).unwrap();
             for n in [16usize, 256, 1024] {
                 let (z, meas, pred, fp_limited) = z_of(sampler.as_ref(), f.as_ref(), n, 3000, 42);
                 if fp_limited {
@@ -75,7 +75,7 @@ fn unshifted_jittered_on_the_centred_disk_is_not_e10() {
     // The disk (r = 1/4, centre (1/2, 1/2)) meets the unshifted 4×4 strata in
     // exactly four quarter-disks, each covering p = π/4 of its cell, so
     // Var = 4p(1 − p)/N² exactly (N = 16). E–10 predicts otherwise; the shift closes the gap.
-    let f = torus_integrand("disk").unwrap();
+    let f = torus_integrand("disk", 2).unwrap();
     let n = 16;
     let p = PI / 4.0;
     let exact_unshifted = 4.0 * p * (1.0 - p) / (n * n) as f64;
@@ -104,7 +104,7 @@ fn shifted_samplers_are_unbiased() {
     for s in ["white", "jittered", "regular", "latin-hypercube"] {
         let sampler = build_sampler(s, 2, true).unwrap();
         for fs in ["disk:r=0.2,cx=0.1,cy=0.3", "gaussian:sigma=0.08,cx=0.7"] {
-            let f = torus_integrand(fs).unwrap();
+            let f = torus_integrand(fs, 2).unwrap();
             let m = measure(sampler.as_ref(), f.as_ref(), 64, 4000, 3).unwrap();
             assert!(
                 m.bias.abs() < Z * m.bias_se,
@@ -116,7 +116,7 @@ fn shifted_samplers_are_unbiased() {
     }
     // Power: the unshifted regular grid is deterministic and biased.
     let grid = build_sampler("regular", 2, false).unwrap();
-    let f = torus_integrand("disk:r=0.2,cx=0.1,cy=0.3").unwrap();
+    let f = torus_integrand("disk:r=0.2,cx=0.1,cy=0.3", 2).unwrap();
     let m = measure(grid.as_ref(), f.as_ref(), 64, 10, 3).unwrap();
     assert!(m.bias != 0.0 && m.variance == 0.0);
 }
@@ -188,7 +188,7 @@ fn measured_spectrum_prediction_of_the_grid_extrapolates_its_plateau() {
     // K = 64 the prediction extrapolates at P = 1. That must land within 1% of
     // the converged closed-form alias sum Σ_{m≠0}|F̂(4m)|², and closer to it
     // than the bare sum to K = 64, computed here by hand.
-    let f = torus_integrand("disk").unwrap();
+    let f = torus_integrand("disk", 2).unwrap();
     let s = build_sampler("regular", 2, true).unwrap();
     let grid = mean_periodogram(s.as_ref(), 16, 3, 1, 64).unwrap();
     let measured = predict(
@@ -232,7 +232,7 @@ fn measured_spectrum_prediction_tracks_the_closed_form() {
     // assumption (⟨P⟩ ≤ measured max) holds since ⟨P⟩ ≤ 1 there. The
     // measured-spectrum prediction is unbiased; over 20 seeds its ratio to the
     // closed form measured 0.9996 ± 0.030 (sd), so 12% is 4 sd.
-    let f = torus_integrand("gaussian").unwrap();
+    let f = torus_integrand("gaussian", 2).unwrap();
     let s = build_sampler("jittered", 2, true).unwrap();
     let grid = mean_periodogram(s.as_ref(), 64, 400, 5, 32).unwrap();
     let measured = predict(
@@ -261,7 +261,7 @@ fn measured_spectrum_prediction_tracks_the_closed_form() {
 fn truncation_bound_is_honest() {
     // Summing to a much larger K moves the prediction by no more than the
     // bound reported at the smaller K.
-    let f = torus_integrand("disk").unwrap();
+    let f = torus_integrand("disk", 2).unwrap();
     for s in ["white", "jittered", "regular", "latin-hypercube"] {
         let sampler = build_sampler(s, 2, true).unwrap();
         let model = sampler.spectrum_model(256).unwrap();

@@ -48,6 +48,12 @@ pub enum Format {
 /// disk of radius σ√(ln 2) of a narrow Gaussian, half a small disk or cap),
 /// for every integrand, and a note under the table says so.
 ///
+/// --dim D (torus only, default 2) runs on T^D, D = 1 to 4, with every
+/// sampler implemented in D (white, jittered, regular, latin-hypercube) and
+/// the integrands of T^d: gaussian, ball (r, the indicator of a ball;
+/// an interval in d = 1) and box (side, an axis-aligned cube), each centred
+/// by cx, cy, cz, cw (as many as D); disk and image are 2-D only.
+///
 /// Table columns and flags: paper/reference.md. --format json writes one
 /// Study (rustdoc of mcvar::experiment::Study; field list in
 /// paper/reference.md).
@@ -91,6 +97,9 @@ pub struct Args {
     /// The integrand, NAME[:key=value,...], e.g. disk:r=0.3.
     #[arg(long)]
     integrand: String,
+    /// The dimension d of the torus T^d (1 to 4; default 2).
+    #[arg(long)]
+    dim: Option<usize>,
     /// The N values, comma-separated.
     #[arg(long)]
     n: String,
@@ -222,6 +231,13 @@ pub fn run(a: Args) -> Result<()> {
             "these are for --domain sphere|hemisphere",
         ));
     }
+    if a.domain != Domain::Torus && a.dim.is_some() {
+        return Err(Error::param(
+            own("--dim"),
+            "set",
+            "--dim is for --domain torus (the sphere and hemisphere are 2-D)",
+        ));
+    }
     if a.domain != Domain::Torus && a.no_shift {
         return Err(Error::param(
             own("--no-shift"),
@@ -244,7 +260,7 @@ pub fn run(a: Args) -> Result<()> {
         n: parse_n_list(&a.n)?,
         trials: a.trials,
         shift: !a.no_shift,
-        dim: 2,
+        dim: a.dim.unwrap_or(2),
         predict: a.predict,
         prediction: PredictionOptions {
             target_fraction: a.target_fraction,

@@ -118,7 +118,7 @@ pub fn run_efficiency(plan: &EfficiencyPlan, progress: &Progress) -> Result<Vec<
         .build()
         .expect("a one-thread pool");
     let mut rows = Vec::new();
-    let disk = torus_integrand("disk")?;
+    let disk = torus_integrand("disk", 2)?;
     for (name, ns) in &plan.torus {
         let s = build_sampler(name, 2, true)?;
         for &n in ns {
@@ -173,7 +173,7 @@ mod tests {
         let rows = run_efficiency(&plan, &Progress::new(false)).unwrap();
         assert_eq!(rows.len(), 3);
         let s = build_sampler("jittered", 2, true).unwrap();
-        let f = torus_integrand("disk").unwrap();
+        let f = torus_integrand("disk", 2).unwrap();
         let m = measure(s.as_ref(), f.as_ref(), 16, 50, 2015).unwrap();
         assert_eq!(rows[1].variance, m.variance);
         assert!(rows.iter().all(|r| r.seconds > 0.0 && r.efficiency > 0.0));

@@ -204,7 +204,7 @@ fn bounds_for(
                     variance_under_sphere_integrand(p, n, f.as_ref())
                 }
                 Space::Torus { .. } => {
-                    let f = torus_integrand(&s.integrand)?;
+                    let f = torus_integrand(&s.integrand, 2)?;
                     Ok(variance_under(p, n, f.as_ref()))
                 }
             }

@@ -3,7 +3,7 @@
 use super::study::run_sphere_study;
 use super::{PredictMode, Progress, Recipe, Schedule, Study, run_study};
 use crate::error::Result;
-use crate::integrand::TORUS_INTEGRANDS;
+use crate::integrand::PAPER_TORUS_INTEGRANDS;
 use crate::integrand::sphere::SPHERE_INTEGRANDS;
 use crate::sampler::sphere::{REGISTRY as SPHERE_SAMPLERS, SphereDomain};
 use crate::sampler::torus::REGISTRY as TORUS_SAMPLERS;
@@ -137,7 +137,7 @@ pub fn run_torus_of(
 ) -> Result<Vec<Study>> {
     let mut studies = Vec::new();
     for s in TORUS_SAMPLERS.iter().filter(|s| keep(s.name)) {
-        for f in TORUS_INTEGRANDS {
+        for f in PAPER_TORUS_INTEGRANDS {
             let study = run_study(s.name, f.name, &recipe.for_sampler(s.slow()), progress)?;
             each(&study)?;
             studies.push(study);

@@ -277,7 +277,7 @@ pub fn run_study(
     recipe: &Recipe,
     progress: &Progress,
 ) -> Result<Study> {
-    let f = torus_integrand(integrand_spec)?;
+    let f = torus_integrand(integrand_spec, recipe.dim)?;
     let sampler = build_sampler(sampler_spec, recipe.dim, recipe.shift)?;
     run_study_with(sampler.as_ref(), f.as_ref(), recipe, progress)
 }

@@ -131,20 +131,32 @@ impl<B> IntegrandDescriptor<B> {
     }
 }
 
-/// A torus integrand's descriptor.
+/// A torus integrand's descriptor: `build` takes the spec and the
+/// dimension d, and refuses a d it does not implement (an error naming --dim).
 pub type TorusIntegrandDescriptor =
-    IntegrandDescriptor<fn(&mut Spec) -> Result<Box<dyn TorusIntegrand>>>;
+    IntegrandDescriptor<fn(&mut Spec, usize) -> Result<Box<dyn TorusIntegrand>>>;
 
-/// The torus integrands, in the order `mcvar list`, the recipes and the
-/// report show them. A new integrand is a file in torus/ and one line here.
-pub const TORUS_INTEGRANDS: &[TorusIntegrandDescriptor] = &[
+/// The torus integrands of the paper's Fig. 6, all on T², in the order the
+/// recipes and the report show them: `mcvar reproduce` runs these.
+pub const PAPER_TORUS_INTEGRANDS: &[TorusIntegrandDescriptor] = &[
     torus::disk::DESCRIPTOR,
     torus::gaussian::DESCRIPTOR,
     torus::image::DESCRIPTOR,
 ];
 
-/// Builds a torus integrand from a `NAME[:key=value,...]` spec.
-pub fn torus_integrand(text: &str) -> Result<Box<dyn TorusIntegrand>> {
+/// Every torus integrand, in the order `mcvar list` shows them: the
+/// paper's, then those of T^d, d = 1…4 (ball, box). A new integrand is a
+/// file in torus/ and one line here.
+pub const TORUS_INTEGRANDS: &[TorusIntegrandDescriptor] = &[
+    torus::disk::DESCRIPTOR,
+    torus::gaussian::DESCRIPTOR,
+    torus::image::DESCRIPTOR,
+    torus::ball::DESCRIPTOR,
+    torus::axis_box::DESCRIPTOR,
+];
+
+/// Builds a torus integrand on T^`dim` from a `NAME[:key=value,...]` spec.
+pub fn torus_integrand(text: &str, dim: usize) -> Result<Box<dyn TorusIntegrand>> {
     let mut spec = Spec::parse(SpecKind::Integrand, text)?;
     let Some(d) = TORUS_INTEGRANDS.iter().find(|d| d.name == spec.name) else {
         let names: Vec<&str> = TORUS_INTEGRANDS.iter().map(|s| s.name).collect();
@@ -154,7 +166,7 @@ pub fn torus_integrand(text: &str) -> Result<Box<dyn TorusIntegrand>> {
             format!("one of {}", names.join(", ")),
         ));
     };
-    let f = (d.build)(&mut spec)?;
+    let f = (d.build)(&mut spec, dim)?;
     spec.finish(&key_names(d.keys))?;
     Ok(f)
 }

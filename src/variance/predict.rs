@@ -13,7 +13,7 @@
 
 use crate::error::{Error, Param, Result};
 use crate::integrand::TorusIntegrand;
-use crate::integrand::envelope::tail_rho_min;
+use crate::integrand::envelope::tail_rho_min_in;
 use crate::spectrum::{Form, SpectrumModel};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -93,8 +93,66 @@ impl Sum {
     }
 }
 
-/// Σ term(s·m)·|F̂(s·m)|² over m with m_prev < ‖m‖∞ ≤ m_max, rows in parallel, summed in order.
+/// Σ term(s·m)·|F̂(s·m)|² over m ∈ Z^d with m_prev < ‖m‖∞ ≤ m_max, in
+/// dimension d = `model.dim()`: in d = 2 [`shell_sum_2d`]; otherwise slabs
+/// of the first coordinate in parallel, each summing the other d − 1
+/// coordinates in lexicographic order, the slabs summed in order (so the
+/// result does not depend on the thread count).
 fn shell_sum(
+    model: &dyn SpectrumModel,
+    f: &dyn TorusIntegrand,
+    s: i64,
+    m_prev: i64,
+    m_max: i64,
+    track_plain: bool,
+) -> (Sum, Sum) {
+    let d = model.dim();
+    if d == 2 {
+        return shell_sum_2d(model, f, s, m_prev, m_max, track_plain);
+    }
+    let side = (2 * m_max + 1) as usize;
+    let inner = side.pow(d as u32 - 1);
+    let rows: Vec<(Sum, Sum)> = (-m_max..=m_max)
+        .into_par_iter()
+        .map(|m0| {
+            let mut acc = Sum::default();
+            let mut plain = Sum::default();
+            let mut w = vec![0i64; d];
+            w[0] = s * m0;
+            for idx in 0..inner {
+                let mut r = idx;
+                let mut far = m0.abs() > m_prev;
+                for wi in w.iter_mut().skip(1) {
+                    let m = (r % side) as i64 - m_max;
+                    r /= side;
+                    far |= m.abs() > m_prev;
+                    *wi = s * m;
+                }
+                if !far {
+                    continue;
+                }
+                let t = model.term(&w);
+                if t != 0.0 || track_plain {
+                    let p = f.power(&w);
+                    acc.add(t * p);
+                    plain.add(p);
+                }
+            }
+            (acc, plain)
+        })
+        .collect();
+    let (mut total, mut total_plain) = (Sum::default(), Sum::default());
+    for (r, q) in &rows {
+        total.add(r.s);
+        total.add(r.c);
+        total_plain.add(q.s);
+        total_plain.add(q.c);
+    }
+    (total, total_plain)
+}
+
+/// [`shell_sum`] on Z²: rows in parallel, summed in order.
+fn shell_sum_2d(
     model: &dyn SpectrumModel,
     f: &dyn TorusIntegrand,
     s: i64,
@@ -135,18 +193,31 @@ fn shell_sum(
     (total, total_plain)
 }
 
-/// Predicts Var(I_N) by E–10 for the mean spectrum `model` at N = `n`.
+/// The largest d of [`predict`]: the frequency box (2K + 1)^d grows fast,
+/// and the integrands on T^d stop at d = 4.
+pub const MAX_PREDICT_DIM: usize = 4;
+
+/// Predicts Var(I_N) by E–10 for the mean spectrum `model` at N = `n`, on
+/// T^d with d = 1…[`MAX_PREDICT_DIM`] (the model's and the integrand's).
+/// In d = 2 the lattice tail is that of the module doc; in d dimensions
+/// [`Envelope::lattice_tail_in`](crate::integrand::Envelope::lattice_tail_in).
 pub fn predict(
     model: &dyn SpectrumModel,
     f: &dyn TorusIntegrand,
     n: usize,
     opts: PredictionOptions,
 ) -> Result<Prediction> {
-    if model.dim() != 2 || f.dim() != 2 {
+    let dim = model.dim();
+    if !(1..=MAX_PREDICT_DIM).contains(&dim) || f.dim() != dim {
         return Err(Error::param(
             Param::Dim,
-            model.dim(),
-            "predictions are implemented on T^2 (d = 2)",
+            dim,
+            format!(
+                "predictions are implemented on T^d for d = 1 to {MAX_PREDICT_DIM}, \
+                 with the integrand in the sampler's d (the integrand {} lives in d = {})",
+                f.spec(),
+                f.dim()
+            ),
         ));
     }
     if n == 0 {
@@ -192,10 +263,13 @@ pub fn predict(
         let bound = if term_bound == 0.0 {
             0.0
         } else {
-            term_bound * f.envelope(tail_rho_min(s, k)).lattice_tail(s, k) * inv_n
+            term_bound
+                * f.envelope(tail_rho_min_in(dim, s, k))
+                    .lattice_tail_in(dim, s, k)
+                * inv_n
         };
         let met = bound <= opts.target_fraction * variance.abs();
-        let next_terms = (2 * (2 * k / s) + 1).pow(2);
+        let next_terms = (2 * (2 * k / s) + 1).saturating_pow(dim as u32);
         if met || k >= k_cap || next_terms > opts.max_terms {
             return Ok(Prediction {
                 variance,

@@ -132,7 +132,8 @@ pub const DESCRIPTOR: TorusIntegrandDescriptor = TorusIntegrandDescriptor {
         super::CX,
         super::CY,
     ],
-    build: |spec| {
+    build: |spec, dim| {
+        super::only_2d("disk", dim)?;
         let r = spec.f64("r", DEFAULT_R)?;
         let c = [spec.f64("cx", 0.5)?, spec.f64("cy", 0.5)?];
         Ok(Box::new(Disk::new(r, c)?))

@@ -1,4 +1,4 @@
-//! A Gaussian made periodic on T²: smooth, with super-exponential spectral decay.
+//! A Gaussian made periodic on T^d (d = 1…4): smooth, with super-exponential spectral decay.
 
 use crate::error::{Error, Param, Result};
 use crate::integrand::TorusIntegrandDescriptor;
@@ -8,18 +8,20 @@ use crate::theory::IntegrandClass;
 use rustfft::num_complex::Complex64;
 use std::f64::consts::{PI, TAU};
 
-/// F(x) = Σ_{n∈Z²} g(x − c − n), g the unit-mass Gaussian of standard deviation σ:
-/// F̂(ω) = exp(−2π²σ²|ω|²)·e^{−2πiω·c}, ∫F = 1, and ∫|F|² = θ(4π²σ²)² with
-/// θ(a) = Σ_m e^{−am²} (Parseval).
+/// F(x) = Σ_{n∈Z^d} g(x − c − n), g the unit-mass Gaussian of standard deviation σ:
+/// F̂(ω) = exp(−2π²σ²|ω|²)·e^{−2πiω·c}, ∫F = 1, and ∫|F|² = θ(4π²σ²)^d with
+/// θ(a) = Σ_m e^{−am²} (Parseval; the sum over Z^d factors per axis).
 ///
-/// F factors as g₁(x − cx)·g₁(y − cy), with g₁ the 1-D periodic Gaussian,
+/// F factors as Π_i g₁(x_i − c_i) (in 2-D g₁(x − cx)·g₁(y − cy)), with g₁ the 1-D periodic Gaussian,
 /// evaluated by whichever series converges faster: the image sum
 /// Σ_n e^{−(t−n)²/2σ²}/(σ√2π) (terms decay like e^{−n²/2σ²}) or the Fourier
 /// series 1 + 2Σ_m e^{−2π²σ²m²}cos 2πmt (terms decay like e^{−2π²σ²m²}).
 #[derive(Debug, Clone, Copy)]
 pub struct Gaussian {
     sigma: f64,
-    c: [f64; 2],
+    /// The centre; coordinates past `dim` are unused.
+    c: [f64; 4],
+    dim: usize,
     terms: i64,
     real_space: bool,
 }
@@ -44,8 +46,18 @@ pub fn theta(a: f64) -> f64 {
 }
 
 impl Gaussian {
-    /// A unit-mass periodic Gaussian of width `sigma` > 0 centred at `c`.
+    /// A unit-mass periodic Gaussian on T² of width `sigma` > 0 centred at `c`.
     pub fn new(sigma: f64, c: [f64; 2]) -> Result<Self> {
+        Self::in_dim(sigma, &c)
+    }
+
+    /// A unit-mass periodic Gaussian on T^d, d = `c.len()` ∈ 1…4, of width
+    /// `sigma` > 0 centred at `c`.
+    pub fn in_dim(sigma: f64, c: &[f64]) -> Result<Self> {
+        let dim = c.len();
+        super::check_dim("gaussian", dim)?;
+        let mut centre = [0.5; 4];
+        centre[..dim].copy_from_slice(c);
         if !(sigma > 0.0 && sigma.is_finite()) {
             return Err(Error::param(
                 Param::integrand_key("gaussian", "sigma"),
@@ -60,7 +72,8 @@ impl Gaussian {
         let terms = terms_for(if real_space { a_real } else { a_fourier });
         Ok(Gaussian {
             sigma,
-            c,
+            c: centre,
+            dim,
             terms,
             real_space,
         })
@@ -99,6 +112,12 @@ impl Gaussian {
     /// ([`half_energy::separable`]). Accurate to about 1e-6 of the measure
     /// for σ ≥ 0.05 (tests/integrands.rs compares it with the closed form
     /// at small σ); below that use [`TorusIntegrand::concentration`].
+    ///
+    /// In d ≠ 2 the same table serves: d = 1 is the inner set alone; in
+    /// d = 3, 4 the outer variable is the product of the other d − 1 axes,
+    /// on every 32nd (d = 3) or 128th (d = 4) node of the table (129² or
+    /// 33³ points), whose trapezoid error puts the measure within about
+    /// 1e-3 of itself: enough for the rare-hit flag it serves.
     pub fn concentration_by_quadrature(&self) -> Option<Concentration> {
         const J: usize = 4096;
         let a = 2.0 * PI * PI * self.sigma * self.sigma;
@@ -150,6 +169,28 @@ impl Gaussian {
             };
             (2.0 * (y0 + f * (y1 - y0)), g0 + f * (g1 - g0))
         };
+        if self.dim == 1 {
+            return half_energy::half_energy(b0, inner);
+        }
+        if self.dim != 2 {
+            // Every stride-th node, trapezoid weights over [−½, ½] summing to 1.
+            let stride = if self.dim == 3 { 32 } else { 128 };
+            let jo = J / stride;
+            let axis: Vec<(f64, f64)> = (0..=jo)
+                .map(|j| {
+                    let w = if j == 0 || j == jo { 0.5 } else { 1.0 } / jo as f64;
+                    (w, table[j * stride].1)
+                })
+                .collect();
+            let mut outer = vec![(1.0, 1.0)];
+            for _ in 1..self.dim {
+                outer = outer
+                    .iter()
+                    .flat_map(|&(w0, a0)| axis.iter().map(move |&(w, a)| (w0 * w, a0 * a)))
+                    .collect();
+            }
+            return half_energy::separable(&outer, b0, inner);
+        }
         // x ∈ [−½, ½] by symmetry over [0, ½]: trapezoid weights summing to 1.
         let h = 1.0 / J as f64;
         let outer: Vec<(f64, f64)> = table
@@ -166,41 +207,76 @@ impl Gaussian {
 /// ∫F² by about 4e^{−1/(4σ²)}, under 2e-17 here.
 pub const CLOSED_FORM_SIGMA: f64 = 0.079;
 
+impl Gaussian {
+    /// The centre's coordinates in use.
+    fn centre(&self) -> &[f64] {
+        &self.c[..self.dim]
+    }
+
+    /// ω·c.
+    fn phase_dot(&self, omega: &[i64]) -> f64 {
+        if self.dim == 2 {
+            return omega[0] as f64 * self.c[0] + omega[1] as f64 * self.c[1];
+        }
+        omega
+            .iter()
+            .zip(self.centre())
+            .map(|(&w, c)| w as f64 * c)
+            .sum()
+    }
+}
+
+/// |ω|² of an integer frequency.
+fn norm2(omega: &[i64]) -> f64 {
+    omega.iter().map(|&w| w * w).sum::<i64>() as f64
+}
+
+/// The median q_d of χ²_d, d = 1…4: the closed-form half-energy ball has
+/// radius σ√(q_d/2). q_1 = (Φ^{−1}(3/4))², q_2 = 2 ln 2, q_3 and q_4 the roots
+/// of P(d/2, q/2) = ½ (mpmath 1.3, 30 digits; tests/dimd.rs checks them by
+/// quadrature of the χ² density).
+pub const CHI2_MEDIAN: [f64; 4] = [
+    0.454_936_423_119_572_8,
+    1.386_294_361_119_890_6,
+    2.365_973_884_375_338,
+    3.356_693_980_033_321,
+];
+
 impl TorusIntegrand for Gaussian {
     fn name(&self) -> &'static str {
         DESCRIPTOR.name
     }
     fn spec(&self) -> String {
-        format!(
-            "gaussian:sigma={},cx={},cy={}",
-            crate::params::num(self.sigma),
-            crate::params::num(self.c[0]),
-            crate::params::num(self.c[1])
-        )
+        let mut out = format!("gaussian:sigma={}", crate::params::num(self.sigma));
+        for (key, c) in super::CENTRE_KEYS.iter().zip(self.centre()) {
+            out.push_str(&format!(",{}={}", key.name, crate::params::num(*c)));
+        }
+        out
     }
     fn dim(&self) -> usize {
-        2
+        self.dim
     }
     fn value(&self, x: &[f64]) -> f64 {
-        self.g1(x[0] - self.c[0]) * self.g1(x[1] - self.c[1])
+        if self.dim == 2 {
+            return self.g1(x[0] - self.c[0]) * self.g1(x[1] - self.c[1]);
+        }
+        x.iter()
+            .zip(self.centre())
+            .map(|(x, c)| self.g1(x - c))
+            .product()
     }
     fn integral(&self) -> f64 {
         1.0
     }
     fn l2_norm_sq(&self) -> f64 {
-        theta(4.0 * PI * PI * self.sigma * self.sigma).powi(2)
+        theta(4.0 * PI * PI * self.sigma * self.sigma).powi(self.dim as i32)
     }
     fn fourier(&self, omega: &[i64]) -> Complex64 {
-        let rho2 = (omega[0] * omega[0] + omega[1] * omega[1]) as f64;
-        let amp = (-2.0 * PI * PI * self.sigma * self.sigma * rho2).exp();
-        Complex64::from_polar(
-            amp,
-            -TAU * (omega[0] as f64 * self.c[0] + omega[1] as f64 * self.c[1]),
-        )
+        let amp = (-2.0 * PI * PI * self.sigma * self.sigma * norm2(omega)).exp();
+        Complex64::from_polar(amp, -TAU * self.phase_dot(omega))
     }
     fn power(&self, omega: &[i64]) -> f64 {
-        let rho2 = (omega[0] * omega[0] + omega[1] * omega[1]) as f64;
-        (-4.0 * PI * PI * self.sigma * self.sigma * rho2).exp()
+        (-4.0 * PI * PI * self.sigma * self.sigma * norm2(omega)).exp()
     }
     fn envelope(&self, _rho_min: f64) -> Envelope {
         Envelope::Gaussian {
@@ -211,16 +287,23 @@ impl TorusIntegrand for Gaussian {
     fn class(&self) -> IntegrandClass {
         IntegrandClass::Smooth
     }
-    /// Unperiodized, F² = e^{−|x−c|²/σ²}/(2πσ²)² is a Gaussian of width
-    /// σ/√2; the disk of radius R about c holds 1 − e^{−R²/σ²} of its
-    /// integral, half at R² = σ² ln 2: measure πσ² ln 2 of the unit torus.
-    /// That holds while the disk is far inside the cell and the images are
+    /// Unperiodized, F² = e^{−|x−c|²/σ²}/(2πσ²)^d is a Gaussian of width
+    /// σ/√2 per axis; the ball of radius R about c holds P(χ²_d ≤ 2R²/σ²)
+    /// of its integral, half at R² = σ²q_d/2 ([`CHI2_MEDIAN`]; in 2-D
+    /// R² = σ² ln 2: measure πσ² ln 2 of the unit torus), measure V_d R^d.
+    /// That holds while the ball is far inside the cell and the images are
     /// negligible (σ ≤ [`CLOSED_FORM_SIGMA`]); a wider Gaussian is computed
     /// by [`Gaussian::concentration_by_quadrature`].
     fn concentration(&self) -> Option<Concentration> {
         if self.sigma <= CLOSED_FORM_SIGMA {
+            let measure = if self.dim == 2 {
+                PI * std::f64::consts::LN_2 * self.sigma * self.sigma
+            } else {
+                let r = self.sigma * (0.5 * CHI2_MEDIAN[self.dim - 1]).sqrt();
+                super::ball::ball_volume(self.dim, r)
+            };
             Some(Concentration {
-                measure: PI * std::f64::consts::LN_2 * self.sigma * self.sigma,
+                measure,
                 share: 0.5,
             })
         } else {
@@ -238,7 +321,7 @@ pub const DEFAULT_SIGMA: f64 = 0.25;
 /// The registry entry: Fig. 6(a), smooth (§6).
 pub const DESCRIPTOR: TorusIntegrandDescriptor = TorusIntegrandDescriptor {
     name: "gaussian",
-    summary: "periodic Gaussian of unit mass, width sigma, centred at (cx, cy); F^ = exp(-2 pi^2 sigma^2 |w|^2)",
+    summary: "periodic Gaussian of unit mass, width sigma, centred at (cx, cy[, cz, cw]); F^ = exp(-2 pi^2 sigma^2 |w|^2); d = 1..4",
     keys: &[
         Key {
             name: "sigma",
@@ -247,10 +330,13 @@ pub const DESCRIPTOR: TorusIntegrandDescriptor = TorusIntegrandDescriptor {
         },
         super::CX,
         super::CY,
+        super::CZ,
+        super::CW,
     ],
-    build: |spec| {
+    build: |spec, dim| {
+        super::check_dim("gaussian", dim)?;
         let sigma = spec.f64("sigma", DEFAULT_SIGMA)?;
-        let c = [spec.f64("cx", 0.5)?, spec.f64("cy", 0.5)?];
-        Ok(Box::new(Gaussian::new(sigma, c)?))
+        let c = super::centre(spec, dim)?;
+        Ok(Box::new(Gaussian::in_dim(sigma, &c[..dim])?))
     },
 };

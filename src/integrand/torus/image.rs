@@ -106,7 +106,8 @@ pub const DESCRIPTOR: TorusIntegrandDescriptor = TorusIntegrandDescriptor {
     name: "image",
     summary: "luminance of an HDR image as pixels on T^2 (top row = largest y); F^ = DFT x sinc",
     keys: &[crate::io::PATH_KEY],
-    build: |spec| {
+    build: |spec, dim| {
+        super::only_2d("image", dim)?;
         let path = spec.string("path", crate::io::BUILTIN_NAME)?;
         Ok(Box::new(
             Image::load(&path).map_err(|e| e.in_key("integrand key image:path"))?,
