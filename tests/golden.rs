@@ -14,6 +14,9 @@
 //! where §7 gives one, and
 //! every ratio within 4 standard errors of 1 unless the prediction's own
 //! truncation bound (over 10% of it) says it is not to be trusted.
+//!
+//! golden/quick_recipe_dimd.snap adds T^d for d = 1, 3, 4 (issue 14): white
+//! and jittered on the ball and the Gaussian, held to the same checks.
 
 use mcvar::domain::Domain;
 use mcvar::experiment::reproduce::{
@@ -104,6 +107,42 @@ fn quick_sphere_recipe_slopes_and_ratios() {
     // −1.88 against the asymptotic −2.
     check_against_theory(&studies, 0.15);
     snapshot("quick_recipe_sphere", golden_summary(&recipe, &studies));
+}
+
+/// §7's rates in d = 1, 3 and 4 on T^d, cheaply (12 studies of 3 N each,
+/// 1000 trials, seconds): white noise falls as N^−1 on both integrands;
+/// jittered (a ramp of degree 2) on the ball (§6's worst case, E–26:
+/// P̆_F ~ ρ^{−d−1}) as N^−(1+1/d), by E–35, and on the Gaussian (smooth) as
+/// N^−(1+2/d), by E–34: −2 and −3 in d = 1, −4/3 and −5/3 in d = 3, −5/4
+/// and −3/2 in d = 4. Slopes within 0.1 of those (the N are k = 16…4096 in
+/// d = 1, k = 4, 8, 16 in d = 3 and k = 3, 5, 8 in d = 4: the Gaussian's
+/// rate is reached from above, −1.44 in d = 4 over these N), ratios of
+/// E–10 (the closed forms E–40 and white noise, summed over Z^d) to the
+/// measurement within 4 standard errors.
+#[test]
+fn quick_recipe_in_other_dimensions() {
+    use mcvar::experiment::{Recipe, run_study};
+    let mut text = String::new();
+    for (dim, n) in [
+        (1usize, vec![16usize, 256, 4096]),
+        (3, vec![64, 512, 4096]),
+        (4, vec![81, 625, 4096]),
+    ] {
+        let recipe = Recipe {
+            n,
+            dim,
+            ..Recipe::default()
+        };
+        let mut studies = Vec::new();
+        for s in ["white", "jittered"] {
+            for f in ["ball", "gaussian"] {
+                studies.push(run_study(s, f, &recipe, &Progress::new(false)).unwrap());
+            }
+        }
+        check_against_theory(&studies, 0.1);
+        text.push_str(&golden_summary(&recipe, &studies));
+    }
+    snapshot("quick_recipe_dimd", text);
 }
 
 /// Fig. 6(f): the Cornell box's AO MSE slopes, both modes, every sphere
