@@ -522,3 +522,98 @@ fn jittered_on_the_gaussian_in_3d_matches_the_exact_variance() {
         }
     }
 }
+
+fn mcvar(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_mcvar"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+/// `variance --dim`: bad dimensions and combinations are one-line errors
+/// naming --dim (or the key), exit code 2; a good one runs on T^d.
+#[test]
+fn variance_dim_flag_errors_and_runs() {
+    let base = ["variance", "--n", "64", "--trials", "50", "--quiet"];
+    let cases: &[(&[&str], &str)] = &[
+        (
+            &["--sampler", "jittered", "--integrand", "disk", "--dim", "3"],
+            "invalid --dim = 3: disk is implemented in d = 2",
+        ),
+        (
+            &["--sampler", "white", "--integrand", "image", "--dim", "1"],
+            "invalid --dim = 1: image is implemented in d = 2",
+        ),
+        (
+            &["--sampler", "bnot", "--integrand", "ball", "--dim", "3"],
+            "invalid --dim = 3: bnot is implemented in d = 2",
+        ),
+        (
+            &[
+                "--sampler",
+                "white",
+                "--integrand",
+                "gaussian",
+                "--dim",
+                "5",
+            ],
+            "invalid --dim = 5: gaussian is implemented in d = 1 to 4",
+        ),
+        (
+            &["--sampler", "white", "--integrand", "box", "--dim", "0"],
+            "invalid --dim = 0: box is implemented in d = 1 to 4",
+        ),
+        (
+            &[
+                "--sampler",
+                "white",
+                "--integrand",
+                "ball:cw=0.1",
+                "--dim",
+                "3",
+            ],
+            "cw is a centre coordinate for d >= 4",
+        ),
+        (
+            &[
+                "--domain",
+                "sphere",
+                "--sampler",
+                "white",
+                "--integrand",
+                "cap",
+                "--dim",
+                "3",
+            ],
+            "--dim is for --domain torus",
+        ),
+    ];
+    for (args, want) in cases {
+        let all: Vec<&str> = base.iter().chain(args.iter()).copied().collect();
+        let out = mcvar(&all);
+        let err = String::from_utf8(out.stderr).unwrap();
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(want), "{args:?}: {err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+    }
+    let out = mcvar(&[
+        "variance",
+        "--sampler",
+        "jittered",
+        "--integrand",
+        "ball:r=0.3",
+        "--dim",
+        "3",
+        "--n",
+        "27,64",
+        "--trials",
+        "200",
+        "--quiet",
+    ]);
+    assert_eq!(out.status.code(), Some(0));
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        text.starts_with("# jittered:dim=3+shift on ball:r=0.3,cx=0.5,cy=0.5,cz=0.5"),
+        "{text}"
+    );
+}

@@ -57,7 +57,9 @@ pub fn run(args: Args) -> Result<()> {
             for s in TORUS_SAMPLERS {
                 sampler_line(&mut out, s);
             }
-            out.push_str("torus integrands on T^2 (--integrand NAME:key=value,...):\n");
+            out.push_str(
+                "torus integrands on T^2, and on T^d with --dim D where they say d = 1..4 (--integrand NAME:key=value,...):\n",
+            );
             for f in TORUS_INTEGRANDS {
                 let _ = writeln!(
                     out,
