@@ -617,3 +617,24 @@ fn variance_dim_flag_errors_and_runs() {
         "{text}"
     );
 }
+
+/// The Gaussian's half-energy set in d = 1, 3, 4: the quadrature (used
+/// above σ = 0.079) against the closed form V_d(σ√(q_d/2))^d (exact for a
+/// narrow Gaussian, whose periodic images are negligible), at σ where both
+/// apply; within the 1e-3 the quadrature's doc states.
+#[test]
+fn gaussian_concentration_quadrature_meets_the_closed_form() {
+    use mcvar::integrand::TorusIntegrand;
+    use mcvar::integrand::torus::Gaussian;
+    for d in [1usize, 3, 4] {
+        for sigma in [0.06, 0.079] {
+            let g = Gaussian::in_dim(sigma, &vec![0.5; d]).unwrap();
+            let closed = g.concentration().unwrap().measure;
+            let quad = g.concentration_by_quadrature().unwrap().measure;
+            assert!(
+                (quad - closed).abs() < 1e-3 * closed,
+                "d = {d}, sigma = {sigma}: quadrature {quad} vs closed form {closed}"
+            );
+        }
+    }
+}
