@@ -120,4 +120,25 @@ mod tests {
             Rate::FasterThanAnyPower
         );
     }
+
+    #[test]
+    fn rates_in_d_dimensions() {
+        // §7.1 with d = 1, 3, 4: jittered (b = 2) falls as N^−(1+1/d) on the
+        // worst case and N^−(1+2/d) on a smooth integrand; white as N^−1.
+        let (w, s) = (IntegrandClass::WorstCase, IntegrandClass::Smooth);
+        let jit = ProfileClass::Polynomial { b: 2.0 };
+        for (d, worst, smooth) in [
+            (1, -2.0, -3.0),
+            (3, -4.0 / 3.0, -5.0 / 3.0),
+            (4, -1.25, -1.5),
+        ] {
+            assert_eq!(variance_rate(jit, w, d), Rate::Power(worst), "d = {d}");
+            let e = variance_rate(jit, s, d).exponent().unwrap();
+            assert!((e - smooth).abs() < 1e-15, "d = {d}: {e}");
+            assert_eq!(
+                variance_rate(ProfileClass::Constant, s, d),
+                Rate::Power(-1.0)
+            );
+        }
+    }
 }
