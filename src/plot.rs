@@ -34,6 +34,11 @@ pub struct Series {
     pub points: Vec<(f64, f64)>,
     /// How it is drawn.
     pub style: Style,
+    /// Some(k): drawn in the k-th colour of [`ACCENTS`] (cycling) instead of
+    /// the next colour of the palette: the samplers `reproduce --with` adds,
+    /// so that each keeps one colour, apart from the paper's samplers',
+    /// whichever others run beside it.
+    pub accent: Option<usize>,
 }
 
 /// A log-log chart.
@@ -61,6 +66,18 @@ const PALETTE: [RGBColor; 10] = [
     RGBColor(127, 127, 127),
     RGBColor(188, 189, 34),
     RGBColor(23, 190, 207),
+];
+
+/// The colours of accented series ([`Series::accent`]), in order: black,
+/// then dark shades none of [`PALETTE`] is near (in its order: the first
+/// `--with` sampler black, the second dark teal, …).
+pub const ACCENTS: [RGBColor; 6] = [
+    RGBColor(0, 0, 0),
+    RGBColor(0, 95, 95),
+    RGBColor(128, 0, 64),
+    RGBColor(85, 85, 0),
+    RGBColor(40, 40, 120),
+    RGBColor(150, 60, 0),
 ];
 
 /// Tick labels for a log axis: plain numbers from 0.01 to 99999, else
@@ -218,7 +235,9 @@ fn draw_grid(
 
 /// One colour per series, in palette order, except that a series named
 /// `NAME (…)` after a series `NAME` (its prediction) is derived: it takes
-/// that series' colour (and no legend entry of its own).
+/// that series' colour (and no legend entry of its own), and that an
+/// accented series takes its accent (and leaves the palette's order as it
+/// was for the others).
 fn series_colours(series: &[Series]) -> Vec<(RGBColor, bool)> {
     let mut next = 0;
     let mut out: Vec<(RGBColor, bool)> = Vec::with_capacity(series.len());
@@ -226,9 +245,10 @@ fn series_colours(series: &[Series]) -> Vec<(RGBColor, bool)> {
         let parent = series[..k]
             .iter()
             .position(|p| s.name.starts_with(&format!("{} (", p.name)));
-        out.push(match parent {
-            Some(j) => (out[j].0, true),
-            None => {
+        out.push(match (parent, s.accent) {
+            (Some(j), _) => (out[j].0, true),
+            (None, Some(a)) => (ACCENTS[a % ACCENTS.len()], false),
+            (None, None) => {
                 next += 1;
                 (PALETTE[(next - 1) % PALETTE.len()], false)
             }
@@ -277,6 +297,32 @@ mod tests {
     }
 
     #[test]
+    fn accented_series_take_their_accent_and_leave_the_palette_order() {
+        let s = |name: &str, accent: Option<usize>| Series {
+            name: name.into(),
+            points: vec![(1.0, 1.0)],
+            style: Style::LineMarkers,
+            accent,
+        };
+        let c = series_colours(&[
+            s("white", None),
+            s("mine", Some(0)),
+            s("jittered", None),
+            s("mine (prediction)", None),
+            s("theirs", Some(7)),
+        ]);
+        // The registered samplers keep the palette's first two colours as
+        // they would without the accented ones; the prediction its parent's.
+        assert_eq!(c[0], (PALETTE[0], false));
+        assert_eq!(c[2], (PALETTE[1], false));
+        assert_eq!(c[1], (ACCENTS[0], false));
+        assert_eq!(c[3], (ACCENTS[0], true));
+        assert_eq!(c[4], (ACCENTS[7 % ACCENTS.len()], false));
+        // No accent is a palette colour.
+        assert!(ACCENTS.iter().all(|a| !PALETTE.contains(a)));
+    }
+
+    #[test]
     fn svg_and_csv_hold_every_series() {
         let chart = Chart {
             title: "t".into(),
@@ -287,11 +333,13 @@ mod tests {
                     name: "white".into(),
                     points: vec![(16.0, 1.0 / 16.0), (256.0, 1.0 / 256.0)],
                     style: Style::LineMarkers,
+                    accent: None,
                 },
                 Series {
                     name: "bound".into(),
                     points: vec![(16.0, 0.1), (256.0, 0.01)],
                     style: Style::Dashed,
+                    accent: None,
                 },
             ],
         };

@@ -2,10 +2,11 @@
 
 use super::output::{emit, json};
 use super::own;
+use mcvar::domain::Domain;
 use mcvar::experiment::Progress;
 use mcvar::experiment::cells::CellStore;
 use mcvar::experiment::cornell::{
-    CornellStudy, cornell_table, full_cornell, quick_cornell, run_cornell,
+    CornellStudy, cornell_table, full_cornell, quick_cornell, run_cornell_with,
 };
 use mcvar::experiment::paper_figures::{Figure, write_figures};
 use mcvar::experiment::report::{figures_json, findings_text, report_markdown};
@@ -13,7 +14,9 @@ use mcvar::experiment::reproduce::{
     full_recipe, full_sphere_recipe, quick_recipe, quick_sphere_recipe, results_csv,
     run_spherical_of, run_torus_of, studies_jsonl, table,
 };
+use mcvar::experiment::with::{added_text, plan_with, run_sphere_added, run_torus_added};
 use mcvar::io::output::{DirLock, create_dir, output_error, sweep_temps, write_file};
+use mcvar::sampler::sphere::SphereDomain;
 use mcvar::scene::{AoMode, CornellRecipe, png::write_png, reference, render_cornell};
 use mcvar::{Error, Result};
 use std::path::{Path, PathBuf};
@@ -62,10 +65,24 @@ use std::path::{Path, PathBuf};
 /// stderr. The table's columns and markers (*, !, fp-limit) and
 /// the JSON files' fields: paper/reference.md.
 ///
+/// --with SPEC (repeatable) adds a sampler of your own, any sampler spec
+/// (a registered one with other keys, or points from outside), to every
+/// study, figure, crossing search and the report of its domain: on the torus
+/// when the torus builder takes SPEC, on S² and H² when the sphere one does
+/// (torus:SPEC or sphere:SPEC names one). Its legend entry is SPEC (cut to
+/// 32 characters), its colour black, then dark teal, wine, olive, navy,
+/// brown in --with order, none of them a registered sampler's; its Fig. 4
+/// or 5 row is fig4-withK.svg / fig5-withK.svg (K its place in the list),
+/// with the paper's bound families fitted to its spectrum. An N it cannot
+/// make is skipped, a sampler holding fewer realizations than the trials
+/// runs that many (at least 4); the table and report say so, and where its
+/// points come from. A SPEC already in the run is an error.
+///
 /// Examples:
 ///
 ///     mcvar reproduce --quick                        # the main job
 ///     mcvar reproduce fig4 --quick --only jittered,bnot
+///     mcvar reproduce fig6 --quick --only jittered --with poisson-disk:rho=0.6
 ///     mcvar reproduce cornell-ao --quick --out-dir out/cornell
 #[derive(clap::Args)]
 #[command(verbatim_doc_comment)]
@@ -89,6 +106,9 @@ pub struct Args {
     /// Recompute every cell: delete the finished cells an earlier run kept in DIR/cells.
     #[arg(long)]
     fresh: bool,
+    /// Add this sampler (any sampler spec; torus:SPEC or sphere:SPEC names its domain) to every study and figure; repeatable.
+    #[arg(long = "with", value_name = "SPEC")]
+    with: Vec<String>,
 }
 
 /// PNGs of the reference and of every sampler's image at the recipe's third
@@ -114,7 +134,10 @@ fn write_cornell_images(
         } else {
             AoMode::Hemisphere
         };
-        let name = c.sampler_name;
+        // An added sampler's images are withK-…, K its place in the --with list.
+        let name = c
+            .added
+            .map_or_else(|| c.sampler_name.to_string(), |k| format!("with{}", k + 1));
         png(
             format!("{name}-{}-N{n}.png", c.curve.mode),
             &render_cornell(&c.curve.sampler, mode, n, recipe)?,
@@ -140,6 +163,9 @@ pub fn run(a: Args) -> Result<()> {
             "sampler names as `mcvar list` gives them, comma-separated",
         ));
     }
+    let keep = |name: &str| a.only.is_empty() || a.only.iter().any(|o| o == name);
+    // Every --with spec resolved (domain, N, trials) before anything is written.
+    let mut plans = plan_with(&a.with, &own("--with"), &keep, &recipe, &sphere_recipe)?;
     let default_dir = if a.quick {
         "out/reproduce-quick"
     } else {
@@ -169,14 +195,26 @@ pub fn run(a: Args) -> Result<()> {
     sweep_temps(&cells);
     recipe.cells = Some(CellStore::new(&cells));
     sphere_recipe.cells = Some(CellStore::new(&cells));
+    for p in &mut plans {
+        for d in [&mut p.torus, &mut p.sphere, &mut p.hemisphere]
+            .into_iter()
+            .flatten()
+        {
+            d.recipe.cells = recipe.cells.clone();
+        }
+    }
     let progress = Progress::new(!a.quiet);
-    let keep = |name: &str| a.only.is_empty() || a.only.iter().any(|o| o == name);
     let mut studies = Vec::new();
     if a.which != Figure::CornellAo {
         studies = run_torus_of(&keep, &recipe, &progress, |_| Ok(()))?;
-        studies.extend(run_spherical_of(&keep, &sphere_recipe, &progress, |_| {
-            Ok(())
-        })?);
+        studies.extend(run_torus_added(&plans, &progress, |_| Ok(()))?);
+        let mut spherical = run_spherical_of(&keep, &sphere_recipe, &progress, |_| Ok(()))?;
+        for domain in [SphereDomain::Sphere, SphereDomain::Hemisphere] {
+            spherical.extend(run_sphere_added(&plans, domain, &progress, |_| Ok(()))?);
+        }
+        // S² (the registered samplers, then the added), then H².
+        spherical.sort_by_key(|s| s.domain == Domain::Hemisphere);
+        studies.extend(spherical);
         write_file(&csv, results_csv(&studies))?;
         write_file(&jsonl, studies_jsonl(&studies))?;
     }
@@ -187,8 +225,13 @@ pub fn run(a: Args) -> Result<()> {
     };
     let mut cornell = Vec::new();
     if a.which.includes(Figure::CornellAo) {
-        cornell = run_cornell(
+        let added: Vec<(usize, String)> = plans
+            .iter()
+            .filter_map(|p| p.sphere.as_ref().map(|d| (d.added.index, p.spec.clone())))
+            .collect();
+        cornell = run_cornell_with(
             &keep,
+            &added,
             &cornell_recipe,
             &cornell_n,
             &progress,
@@ -211,6 +254,7 @@ pub fn run(a: Args) -> Result<()> {
         &json(&figures_json(&studies, &cornell, &crossings, &bounds)),
     )?;
     let mut text = table(&studies);
+    text.push_str(&added_text(&studies));
     if !cornell.is_empty() {
         text.push_str(&cornell_table(&cornell));
     }

@@ -40,6 +40,10 @@ pub struct CornellStudy {
     pub sampler_name: &'static str,
     /// The rate of the sampler's profile on a worst-case integrand.
     pub theory: Option<Rate>,
+    /// For a sampler `reproduce --with` added: its place in the `--with`
+    /// list (its colour); None for the registered ones.
+    #[serde(skip)]
+    pub added: Option<usize>,
 }
 
 /// A sampler's curve.
@@ -66,6 +70,20 @@ pub fn cornell_convergence(
     progress: Option<&Progress>,
     cells: Option<&CellStore>,
 ) -> Result<CornellCurve> {
+    cornell_convergence_keyed(spec, mode, ns, recipe, progress, cells, &|_| Ok(None))
+}
+
+/// [`cornell_convergence`], with a content digest per N appended to the
+/// cells' keys where `digest` gives one (points read from a file).
+pub fn cornell_convergence_keyed(
+    spec: &str,
+    mode: AoMode,
+    ns: &[usize],
+    recipe: &CornellRecipe,
+    progress: Option<&Progress>,
+    cells: Option<&CellStore>,
+    digest: &dyn Fn(usize) -> Result<Option<u64>>,
+) -> Result<CornellCurve> {
     if ns.is_empty() {
         return Err(Error::param(Param::N, "an empty list", "at least one N"));
     }
@@ -73,10 +91,14 @@ pub fn cornell_convergence(
     for &n in ns {
         let make = || cornell_mse(spec, mode, n, recipe);
         let row = match cells {
-            Some(c) => c.value(
-                &format!("cornell-ao | {spec} | {} | N={n} | {recipe:?}", mode.name()),
-                make,
-            )?,
+            Some(c) => {
+                let key = format!("cornell-ao | {spec} | {} | N={n} | {recipe:?}", mode.name());
+                let key = match digest(n)? {
+                    Some(d) => format!("{key} | content={d:016x}"),
+                    None => key,
+                };
+                c.value(&key, make)?
+            }
             None => make()?,
         };
         if let Some(p) = progress {
@@ -120,9 +142,63 @@ pub fn run_cornell(
                 curve,
                 sampler_name: s.name,
                 theory,
+                added: None,
             });
         }
     }
+    Ok(out)
+}
+
+/// [`run_cornell`] with the sphere samplers `reproduce --with` added (in
+/// `--with` order after the registered ones, per mode), each at the N it
+/// makes. An added sampler that holds fewer realizations at some N than
+/// the render's pool ([`CornellRecipe::pool`]: pixel p uses realization p
+/// mod R) is left out.
+pub fn run_cornell_with(
+    keep: &dyn Fn(&str) -> bool,
+    added: &[(usize, String)],
+    recipe: &CornellRecipe,
+    ns: &[usize],
+    progress: &Progress,
+    cells: Option<&CellStore>,
+) -> Result<Vec<CornellStudy>> {
+    let mut out = run_cornell(keep, recipe, ns, progress, cells)?;
+    for mode in [AoMode::Sphere, AoMode::Hemisphere] {
+        for (index, spec) in added {
+            let s = sphere_sampler(spec, true, false)?;
+            let made: Vec<usize> = ns
+                .iter()
+                .copied()
+                .filter(|&n| s.check_n(n).is_ok())
+                .collect();
+            if made.is_empty()
+                || made
+                    .iter()
+                    .any(|&n| s.realizations(n).is_some_and(|r| r < recipe.pool))
+            {
+                continue;
+            }
+            let curve = cornell_convergence_keyed(
+                spec,
+                mode,
+                &made,
+                recipe,
+                Some(progress),
+                cells,
+                &|n| s.content_digest(n),
+            )?;
+            out.push(CornellStudy {
+                curve,
+                sampler_name: s.name(),
+                theory: s
+                    .profile()
+                    .map(|p| variance_rate(p, IntegrandClass::WorstCase, 2)),
+                added: Some(*index),
+            });
+        }
+    }
+    // Per mode: the registered samplers, then the added ones.
+    out.sort_by_key(|c| c.curve.mode != "sphere");
     Ok(out)
 }
 

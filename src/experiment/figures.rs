@@ -109,6 +109,7 @@ pub fn sampler_row(
                 name: format!("measured ({} realizations)", profile.realizations),
                 points: profile.points(),
                 style: Style::Line,
+                accent: None,
             }];
             v.extend(extra(0));
             v
@@ -119,6 +120,7 @@ pub fn sampler_row(
             name: "measured variance".into(),
             points: variance_points(s),
             style: Style::LineMarkers,
+            accent: None,
         }];
         series.extend(extra(k + 1));
         charts.push(Chart {
@@ -131,11 +133,21 @@ pub fn sampler_row(
     charts
 }
 
-/// White noise, the reference the charts dash.
+/// White noise, the reference the charts dash (the registered one; white
+/// noise added by `--with` is drawn as the other added samplers are).
 fn is_white(s: &Study) -> bool {
     use crate::sampler::{sphere, torus};
-    s.sampler_name == torus::white::DESCRIPTOR.name
-        || s.sampler_name == sphere::white::DESCRIPTOR.name
+    s.added.is_none()
+        && (s.sampler_name == torus::white::DESCRIPTOR.name
+            || s.sampler_name == sphere::white::DESCRIPTOR.name)
+}
+
+/// A study's legend entry: its sampler's spec, or for a sampler added by
+/// `reproduce --with` its label (the spec as given, shortened).
+pub fn legend(s: &Study) -> String {
+    s.added
+        .as_ref()
+        .map_or_else(|| s.sampler.clone(), |a| a.label.clone())
 }
 
 /// Fig. 6: every sampler's variance on one integrand, white noise dashed.
@@ -147,13 +159,14 @@ pub fn comparison_chart(title: &str, studies: &[&Study]) -> Chart {
         series: studies
             .iter()
             .map(|s| Series {
-                name: s.sampler.clone(),
+                name: legend(s),
                 points: variance_points(s),
                 style: if is_white(s) {
                     Style::Dashed
                 } else {
                     Style::LineMarkers
                 },
+                accent: s.added.as_ref().map(|a| a.index),
             })
             .collect(),
     }
@@ -176,9 +189,10 @@ pub fn comparison_chart_with_predictions(title: &str, studies: &[&Study]) -> Cha
             .collect();
         if !points.is_empty() {
             chart.series.push(Series {
-                name: format!("{} (prediction)", s.sampler),
+                name: format!("{} (prediction)", legend(s)),
                 points,
                 style: Style::Dashed,
+                accent: None,
             });
         }
     }
@@ -264,6 +278,7 @@ mod tests {
             predicted_slope: None,
             theory: None,
             recipe: Recipe::default(),
+            added: None,
         }
     }
 
@@ -395,6 +410,7 @@ pub fn theory_charts(curves: &[TheoryCurve]) -> Vec<Chart> {
                         ),
                         points: c.points.clone(),
                         style: Style::Line,
+                        accent: None,
                     })
                     .collect(),
             });

@@ -12,6 +12,7 @@ pub mod report;
 pub mod reproduce;
 pub mod speed_accuracy;
 pub mod study;
+pub mod with;
 
 pub use progress::Progress;
 pub use study::{PredictMode, Recipe, Row, Schedule, Study, run_study};

@@ -94,11 +94,12 @@ fn cornell_chart(title: &str, cornell: &[CornellStudy], mode: &str) -> Chart {
             .map(|c| Series {
                 name: c.curve.sampler.clone(),
                 points: c.curve.rows.iter().map(|r| (r.n as f64, r.mse)).collect(),
-                style: if c.sampler_name == sphere::white::DESCRIPTOR.name {
+                style: if c.added.is_none() && c.sampler_name == sphere::white::DESCRIPTOR.name {
                     Style::Dashed
                 } else {
                     Style::LineMarkers
                 },
+                accent: c.added,
             })
             .collect(),
     }
@@ -111,9 +112,71 @@ pub fn find<'a>(
     sampler: &str,
     integrand: &str,
 ) -> Option<&'a Study> {
-    studies
-        .iter()
-        .find(|s| s.domain == domain && s.sampler_name == sampler && s.integrand_name == integrand)
+    studies.iter().find(|s| {
+        s.added.is_none()
+            && s.domain == domain
+            && s.sampler_name == sampler
+            && s.integrand_name == integrand
+    })
+}
+
+/// The studies of the samplers `reproduce --with` added on `domain`, per
+/// added sampler (in `--with` order) its studies on `a` and `b`.
+fn added_pairs<'a>(
+    studies: &'a [Study],
+    domain: Domain,
+    a: &str,
+    b: &str,
+) -> Vec<(&'a Study, &'a Study)> {
+    let of = |index: usize, integrand: &str| {
+        studies.iter().find(|s| {
+            s.domain == domain
+                && s.integrand_name == integrand
+                && s.added.as_ref().is_some_and(|x| x.index == index)
+        })
+    };
+    let mut seen = Vec::new();
+    let mut out = Vec::new();
+    for s in studies.iter().filter(|s| s.domain == domain) {
+        let Some(x) = &s.added else { continue };
+        if seen.contains(&x.index) {
+            continue;
+        }
+        seen.push(x.index);
+        if let (Some(p), Some(q)) = (of(x.index, a), of(x.index, b)) {
+            out.push((p, q));
+        }
+    }
+    out
+}
+
+/// The families of the paper's bounds on a space (Figs. 4 and 5), with α
+/// free: those an added sampler's spectrum is fitted with.
+fn paper_families(space: Space) -> Vec<Family> {
+    let profiles: Vec<SpectralProfile> = match space {
+        Space::Torus { .. } => fig4()
+            .iter()
+            .filter_map(|d| d.paper.map(|p| p()))
+            .flat_map(|p| [p.lower, p.upper])
+            .collect(),
+        Space::Sphere => fig5()
+            .iter()
+            .filter_map(|d| d.paper.map(|p| p()))
+            .flat_map(|p| [p.lower, p.upper])
+            .collect(),
+    };
+    let mut out: Vec<Family> = Vec::new();
+    for p in profiles {
+        let f = match family_of(&p) {
+            Family::Step { .. } => Family::Step { alpha: None },
+            Family::Ramp { b, .. } => Family::Ramp { b, alpha: None },
+            Family::Constant => Family::Constant,
+        };
+        if !out.contains(&f) {
+            out.push(f);
+        }
+    }
+    out
 }
 
 /// A bound family with the paper's α, from one of the paper's profiles.
@@ -133,20 +196,23 @@ fn family_of(p: &SpectralProfile) -> Family {
 /// lies between the variance bounds each gives.
 #[derive(Debug, Clone, Serialize)]
 pub struct BoundsReport {
-    /// The figure panel, e.g. "4(a)".
-    pub panel: &'static str,
+    /// The figure panel, e.g. "4(a)"; `with 1` for the first sampler
+    /// `reproduce --with` added.
+    pub panel: String,
     /// The sampler's spec.
     pub sampler: String,
     /// Its descriptor name.
     #[serde(skip)]
     pub sampler_name: &'static str,
-    /// The paper's (lower, upper).
-    pub paper: (SpectralProfile, SpectralProfile),
+    /// The paper's (lower, upper); None for an added sampler.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub paper: Option<(SpectralProfile, SpectralProfile)>,
     /// Ours, fitted at the measured N.
     pub ours: (SpectralProfile, SpectralProfile),
     /// Per integrand: how many N have the measured variance within 3
-    /// standard errors of [lower, upper], under our bounds and the paper's, of how many.
-    pub inside: Vec<(String, usize, usize, usize)>,
+    /// standard errors of [lower, upper], under our bounds and the paper's
+    /// (None without the paper's), of how many.
+    pub inside: Vec<(String, usize, Option<usize>, usize)>,
 }
 
 fn profile_series(
@@ -167,17 +233,19 @@ fn profile_series(
             .map(|&(f, _)| (f / sq, p.eval(f, n, space)))
             .collect(),
         style,
+        accent: None,
     }
 }
 
-/// The bounds of one sampler's row: series for the three charts and the report.
+/// The bounds of one of the paper's samplers' rows: series for the three
+/// charts and the report.
 fn bounds_for(
     sampler_name: &'static str,
     pb: &PaperBounds,
     panel: &SpectrumPanel,
     studies: &[&Study],
 ) -> Result<(Vec<Vec<Series>>, BoundsReport)> {
-    let (panel_name, paper) = (pb.panel, (pb.lower, pb.upper));
+    let paper = (pb.lower, pb.upper);
     let lower = match fit_bounds(family_of(&paper.0), &panel.measured) {
         Ok(b) => b.lower,
         Err(_) => fit_bounds(Family::Constant, &panel.measured)?.lower,
@@ -189,12 +257,94 @@ fn bounds_for(
         Ok(b) => b.upper,
         Err(_) => fit_bounds(Family::Constant, &panel.measured)?.upper,
     };
-    let mut per_chart = vec![vec![
+    bounds_series(
+        sampler_name,
+        pb.panel.to_string(),
+        (lower, upper),
+        Some(paper),
+        panel,
+        studies,
+    )
+}
+
+/// Σ_j P̆(ν_j; N) over the measured frequencies: the area criterion of
+/// [`crate::theory::bounds`] by which the tightest bound is chosen.
+fn area(p: &SpectralProfile, panel: &SpectrumPanel) -> f64 {
+    let (n, space) = (panel.measured.n, panel.measured.space);
+    panel
+        .measured
+        .points
+        .iter()
+        .map(|&(f, _)| p.eval(f, n, space))
+        .sum()
+}
+
+/// The bounds of an added sampler's row: each family of the paper's bounds
+/// on its space ([`paper_families`], α free) fitted to its measured
+/// spectrum, the tightest lower (largest area) and the tightest upper
+/// (smallest area) among them, by the criterion every fit uses.
+fn added_bounds_for(
+    sampler_name: &'static str,
+    panel_name: String,
+    panel: &SpectrumPanel,
+    studies: &[&Study],
+) -> Result<(Vec<Vec<Series>>, BoundsReport)> {
+    let mut lower: Option<SpectralProfile> = None;
+    let mut upper: Option<SpectralProfile> = None;
+    for family in paper_families(panel.measured.space) {
+        let Ok(b) = fit_bounds(family, &panel.measured) else {
+            continue;
+        };
+        if lower.is_none_or(|l| area(&b.lower, panel) > area(&l, panel)) {
+            lower = Some(b.lower);
+        }
+        if upper.is_none_or(|u| area(&b.upper, panel) < area(&u, panel)) {
+            upper = Some(b.upper);
+        }
+    }
+    let constant = fit_bounds(Family::Constant, &panel.measured)?;
+    bounds_series(
+        sampler_name,
+        panel_name,
+        (
+            lower.unwrap_or(constant.lower),
+            upper.unwrap_or(constant.upper),
+        ),
+        None,
+        panel,
+        studies,
+    )
+}
+
+/// The series of a row's bounds, ours and the paper's where it gives them,
+/// and the report of how many N lie inside each.
+fn bounds_series(
+    sampler_name: &'static str,
+    panel_name: String,
+    (lower, upper): (SpectralProfile, SpectralProfile),
+    paper: Option<(SpectralProfile, SpectralProfile)>,
+    panel: &SpectrumPanel,
+    studies: &[&Study],
+) -> Result<(Vec<Vec<Series>>, BoundsReport)> {
+    let mut first = vec![
         profile_series(panel, &lower, "our lower bound".into(), Style::Line),
         profile_series(panel, &upper, "our upper bound".into(), Style::Line),
-        profile_series(panel, &paper.0, "paper's lower bound".into(), Style::Dashed),
-        profile_series(panel, &paper.1, "paper's upper bound".into(), Style::Dashed),
-    ]];
+    ];
+    if let Some(paper) = &paper {
+        first.push(profile_series(
+            panel,
+            &paper.0,
+            "paper's lower bound".into(),
+            Style::Dashed,
+        ));
+        first.push(profile_series(
+            panel,
+            &paper.1,
+            "paper's upper bound".into(),
+            Style::Dashed,
+        ));
+    }
+    let mut per_chart = vec![first];
     let mut inside = Vec::new();
     for s in studies {
         let var = |p: &SpectralProfile, n: f64| -> Result<f64> {
@@ -211,15 +361,16 @@ fn bounds_for(
         };
         let mut series = Vec::new();
         let mut counts = [0usize; 2];
+        let mut pairs = vec![(&lower, &upper, "our")];
+        if let Some(paper) = &paper {
+            pairs.push((&paper.0, &paper.1, "paper's"));
+        }
         let rows: Vec<_> = s
             .rows
             .iter()
             .filter(|r| !r.measured.resolution_limited)
             .collect();
-        for (k, (lo, hi, name)) in [(&lower, &upper, "our"), (&paper.0, &paper.1, "paper's")]
-            .into_iter()
-            .enumerate()
-        {
+        for (k, (lo, hi, name)) in pairs.into_iter().enumerate() {
             let mut lo_pts = Vec::new();
             let mut hi_pts = Vec::new();
             for r in &rows {
@@ -237,14 +388,21 @@ fn bounds_for(
                 name: format!("{name} lower bound"),
                 points: lo_pts,
                 style,
+                accent: None,
             });
             series.push(Series {
                 name: format!("{name} upper bound"),
                 points: hi_pts,
                 style,
+                accent: None,
             });
         }
-        inside.push((s.integrand.clone(), counts[0], counts[1], rows.len()));
+        inside.push((
+            s.integrand.clone(),
+            counts[0],
+            paper.is_some().then_some(counts[1]),
+            rows.len(),
+        ));
         per_chart.push(series);
     }
     let report = BoundsReport {
@@ -283,6 +441,37 @@ fn sampler_row_with_bounds(
     )
 }
 
+/// The N of an added sampler's spectrum panel: `n` (the paper's samplers')
+/// when its study ran there, else the largest N it ran.
+fn profile_n(s: &Study, n: usize) -> usize {
+    let ns: Vec<usize> = s.rows.iter().map(|r| r.measured.n).collect();
+    if ns.contains(&n) {
+        n
+    } else {
+        ns.last().copied().unwrap_or(n)
+    }
+}
+
+/// An added sampler's row of Fig. 4 or 5 (`figure`-withK.svg, K its place
+/// in the `--with` list from 1), with its fitted bounds.
+fn added_row(
+    dir: &Path,
+    figure: &str,
+    s: &Study,
+    profile: &SpectrumPanel,
+    studies: [&Study; 2],
+    reports: &mut Vec<BoundsReport>,
+) -> Result<()> {
+    let k = s.added.as_ref().map_or(0, |a| a.index) + 1;
+    let (extra, report) = added_bounds_for(s.sampler_name, format!("with {k}"), profile, &studies)?;
+    reports.push(report);
+    write(
+        dir,
+        &format!("{figure}-with{k}"),
+        &sampler_row(profile, &studies, |i| extra[i].clone()),
+    )
+}
+
 /// One crossing point of §8.
 #[derive(Debug, Clone, Serialize)]
 pub struct CrossingReport {
@@ -302,7 +491,13 @@ pub struct CrossingReport {
     pub crossing: Crossing,
     /// What the paper says.
     pub paper: &'static str,
+    /// True when one of the two was added by `reproduce --with`.
+    #[serde(skip)]
+    pub added: bool,
 }
+
+/// What a crossing report of an added sampler says in place of the paper's claim.
+pub const NO_CLAIM: &str = "no claim (a sampler added with --with)";
 
 /// Writes the requested figures of the torus and sphere studies into `dir`.
 pub fn write_figures(
@@ -337,6 +532,17 @@ pub fn write_figures(
             let profile = torus_profile(d.name, 1024, &recipe.for_sampler(d.slow()))?;
             sampler_row_with_bounds(dir, "fig4", d.name, d.paper, &profile, [g, f], &mut reports)?;
         }
+        for (g, f) in added_pairs(
+            studies,
+            Domain::Torus,
+            gaussian::DESCRIPTOR.name,
+            disk::DESCRIPTOR.name,
+        ) {
+            let a = g.added.as_ref().expect("added");
+            let n = profile_n(g, 1024);
+            let profile = torus_profile(&a.spec, n, &g.recipe)?;
+            added_row(dir, "fig4", g, &profile, [g, f], &mut reports)?;
+        }
     }
     if which.includes(Figure::Fig5) {
         for d in fig5() {
@@ -348,6 +554,17 @@ pub fn write_figures(
             };
             let profile = sphere_profile(d.name, 768, &sphere_recipe.for_sampler(d.slow()))?;
             sampler_row_with_bounds(dir, "fig5", d.name, d.paper, &profile, [y, c], &mut reports)?;
+        }
+        for (y, c) in added_pairs(
+            studies,
+            Domain::Sphere,
+            sh::DESCRIPTOR.name,
+            cap::DESCRIPTOR.name,
+        ) {
+            let a = y.added.as_ref().expect("added");
+            let n = profile_n(y, 768);
+            let profile = sphere_profile(&a.spec, n, &y.recipe)?;
+            added_row(dir, "fig5", y, &profile, [y, c], &mut reports)?;
         }
     }
     if which.includes(Figure::CornellAo) && !cornell.is_empty() {
@@ -437,6 +654,30 @@ pub fn write_figures(
                         integrand: j.integrand.clone(),
                         crossing: crossing(j, o),
                         paper: claim.paper,
+                        added: false,
+                    });
+                }
+            }
+        }
+        // Each added sampler against jittered, both ways.
+        for integrand in [gauss, disk] {
+            let Some(j) = find(studies, t, jittered, integrand) else {
+                continue;
+            };
+            for a in studies
+                .iter()
+                .filter(|s| s.added.is_some() && s.domain == t && s.integrand_name == integrand)
+            {
+                for (x, y) in [(a, j), (j, a)] {
+                    crossings.push(CrossingReport {
+                        sampler: x.sampler.clone(),
+                        other: y.sampler.clone(),
+                        other_name: y.sampler_name,
+                        other_max_n: y.rows.last().map_or(0, |r| r.measured.n),
+                        integrand: x.integrand.clone(),
+                        crossing: crossing(x, y),
+                        paper: NO_CLAIM,
+                        added: true,
                     });
                 }
             }

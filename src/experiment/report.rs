@@ -212,7 +212,9 @@ pub fn report_markdown(
             Crossing::Always => "at every N".into(),
             Crossing::Never => "not within the measured N".into(),
         };
-        let verdict = if c.other_name == torus::poisson_disk::DESCRIPTOR.name {
+        let verdict = if c.added {
+            "a sampler added with --with: the paper makes no claim".to_string()
+        } else if c.other_name == torus::poisson_disk::DESCRIPTOR.name {
             use torus::poisson_disk::{DEFAULT_RHO, JAMMING_FRACTION, packing_fraction};
             format!(
                 "earlier than the paper's: different parameters (our Poisson disk is ρ = {DEFAULT_RHO}, {:.0}% of the jamming density; the paper's is denser, with a lower floor)",
@@ -250,15 +252,23 @@ pub fn report_markdown(
         let inside: Vec<String> = b
             .inside
             .iter()
-            .map(|(f, o, p, n)| format!("{}: {o}, {p} of {n}", f.split(':').next().unwrap_or(f)))
+            .map(|(f, o, p, n)| {
+                format!(
+                    "{}: {o}, {} of {n}",
+                    f.split(':').next().unwrap_or(f),
+                    p.map_or("-".into(), |p| p.to_string())
+                )
+            })
             .collect();
+        let paper = b.paper.map_or(
+            "none (added with --with; ours: the tightest of the paper's families, α free)".into(),
+            |p| format!("{} / {}", profile_text(&p.0), profile_text(&p.1)),
+        );
         let _ = writeln!(
             out,
-            "| {} | {} | {} / {} | {} / {} | {} |",
+            "| {} | {} | {paper} | {} / {} | {} |",
             b.panel,
             b.sampler,
-            profile_text(&b.paper.0),
-            profile_text(&b.paper.1),
             profile_text(&b.ours.0),
             profile_text(&b.ours.1),
             inside.join("; ")
@@ -266,6 +276,7 @@ pub fn report_markdown(
     }
     real_integrands_section(&mut out, studies);
     cornell_section(&mut out, cornell, cornell_recipe);
+    added_section(&mut out, studies, cornell);
     let _ = writeln!(out, "\n## Figures\n");
     for name in fig4().iter().map(|d| d.name) {
         let _ = writeln!(out, "![Fig. 4, {name}](fig4-{name}.svg)\n");
@@ -273,7 +284,94 @@ pub fn report_markdown(
     for name in fig5().iter().map(|d| d.name) {
         let _ = writeln!(out, "![Fig. 5, {name}](fig5-{name}.svg)\n");
     }
+    for b in bounds.iter().filter(|b| b.paper.is_none()) {
+        // An added sampler's panel is `with K`; on S² its spec says `+rotate`.
+        let k = b.panel.strip_prefix("with ").unwrap_or(&b.panel);
+        let fig = if b.sampler.contains("+rotate") {
+            "fig5"
+        } else {
+            "fig4"
+        };
+        let _ = writeln!(out, "![{fig}, {} (added)]({fig}-with{k}.svg)\n", b.sampler);
+    }
     out
+}
+
+/// The samplers `reproduce --with` added: per sampler and domain where its
+/// points come from, the N it ran (and skipped, and why), its trials, and
+/// per study its measured variance beside the predicted at the largest N,
+/// with both slopes. Nothing when none was added.
+fn added_section(out: &mut String, studies: &[Study], cornell: &[CornellStudy]) {
+    use std::fmt::Write as _;
+    let added: Vec<&Study> = studies.iter().filter(|s| s.added.is_some()).collect();
+    if added.is_empty() {
+        return;
+    }
+    let _ = writeln!(
+        out,
+        "\n## Samplers added with --with\n\n\
+         Run beside the paper's samplers on every integrand of their domain, with the same \
+         recipe except where said: an N the sampler cannot make is left out, and a sampler \
+         holding fewer realizations than the recipe's trials runs as many trials as it holds. \
+         Their slopes are in the tables above, their bounds (the paper's families fitted to \
+         their measured spectrum, α free) in the bounds table.\n"
+    );
+    let _ = writeln!(
+        out,
+        "| domain | sampler (as given) | points | runs | Cornell box |\n|---|---|---|---|---|"
+    );
+    let mut seen = Vec::new();
+    for s in &added {
+        let a = s.added.as_ref().expect("added");
+        if seen.contains(&(s.domain, a.index)) {
+            continue;
+        }
+        seen.push((s.domain, a.index));
+        let box_text = if s.domain == crate::domain::Domain::Torus {
+            "-"
+        } else if cornell.iter().any(|c| c.added == Some(a.index)) {
+            "drawn"
+        } else if cornell.is_empty() {
+            "not run"
+        } else {
+            "left out (fewer realizations than the render's pool, or no N of its)"
+        };
+        let _ = writeln!(
+            out,
+            "| {} | `{}` | {} | {} | {box_text} |",
+            s.domain,
+            a.spec,
+            super::with::origin_text(a),
+            super::with::runs_text(a, s)
+        );
+    }
+    let _ = writeln!(
+        out,
+        "\n| domain | sampler | integrand | N | trials | measured variance ± se | predicted | pred/meas | z | measured slope | predicted slope |\n|---|---|---|---|---|---|---|---|---|---|---|"
+    );
+    for s in &added {
+        let Some(r) = s.rows.iter().rev().find(|r| !r.measured.resolution_limited) else {
+            continue;
+        };
+        let m = &r.measured;
+        let _ = writeln!(
+            out,
+            "| {} | {} | {} | {} | {} | {:.4e} ± {:.1e} | {} | {} | {} | {} | {} |",
+            s.domain,
+            s.sampler,
+            s.integrand.split(':').next().unwrap_or(&s.integrand),
+            m.n,
+            m.trials,
+            m.variance,
+            m.variance_se,
+            r.predicted_variance
+                .map_or("-".into(), |p| format!("{p:.4e}")),
+            r.ratio.map_or("-".into(), |x| format!("{x:.3}")),
+            r.z.map_or("-".into(), |z| format!("{z:.1}")),
+            slope_text(s.slope),
+            slope_text(s.predicted_slope)
+        );
+    }
 }
 
 fn slope_text(s: Option<Slope>) -> String {
@@ -439,8 +537,9 @@ fn floor_text(bounds: &[BoundsReport], sampler: &str) -> String {
     bounds
         .iter()
         .find(|b| b.sampler_name == sampler)
-        .map_or("no bounds measured".into(), |b| {
-            format!("γ_l {:.4} against {}", b.ours.0.gamma(), b.paper.0.gamma())
+        .map_or("no bounds measured".into(), |b| match b.paper {
+            Some(p) => format!("γ_l {:.4} against {}", b.ours.0.gamma(), p.0.gamma()),
+            None => format!("γ_l {:.4}", b.ours.0.gamma()),
         })
 }
 
@@ -472,10 +571,30 @@ pub fn figures_json(
             })
         })
         .collect();
-    serde_json::json!({
+    let mut v = serde_json::json!({
         "slopes": slopes, "cornell_slopes": cornell_slopes,
         "crossings": crossings, "bounds": bounds,
-    })
+    });
+    // Only when samplers were added, so that every other run's file is as it was.
+    let mut added = Vec::new();
+    let mut seen = Vec::new();
+    for s in studies {
+        let Some(a) = &s.added else { continue };
+        if seen.contains(&(s.domain, a.index)) {
+            continue;
+        }
+        seen.push((s.domain, a.index));
+        added.push(serde_json::json!({
+            "domain": s.domain, "spec": a.spec, "sampler": s.sampler, "label": a.label,
+            "external": a.external, "trials": a.trials, "recipe_trials": a.recipe_trials,
+            "n": s.rows.iter().map(|r| r.measured.n).collect::<Vec<_>>(),
+            "skipped_n": a.skipped.iter().map(|(n, _)| *n).collect::<Vec<_>>(),
+        }));
+    }
+    if !added.is_empty() {
+        v["added"] = serde_json::Value::Array(added);
+    }
+    v
 }
 
 /// The lines of table.txt after the studies' table: each crossing point and
@@ -489,9 +608,24 @@ pub fn findings_text(crossings: &[CrossingReport], bounds: &[BoundsReport]) -> S
         ));
     }
     for b in bounds {
+        let Some(paper) = b.paper else {
+            let inside: Vec<(&String, usize, usize)> =
+                b.inside.iter().map(|(f, o, _, n)| (f, *o, *n)).collect();
+            text.push_str(&format!(
+                "bounds {} {}: ours {:?} / {:?}; measured variance inside (ours, of N): {:?}\n",
+                b.panel, b.sampler, b.ours.0, b.ours.1, inside
+            ));
+            continue;
+        };
+        // The paper's samplers: as before the bounds of added ones existed.
+        let inside: Vec<(&String, usize, usize, usize)> = b
+            .inside
+            .iter()
+            .map(|(f, o, p, n)| (f, *o, p.unwrap_or(0), *n))
+            .collect();
         text.push_str(&format!(
             "bounds {} {}: ours {:?} / {:?}; paper {:?} / {:?}; measured variance inside (ours, paper's, of N): {:?}\n",
-            b.panel, b.sampler, b.ours.0, b.ours.1, b.paper.0, b.paper.1, b.inside
+            b.panel, b.sampler, b.ours.0, b.ours.1, paper.0, paper.1, inside
         ));
     }
     text

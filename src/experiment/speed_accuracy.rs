@@ -110,6 +110,7 @@ fn sampler_chart(rows: &[EfficiencyRow], domain: &str, title: &str) -> Chart {
                 name: r.sampler.clone(),
                 points: vec![(r.seconds, r.variance)],
                 style: Style::LineMarkers,
+                accent: None,
             }),
         }
     }
@@ -135,6 +136,7 @@ fn sampler_chart(rows: &[EfficiencyRow], domain: &str, title: &str) -> Chart {
                 name: format!("variance x time = 1e{e}"),
                 points: vec![(t0, c / t0), (t1, c / t1)],
                 style: Style::Dashed,
+                accent: None,
             });
             e += 2.0;
         }
@@ -162,6 +164,7 @@ fn estimator_chart(rows: &[EstimatorRow]) -> Chart {
                 name,
                 points: vec![(r.error, r.seconds)],
                 style: Style::LineMarkers,
+                accent: None,
             }),
         }
     }
@@ -177,6 +180,7 @@ fn estimator_chart(rows: &[EstimatorRow]) -> Chart {
             name: format!("exact kernel time, N = {}, K = {}", r.n, r.k),
             points: vec![(e0, r.seconds), (e1, r.seconds)],
             style: Style::Dashed,
+            accent: None,
         });
     }
     Chart {

@@ -245,6 +245,11 @@ pub struct Study {
     pub theory: Option<Rate>,
     /// The recipe.
     pub recipe: Recipe,
+    /// Set when the sampler was added to a `reproduce` run by `--with`
+    /// rather than drawn from the registry ([`super::with`]); the figures
+    /// find the paper's samplers among the studies where this is None.
+    #[serde(skip)]
+    pub added: Option<super::with::Added>,
 }
 
 impl Study {
@@ -294,6 +299,7 @@ pub fn run_study_with(
         recipe,
         &label,
         progress,
+        |n| sampler.content_digest(n),
         |n| {
             sampler.check_n(n)?;
             // The budget, up front for every N: the trials, and a measured
@@ -431,6 +437,7 @@ pub fn run_sphere_study_with(
         recipe,
         &label,
         progress,
+        |n| sampler.content_digest(n),
         |n| {
             sampler.check_n(n)?;
             // The budget, up front for every N: the trials, and a measured
@@ -577,6 +584,7 @@ fn finish_study(
         predicted_slope,
         theory,
         recipe: recipe.clone(),
+        added: None,
     }
 }
 
@@ -589,10 +597,14 @@ fn no_closed_form(sampler: &str) -> Error {
 
 /// The rows of a study: checks every N first (so a bad N fails before any
 /// work), then measures and predicts N by N with a progress line each.
+/// A cell's key is [`Recipe::cell_key`], with the sampler's
+/// [`TorusSampler::content_digest`] at N appended when it has one (points
+/// read from a file: a changed file is recomputed; every other key is as it was).
 fn rows_over(
     recipe: &Recipe,
     label: &str,
     progress: &Progress,
+    digest: impl Fn(usize) -> Result<Option<u64>>,
     check_n: impl Fn(usize) -> Result<()>,
     mut row: impl FnMut(usize) -> Result<Row>,
 ) -> Result<Vec<Row>> {
@@ -610,7 +622,7 @@ fn rows_over(
         .n
         .iter()
         .map(|&n| match &recipe.cells {
-            Some(store) => store.value(&recipe.cell_key(label, n), || {
+            Some(store) => store.value(&digest_key(recipe.cell_key(label, n), digest(n)?), || {
                 progress.note(&format!("{label}: N = {n}, {} trials", recipe.trials));
                 row(n)
             }),
@@ -620,6 +632,14 @@ fn rows_over(
             }
         })
         .collect()
+}
+
+/// A cell key with a content digest appended, when there is one.
+fn digest_key(key: String, digest: Option<u64>) -> String {
+    match digest {
+        Some(d) => format!("{key} | content={d:016x}"),
+        None => key,
+    }
 }
 
 /// E–10 from a measured mean periodogram, with the prediction's standard
