@@ -2,9 +2,10 @@
 //! estimators and for the samplers, as an SVG with its CSV and JSON.
 
 use super::output::{emit, json};
+use super::own;
 use mcvar::Result;
 use mcvar::experiment::Progress;
-use mcvar::experiment::speed_accuracy::run_speed_accuracy;
+use mcvar::experiment::speed_accuracy::{plan_with, run_speed_accuracy_plan};
 use mcvar::io::output::{DirLock, create_dir, sweep_temps};
 use mcvar::plot::{write_csv, write_svg};
 use std::path::PathBuf;
@@ -23,7 +24,10 @@ pub enum Which {
 /// (T²) and the cap (S²) at each N, with dashed lines of equal variance ×
 /// time: a sampler below another's line wins at equal time, not only at equal
 /// N. Without --quick it adds N = 16384, K = 128 and larger N. A dated run's
-/// numbers: benches/README.md.
+/// numbers: benches/README.md. --with SPEC (repeatable) adds a sampler of
+/// your own to the samplers' panels, on its domains as `reproduce --with`
+/// decides them, at the N it makes; it needs a realization per trial (100,
+/// or 500 without --quick).
 ///
 /// Example:
 ///
@@ -42,10 +46,14 @@ pub struct Args {
     /// No progress lines on stderr.
     #[arg(long)]
     quiet: bool,
+    /// Add this sampler (any sampler spec; torus:SPEC or sphere:SPEC names its domain) to the samplers' panels; repeatable.
+    #[arg(long = "with", value_name = "SPEC")]
+    with: Vec<String>,
 }
 
 pub fn run(a: Args) -> Result<()> {
     let Which::SpeedAccuracy = a.which;
+    let plan = plan_with(a.quick, &a.with, &own("--with"))?;
     let dir = a.out_dir.unwrap_or_else(|| PathBuf::from("out/chart"));
     create_dir(&dir)?;
     // One run at a time on a folder (a second one waits); then no leftover
@@ -53,7 +61,7 @@ pub fn run(a: Args) -> Result<()> {
     let _lock = DirLock::acquire(&dir, |note| eprintln!("mcvar: {note}"))?;
     sweep_temps(&dir);
     let progress = Progress::new(!a.quiet);
-    let chart = run_speed_accuracy(a.quick, &progress)?;
+    let chart = run_speed_accuracy_plan(a.quick, plan, &progress)?;
     let charts = chart.charts();
     let svg = dir.join("speed-accuracy.svg");
     write_svg(&charts, &svg, 600, 520)?;

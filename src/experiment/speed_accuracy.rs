@@ -5,9 +5,10 @@
 //! many trials is decided here; the CLI writes the files.
 
 use super::Progress;
+use super::Recipe;
 use super::efficiency::{EfficiencyPlan, EfficiencyRow, run_efficiency};
 use super::estimators::{EstimatorRow, run_estimators};
-use crate::error::Result;
+use crate::error::{Error, Param, Result};
 use crate::plot::{Chart, Series, Style};
 use crate::sampler::sphere::REGISTRY as SPHERE_SAMPLERS;
 use crate::sampler::torus::REGISTRY as TORUS_SAMPLERS;
@@ -32,13 +33,22 @@ pub struct SpeedAccuracy {
 /// sum (and, unless `quick`, at N = 16384, K = 128 against the exact kernel),
 /// then the samplers by [`plan`].
 pub fn run_speed_accuracy(quick: bool, progress: &Progress) -> Result<SpeedAccuracy> {
+    run_speed_accuracy_plan(quick, plan(quick), progress)
+}
+
+/// [`run_speed_accuracy`] with the samplers of `plan` (from [`plan`], or
+/// [`plan_with`] with samplers added).
+pub fn run_speed_accuracy_plan(
+    quick: bool,
+    plan: EfficiencyPlan,
+    progress: &Progress,
+) -> Result<SpeedAccuracy> {
     progress.note("estimators: N = 4096, K = 64 (reference: the naive sum)");
     let mut estimators = run_estimators(4096, 64, &TOLERANCES, true, 3)?;
     if !quick {
         progress.note("estimators: N = 16384, K = 128 (reference: the exact kernel)");
         estimators.extend(run_estimators(16384, 128, &TOLERANCES, false, 3)?);
     }
-    let plan = plan(quick);
     let samplers = run_efficiency(&plan, progress)?;
     Ok(SpeedAccuracy {
         plan,
@@ -97,6 +107,50 @@ pub fn plan(quick: bool) -> EfficiencyPlan {
         timing_runs: if quick { 3 } else { 5 },
         seed: 2015,
     }
+}
+
+/// [`plan`] with the samplers `specs` added after the registered ones
+/// (`chart --with`), each on the domains its spec builds on and at the
+/// fast samplers' N it makes, resolved as `reproduce --with` resolves them
+/// ([`super::with::plan_with`]: a spec already drawn is an error). Every
+/// trial needs its own realization, so a sampler holding fewer than the
+/// chart's trials is an error. `param` names the flag in errors.
+pub fn plan_with(quick: bool, specs: &[String], param: &Param) -> Result<EfficiencyPlan> {
+    let mut p = plan(quick);
+    if specs.is_empty() {
+        return Ok(p);
+    }
+    let fast = |list: &[(String, Vec<usize>)]| {
+        list.iter()
+            .map(|(_, ns)| ns.clone())
+            .max_by_key(|ns| ns.len())
+            .unwrap_or_default()
+    };
+    let recipe = |n: Vec<usize>| Recipe {
+        n,
+        trials: p.trials,
+        slow: None,
+        ..Recipe::default()
+    };
+    let (t, s) = (recipe(fast(&p.torus)), recipe(fast(&p.sphere)));
+    let plans = super::with::plan_with(specs, param, &|_| true, &t, &s)?;
+    for w in plans {
+        for (domain, list) in [(&w.torus, &mut p.torus), (&w.sphere, &mut p.sphere)] {
+            let Some(d) = domain else { continue };
+            if d.recipe.trials < p.trials {
+                return Err(Error::param(
+                    param.clone(),
+                    &w.spec,
+                    format!(
+                        "a sampler holding at least the chart's {} trials' realizations (it holds {})",
+                        p.trials, d.recipe.trials
+                    ),
+                ));
+            }
+            list.push((w.spec.clone(), d.recipe.n.clone()));
+        }
+    }
+    Ok(p)
 }
 
 /// One series per sampler through its N values, and dashed lines of
@@ -224,4 +278,33 @@ fn table(rows: &[EfficiencyRow]) -> String {
         );
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn added_samplers_join_the_plan_after_the_registered_ones() {
+        let param = Param::Other("--with".into());
+        let base = plan(true);
+        // Every registered sampler is drawn already, so its default spec is
+        // refused; one with other keys is added, at the fast samplers' N.
+        let e = plan_with(true, &["latin-hypercube".into()], &param)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("--with") && e.contains("already"), "{e}");
+        let p = plan_with(true, &["poisson-disk:rho=0.6".into()], &param).unwrap();
+        assert_eq!(p.torus.len(), base.torus.len() + 1);
+        assert_eq!(p.sphere.len(), base.sphere.len() + 1);
+        let (spec, ns) = p.torus.last().unwrap();
+        assert_eq!(spec, "poisson-disk:rho=0.6");
+        // White noise's N (a fast sampler's), not Poisson disk's own (it is
+        // an optimizing one, one N fewer).
+        assert_eq!(base.torus[0].0, "white");
+        assert_eq!(ns, &base.torus[0].1);
+        assert_eq!(ns, &vec![64, 256, 1024, 4096]);
+        assert_eq!(p.torus[..base.torus.len()], base.torus[..]);
+        assert_eq!(plan_with(true, &[], &param).unwrap(), base);
+    }
 }
