@@ -406,9 +406,10 @@ mod tests {
     use crate::rng::Stream;
     use crate::sampler::TorusSampler;
 
-    /// Jittered sampling that claims to hold 7 realizations at N = 64 and
-    /// to make N = 16 and 64 only: a stand-in for a file sampler.
-    struct Seven(Box<dyn TorusSampler>);
+    /// Jittered sampling that claims to hold 7 realizations at N = 64, to
+    /// make N = 16 and 64 only, and to have the content digest in `.1`
+    /// (0: none): a stand-in for a file sampler.
+    struct Seven(Box<dyn TorusSampler>, std::sync::atomic::AtomicU64);
 
     impl TorusSampler for Seven {
         fn name(&self) -> &'static str {
@@ -436,6 +437,14 @@ mod tests {
         fn realizations(&self, n: usize) -> Option<usize> {
             (n == 64).then_some(7)
         }
+        fn content_digest(&self, _n: usize) -> Result<Option<u64>> {
+            let d = self.1.load(std::sync::atomic::Ordering::Relaxed);
+            Ok((d != 0).then_some(d))
+        }
+    }
+
+    fn seven() -> Seven {
+        Seven(torus_sampler("jittered", 2).unwrap(), 0.into())
     }
 
     fn param() -> Param {
@@ -444,7 +453,7 @@ mod tests {
 
     #[test]
     fn fewer_realizations_clamp_the_trials_and_unmade_n_are_skipped() {
-        let s = Seven(torus_sampler("jittered", 2).unwrap());
+        let s = seven();
         let base = Recipe {
             n: vec![16, 64, 256],
             trials: 1000,
@@ -496,6 +505,41 @@ mod tests {
         )
         .unwrap();
         assert_eq!(r.trials, 5);
+    }
+
+    #[test]
+    fn a_changed_content_digest_recomputes_the_cells_and_the_same_one_reuses_them() {
+        use crate::experiment::cells::CellStore;
+        use std::sync::atomic::Ordering;
+        let dir = std::env::temp_dir().join(format!("mcvar-with-digest-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let store = CellStore::new(&dir);
+        let recipe = Recipe {
+            n: vec![16, 64],
+            trials: 7,
+            cells: Some(store.clone()),
+            predict: crate::experiment::PredictMode::None,
+            ..Recipe::default()
+        };
+        let f = crate::integrand::torus_integrand("disk").unwrap();
+        let s = seven();
+        let p = Progress::new(false);
+        let run = |s: &Seven| run_study_with(s, f.as_ref(), &recipe, &p).unwrap();
+        // No digest (a generator): keyed as every registered study.
+        let plain = run(&s);
+        assert_eq!(store.counts(), (2, 0));
+        s.1.store(0xfeed, Ordering::Relaxed);
+        let first = run(&s);
+        assert_eq!(store.counts(), (4, 0), "a digest is a new key");
+        assert_eq!(run(&s).rows, first.rows);
+        assert_eq!(store.counts(), (4, 2), "the same digest: read back");
+        s.1.store(0xbeef, Ordering::Relaxed);
+        run(&s);
+        assert_eq!(store.counts(), (6, 2), "a changed file: recomputed");
+        s.1.store(0, Ordering::Relaxed);
+        assert_eq!(run(&s).rows, plain.rows);
+        assert_eq!(store.counts(), (6, 4));
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]
