@@ -20,7 +20,15 @@ pub type Stream = ChaCha8Rng;
 
 /// FNV-1a, 64-bit: a stable hash of the tag (std's hashers are not stable across releases).
 pub fn fnv1a64(bytes: &[u8]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    fnv1a64_update(FNV1A64_START, bytes)
+}
+
+/// The FNV-1a 64 offset basis: the hash of no bytes, where a streamed hash starts.
+pub const FNV1A64_START: u64 = 0xcbf2_9ce4_8422_2325;
+
+/// FNV-1a 64 streamed: the hash `h` of some bytes, extended by `bytes`;
+/// `fnv1a64_update(fnv1a64(a), b) == fnv1a64(a ++ b)`.
+pub fn fnv1a64_update(mut h: u64, bytes: &[u8]) -> u64 {
     for &b in bytes {
         h ^= u64::from(b);
         h = h.wrapping_mul(0x0000_0100_0000_01b3);
@@ -38,6 +46,22 @@ pub fn stream(seed: u64, tag: &str, n: u64, realization: u64) -> Stream {
     key[16..24].copy_from_slice(&n.to_le_bytes());
     key[24..32].copy_from_slice(&realization.to_le_bytes());
     ChaCha8Rng::from_seed(key)
+}
+
+/// The key of a stream made by [`stream`], read back from its seed:
+/// `(seed, n, realization)` (the tag enters the key only as its hash). It
+/// does not depend on how much of the stream has been drawn, so a sampler
+/// that reads its points from outside (a file's realization r) learns from
+/// the stream it is handed which realization, N and seed are asked for,
+/// without drawing from it.
+pub fn key_of(rng: &Stream) -> (u64, u64, u64) {
+    let key = rng.get_seed();
+    let word = |i: usize| {
+        let mut b = [0u8; 8];
+        b.copy_from_slice(&key[8 * i..8 * i + 8]);
+        u64::from_le_bytes(b)
+    };
+    (word(0), word(2), word(3))
 }
 
 /// A uniform variate in [0, 1): the top 53 bits of a 64-bit word, times 2^-53.
@@ -80,6 +104,27 @@ mod tests {
         // FNV-1a 64 of "" and of "a".
         assert_eq!(fnv1a64(b""), 0xcbf29ce484222325);
         assert_eq!(fnv1a64(b"a"), 0xaf63dc4c8601ec8c);
+    }
+
+    #[test]
+    fn fnv_streams_in_pieces() {
+        let whole = fnv1a64(b"foobar");
+        assert_eq!(fnv1a64_update(fnv1a64(b"foo"), b"bar"), whole);
+        // The published FNV-1a 64 of "foobar" (Fowler, Noll, Vo test vectors).
+        assert_eq!(whole, 0x85944171f73967e8);
+    }
+
+    #[test]
+    fn key_of_reads_back_seed_n_and_realization() {
+        let mut s = stream(0xdead_beef, "torus/file:path=x", 1024, 17);
+        assert_eq!(key_of(&s), (0xdead_beef, 1024, 17));
+        // Drawing does not change the key.
+        let _ = uniform(&mut s);
+        assert_eq!(key_of(&s), (0xdead_beef, 1024, 17));
+        assert_eq!(
+            key_of(&stream(u64::MAX, "", 0, u64::MAX)),
+            (u64::MAX, 0, u64::MAX)
+        );
     }
 
     #[test]

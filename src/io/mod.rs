@@ -6,6 +6,7 @@
 
 pub mod hdr;
 pub mod output;
+pub mod point_files;
 pub mod points;
 
 pub use hdr::{BUILTIN, BUILTIN_NAME, HdrImage, decode, load_image};

@@ -60,27 +60,8 @@ pub fn read_txt_from<R: BufRead>(mut reader: R, name: &str, torus: bool) -> Resu
     let (mut points, mut coords_read) = (0usize, 0usize);
     let mut buf = Vec::new();
     for lineno in 1usize.. {
-        buf.clear();
-        let got = (&mut reader)
-            .take(MAX_LINE_BYTES as u64 + 1)
-            .read_until(b'\n', &mut buf)
-            .map_err(|e| bad(format!("line {lineno}: {e}")))?;
-        if got == 0 {
+        let Some((line, _)) = read_line(&mut reader, &mut buf, lineno, name)? else {
             break;
-        }
-        if buf.last() == Some(&b'\n') {
-            buf.pop();
-        } else if buf.len() > MAX_LINE_BYTES {
-            return Err(bad(format!(
-                "line {lineno} is longer than {MAX_LINE_BYTES} bytes (`{}`)",
-                excerpt(&String::from_utf8_lossy(&buf[..64]))
-            )));
-        }
-        let Ok(line) = std::str::from_utf8(&buf) else {
-            return Err(bad(format!(
-                "line {lineno} is not UTF-8 text (`{}`)",
-                excerpt(&String::from_utf8_lossy(&buf))
-            )));
         };
         let line = line.trim();
         if line.is_empty() {
@@ -131,6 +112,45 @@ pub fn read_txt_from<R: BufRead>(mut reader: R, name: &str, torus: bool) -> Resu
         )));
     }
     Ok(sets)
+}
+
+/// Reads line `lineno` into `buf` through the [`MAX_LINE_BYTES`] cap, and
+/// returns it without its newline, as text, with the number of bytes taken
+/// from `reader` (newline included); None at the end. `name` names the
+/// input in errors.
+pub fn read_line<'b, R: BufRead>(
+    reader: &mut R,
+    buf: &'b mut Vec<u8>,
+    lineno: usize,
+    name: &str,
+) -> Result<Option<(&'b str, usize)>> {
+    let bad = |message: String| Error::Input {
+        path: name.to_string(),
+        message,
+    };
+    buf.clear();
+    let got = reader
+        .take(MAX_LINE_BYTES as u64 + 1)
+        .read_until(b'\n', buf)
+        .map_err(|e| bad(format!("line {lineno}: {e}")))?;
+    if got == 0 {
+        return Ok(None);
+    }
+    if buf.last() == Some(&b'\n') {
+        buf.pop();
+    } else if buf.len() > MAX_LINE_BYTES {
+        return Err(bad(format!(
+            "line {lineno} is longer than {MAX_LINE_BYTES} bytes (`{}`)",
+            excerpt(&String::from_utf8_lossy(&buf[..64]))
+        )));
+    }
+    match std::str::from_utf8(buf) {
+        Ok(line) => Ok(Some((line, got))),
+        Err(_) => Err(bad(format!(
+            "line {lineno} is not UTF-8 text (`{}`)",
+            excerpt(&String::from_utf8_lossy(buf))
+        ))),
+    }
 }
 
 /// Points read for the sphere must be unit vectors (to 1e-6), and on the
