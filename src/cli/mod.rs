@@ -41,6 +41,14 @@ struct Cli {
     /// The memory budget, e.g. 512M or 1.5G [default: MCVAR_MAX_MEMORY, else half the physical memory].
     #[arg(long, global = true, value_name = "SIZE", allow_hyphen_values = true)]
     max_memory: Option<String>,
+    /// The time limit of each run of a cmd: sampler, in seconds [default: MCVAR_CMD_TIMEOUT, else 600].
+    #[arg(
+        long,
+        global = true,
+        value_name = "SECONDS",
+        allow_hyphen_values = true
+    )]
+    cmd_timeout: Option<String>,
 }
 
 pub use mcvar::domain::Domain;
@@ -97,15 +105,17 @@ pub fn run() -> i32 {
             return e.exit_code();
         }
     };
-    let result = install_budget(cli.max_memory.as_deref()).and_then(|()| match cli.command {
-        Command::List(a) => list::run(a),
-        Command::Sample(a) => sample::run(a),
-        Command::Spectrum(a) => spectrum::run(a),
-        Command::Variance(a) => variance::run(a),
-        Command::Reproduce(a) => reproduce::run(a),
-        Command::Chart(a) => chart::run(a),
-        Command::Render(a) => render::run(a),
-    });
+    let result = install_budget(cli.max_memory.as_deref())
+        .and_then(|()| install_cmd_timeout(cli.cmd_timeout.as_deref()))
+        .and_then(|()| match cli.command {
+            Command::List(a) => list::run(a),
+            Command::Sample(a) => sample::run(a),
+            Command::Spectrum(a) => spectrum::run(a),
+            Command::Variance(a) => variance::run(a),
+            Command::Reproduce(a) => reproduce::run(a),
+            Command::Chart(a) => chart::run(a),
+            Command::Render(a) => render::run(a),
+        });
     match result {
         Ok(()) => 0,
         Err(e) => {
@@ -198,6 +208,31 @@ fn install_budget(flag: Option<&str>) -> Result<(), Error> {
     };
     budget::set(b);
     Ok(())
+}
+
+/// Sets the time limit of generator commands from --cmd-timeout, else
+/// MCVAR_CMD_TIMEOUT, else 600 s.
+fn install_cmd_timeout(flag: Option<&str>) -> Result<(), Error> {
+    let (text, param) = match flag {
+        Some(t) => (t.to_string(), own("--cmd-timeout")),
+        None => match std::env::var("MCVAR_CMD_TIMEOUT") {
+            Ok(t) => (t, own("MCVAR_CMD_TIMEOUT")),
+            Err(_) => return Ok(()),
+        },
+    };
+    let secs = text
+        .trim()
+        .parse::<f64>()
+        .ok()
+        .filter(|s| *s > 0.0 && *s <= 1e9);
+    match secs {
+        Some(s) => mcvar::sampler::external::command::set_timeout(s),
+        None => Err(Error::param(
+            param,
+            mcvar::error::excerpt(&text),
+            "a number of seconds > 0 (at most 1e9)",
+        )),
+    }
 }
 
 /// A flag of the CLI's own, one the library has no [`Param`] for, as the

@@ -48,6 +48,21 @@ pub enum Format {
 /// disk of radius σ√(ln 2) of a narrow Gaussian, half a small disk or cap),
 /// for every integrand, and a note under the table says so.
 ///
+/// --sampler file:path=P reads realizations from a point file (txt as
+/// `mcvar sample` writes it, or .npy of shape (R, N, d) or (N, d), float64 or
+/// float32); P runs to the end of the spec and may contain {n}, one file per
+/// N. Realizations are the trials: all of them unless --trials T (the first
+/// T; more than the file holds is an error); with one file of one N, --n may
+/// be left out. --sampler cmd:TEMPLATE runs a generator command without a
+/// shell, with {n} {seed} {realization} {realizations} {dim} {out} replaced,
+/// and reads its standard output (or the file {out}); with {realization} once
+/// per realization, else once per N for all of them; --cmd-timeout SECONDS
+/// (default 600, or MCVAR_CMD_TIMEOUT) limits each run. The prediction of a
+/// sampler from outside uses the spectrum measured from min(R,
+/// --spectrum-realizations) of its realizations. Shifts (rotations) are drawn
+/// as for every sampler; --no-shift (--no-rotate) studies the sets exactly as
+/// given.
+///
 /// Table columns and flags: paper/reference.md. --format json writes one
 /// Study (rustdoc of mcvar::experiment::Study; field list in
 /// paper/reference.md).
@@ -91,12 +106,12 @@ pub struct Args {
     /// The integrand, NAME[:key=value,...], e.g. disk:r=0.3.
     #[arg(long)]
     integrand: String,
-    /// The N values, comma-separated.
+    /// The N values, comma-separated (may be left out for a file:path=P of sets of one N).
     #[arg(long)]
-    n: String,
-    /// Trials per N.
-    #[arg(long, default_value_t = 1000)]
-    trials: usize,
+    n: Option<String>,
+    /// Trials per N [default: 1000; for a file sampler, all its realizations].
+    #[arg(long)]
+    trials: Option<usize>,
     /// The seed.
     #[arg(long, default_value_t = 2015)]
     seed: u64,
@@ -241,8 +256,18 @@ pub fn run(a: Args) -> Result<()> {
     }
     let recipe = Recipe {
         seed: a.seed,
-        n: parse_n_list(&a.n)?,
-        trials: a.trials,
+        n: match &a.n {
+            Some(n) => parse_n_list(n)?,
+            None => Vec::new(),
+        },
+        trials: a.trials.unwrap_or(1000),
+        // Without --trials a file sampler runs all its realizations; with
+        // it, the first T, and T > R is an error.
+        held: if a.trials.is_some() {
+            mcvar::experiment::HeldTrials::Exact
+        } else {
+            mcvar::experiment::HeldTrials::All
+        },
         shift: !a.no_shift,
         dim: 2,
         predict: a.predict,

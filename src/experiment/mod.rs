@@ -14,4 +14,4 @@ pub mod speed_accuracy;
 pub mod study;
 
 pub use progress::Progress;
-pub use study::{PredictMode, Recipe, Row, Schedule, Study, run_study};
+pub use study::{HeldTrials, PredictMode, Recipe, Row, Schedule, Study, run_study};

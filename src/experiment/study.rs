@@ -14,7 +14,7 @@ use crate::spectrum::angular_model::{MeasuredAngular, WhiteAngular};
 use crate::spectrum::mean::{check_grid, check_mean_budget, mean_periodogram_with};
 use crate::spectrum::{MeasuredSpectrum, SpectrumGrid};
 use crate::theory::{Rate, variance_rate};
-use crate::variance::estimate::{check_trial_memory, check_trials};
+use crate::variance::estimate::{check_held, check_trial_memory, check_trials};
 use crate::variance::{
     Measurement, Moments, Prediction, PredictionOptions, Slope, fit_slope, measure, measure_sphere,
     predict, predict_sphere,
@@ -71,6 +71,92 @@ pub struct Recipe {
     /// (see [`super::cells`]); None: nowhere.
     #[serde(skip)]
     pub cells: Option<super::cells::CellStore>,
+    /// How `trials` meets a sampler that holds R realizations (a file).
+    #[serde(skip)]
+    pub held: HeldTrials,
+}
+
+/// How a recipe's trials meet a sampler from outside that holds R
+/// realizations at N ([`TorusSampler::realizations`]); generators make as
+/// many as asked and run `trials` in every case.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum HeldTrials {
+    /// `trials` exactly: more than R is an error naming R.
+    #[default]
+    Exact,
+    /// All R realizations (`variance` without `--trials`).
+    All,
+    /// min(trials, R) (the recipes, whose trials are a default).
+    AtMost,
+}
+
+impl HeldTrials {
+    /// The trials of a study asking `trials` of a sampler holding `held`.
+    pub fn trials(self, trials: usize, held: Option<usize>) -> usize {
+        match (self, held) {
+            (_, None) | (HeldTrials::Exact, _) => trials,
+            (HeldTrials::All, Some(r)) => r,
+            (HeldTrials::AtMost, Some(r)) => trials.min(r),
+        }
+    }
+}
+
+/// The recipe of one study of a sampler: N filled in from a sampler of one
+/// N (a file of sets of one size) when the recipe names none, or checked
+/// against it; trials resolved against the realizations the sampler holds
+/// when that is one number for every N.
+fn recipe_for(
+    recipe: &Recipe,
+    fixed_n: Option<usize>,
+    held: impl Fn(usize) -> Option<usize>,
+) -> Result<Recipe> {
+    let mut r = recipe.clone();
+    match fixed_n {
+        Some(only) if r.n.is_empty() => r.n = vec![only],
+        Some(only) => {
+            if let Some(&n) = r.n.iter().find(|&&n| n != only) {
+                return Err(Error::param(
+                    Param::N,
+                    n,
+                    format!("the sampler's file holds sets of N = {only} only"),
+                ));
+            }
+        }
+        None if r.n.is_empty() => {
+            return Err(Error::param(
+                Param::N,
+                "none",
+                "a list of N (only a file of sets of one N may leave it out)",
+            ));
+        }
+        None => {}
+    }
+    let counts: Vec<Option<usize>> = r.n.iter().map(|&n| held(n)).collect();
+    if let Some(Some(first)) = counts.first()
+        && counts.iter().all(|c| *c == Some(*first))
+    {
+        r.trials = r.held.trials(r.trials, Some(*first));
+        r.held = HeldTrials::Exact;
+    }
+    Ok(r)
+}
+
+/// The realizations of a measured spectrum of a sampler holding `held`:
+/// min(`asked`, R); fewer than 2 is an error (the prediction's standard
+/// error needs 2).
+fn spectrum_count(asked: usize, held: Option<usize>, source: Option<String>) -> Result<usize> {
+    match held {
+        Some(r) if r.min(asked) < 2 => Err(Error::param(
+            Param::SpectrumRealizations,
+            r.min(asked),
+            format!(
+                "{} holds {r} realizations; a measured spectrum needs at least 2",
+                source.unwrap_or_else(|| "the sampler".into())
+            ),
+        )),
+        Some(r) => Ok(r.min(asked)),
+        None => Ok(asked),
+    }
 }
 
 /// N values, trials and spectrum realizations for the optimizing samplers.
@@ -136,6 +222,7 @@ impl Default for Recipe {
             slow: None,
             spectrum_lmax: None,
             cells: None,
+            held: HeldTrials::Exact,
         }
     }
 }
@@ -290,6 +377,8 @@ pub fn run_study_with(
     progress: &Progress,
 ) -> Result<Study> {
     let label = format!("{} on {}", sampler.spec(), f.spec());
+    let recipe = &recipe_for(recipe, sampler.fixed_n(), |n| sampler.realizations(n))?;
+    let trials = |n| recipe.held.trials(recipe.trials, sampler.realizations(n));
     let rows = rows_over(
         recipe,
         &label,
@@ -298,7 +387,8 @@ pub fn run_study_with(
             sampler.check_n(n)?;
             // The budget, up front for every N: the trials, and a measured
             // spectrum's realizations and grid where one will be measured.
-            check_trials(n, recipe.trials)?;
+            check_trials(n, trials(n))?;
+            check_held(sampler.realizations(n), sampler.external(), trials(n))?;
             check_trial_memory(n, sampler.dim())?;
             let measured = match recipe.predict {
                 PredictMode::Measured => true,
@@ -319,7 +409,7 @@ pub fn run_study_with(
             Ok(())
         },
         |n| {
-            let measured = measure(sampler, f, n, recipe.trials, recipe.seed)?;
+            let measured = measure(sampler, f, n, trials(n), recipe.seed)?;
             let closed = match recipe.predict {
                 PredictMode::ClosedForm | PredictMode::Auto => sampler.spectrum_model(n),
                 PredictMode::Measured | PredictMode::None => None,
@@ -427,6 +517,8 @@ pub fn run_sphere_study_with(
     progress: &Progress,
 ) -> Result<Study> {
     let label = format!("{} on {}", sampler.spec(), f.spec());
+    let recipe = &recipe_for(recipe, sampler.fixed_n(), |n| sampler.realizations(n))?;
+    let trials = |n| recipe.held.trials(recipe.trials, sampler.realizations(n));
     let rows = rows_over(
         recipe,
         &label,
@@ -435,7 +527,8 @@ pub fn run_sphere_study_with(
             sampler.check_n(n)?;
             // The budget, up front for every N: the trials, and a measured
             // angular spectrum's realizations and degree where one will be.
-            check_trials(n, recipe.trials)?;
+            check_trials(n, trials(n))?;
+            check_held(sampler.realizations(n), sampler.external(), trials(n))?;
             check_trial_memory(n, 3)?;
             let white = matches!(recipe.predict, PredictMode::ClosedForm | PredictMode::Auto)
                 && sampler.is_white();
@@ -457,7 +550,7 @@ pub fn run_sphere_study_with(
             Ok(())
         },
         |n| {
-            let measured = measure_sphere(sampler, f, n, recipe.trials, recipe.seed)?;
+            let measured = measure_sphere(sampler, f, n, trials(n), recipe.seed)?;
             // A band-limited integrand needs the spectrum up to its band limit only.
             let lmax = f.band_limit().map_or(
                 sphere_lmax(recipe, n, sampler.deterministic_spectrum()),
@@ -473,7 +566,11 @@ pub fn run_sphere_study_with(
                     let m = if sampler.deterministic_spectrum() {
                         1
                     } else {
-                        recipe.spectrum_realizations
+                        spectrum_count(
+                            recipe.spectrum_realizations,
+                            sampler.realizations(n),
+                            sampler.external(),
+                        )?
                     };
                     let spectrum =
                         memo_angular_spectrum(sampler, n, m, recipe.spectrum_seed, lmax)?;
@@ -655,10 +752,15 @@ fn predict_measured(
         .collect();
     // The per-realization predictions stream into their moments (in order).
     let mut m = Moments::default();
+    let count = spectrum_count(
+        recipe.spectrum_realizations,
+        sampler.realizations(n),
+        sampler.external(),
+    )?;
     let grid = mean_periodogram_with(
         sampler,
         n,
-        recipe.spectrum_realizations,
+        count,
         recipe.spectrum_seed,
         k,
         |g| g.power.iter().zip(&weights).map(|(p, w)| p * w).sum(),

@@ -263,6 +263,12 @@ impl<S: TorusSampler> TorusSampler for Cached<S> {
     fn content_digest(&self, n: usize) -> Result<Option<u64>> {
         self.inner.content_digest(n)
     }
+    fn prepare(&self, n: usize, seed: u64, realizations: usize) -> Result<()> {
+        self.inner.prepare(n, seed, realizations)
+    }
+    fn fixed_n(&self) -> Option<usize> {
+        self.inner.fixed_n()
+    }
 }
 
 impl<S: SphereSampler> SphereSampler for Cached<S> {
@@ -305,6 +311,12 @@ impl<S: SphereSampler> SphereSampler for Cached<S> {
     }
     fn content_digest(&self, n: usize) -> Result<Option<u64>> {
         self.inner.content_digest(n)
+    }
+    fn prepare(&self, n: usize, seed: u64, realizations: usize) -> Result<()> {
+        self.inner.prepare(n, seed, realizations)
+    }
+    fn fixed_n(&self) -> Option<usize> {
+        self.inner.fixed_n()
     }
 }
 

@@ -60,6 +60,12 @@ impl<S: TorusSampler> TorusSampler for Shifted<S> {
     fn content_digest(&self, n: usize) -> Result<Option<u64>> {
         self.inner.content_digest(n)
     }
+    fn prepare(&self, n: usize, seed: u64, realizations: usize) -> Result<()> {
+        self.inner.prepare(n, seed, realizations)
+    }
+    fn fixed_n(&self) -> Option<usize> {
+        self.inner.fixed_n()
+    }
 }
 
 impl TorusSampler for Box<dyn TorusSampler> {
@@ -101,5 +107,11 @@ impl TorusSampler for Box<dyn TorusSampler> {
     }
     fn content_digest(&self, n: usize) -> Result<Option<u64>> {
         (**self).content_digest(n)
+    }
+    fn prepare(&self, n: usize, seed: u64, realizations: usize) -> Result<()> {
+        (**self).prepare(n, seed, realizations)
+    }
+    fn fixed_n(&self) -> Option<usize> {
+        (**self).fixed_n()
     }
 }

@@ -7,6 +7,7 @@
 
 pub mod cache;
 pub mod descriptor;
+pub mod external;
 pub mod homogenize;
 pub mod sphere;
 pub mod torus;
@@ -77,6 +78,18 @@ pub trait TorusSampler: Send + Sync {
     fn content_digest(&self, _n: usize) -> Result<Option<u64>> {
         Ok(None)
     }
+    /// Called before a study draws realizations 0..`realizations` at N
+    /// under `seed`, so that a sampler that makes them all at once (a
+    /// generator command run once per N) can make them; the default does
+    /// nothing. Wrappers forward it.
+    fn prepare(&self, _n: usize, _seed: u64, _realizations: usize) -> Result<()> {
+        Ok(())
+    }
+    /// The only N the sampler makes, when there is one (a file holding sets
+    /// of one size), so that a study may leave N out; None for the others.
+    fn fixed_n(&self) -> Option<usize> {
+        None
+    }
 }
 
 impl<T: TorusSampler + ?Sized> crate::spectrum::mean::TorusPoints for T {
@@ -92,6 +105,9 @@ impl<T: TorusSampler + ?Sized> crate::spectrum::mean::TorusPoints for T {
             &mut crate::rng::stream(seed, &self.stream_tag(), n as u64, r),
         )
     }
+    fn prepare_points(&self, n: usize, seed: u64, m: usize) -> Result<()> {
+        self.prepare(n, seed, m)
+    }
 }
 
 /// True when `name` is a registered sampler of the torus or the sphere.
@@ -100,10 +116,14 @@ pub fn is_registered(name: &str) -> bool {
 }
 
 /// Builds a torus sampler from a `NAME[:key=value,...]` spec in dimension
-/// `dim`, through its descriptor in [`torus::REGISTRY`].
+/// `dim`, through its descriptor in [`torus::REGISTRY`]; `file:…` and
+/// `cmd:…` build point sets from outside ([`external`]).
 pub fn torus_sampler(text: &str, dim: usize) -> Result<Box<dyn TorusSampler>> {
     if dim == 0 || dim > 16 {
         return Err(Error::param(Param::Dim, dim, "an integer from 1 to 16"));
+    }
+    if external::is_external(text) {
+        return external::torus(text, dim);
     }
     let mut spec = Spec::parse(SpecKind::Sampler, text)?;
     let Some(d) = torus::descriptor(&spec.name) else {

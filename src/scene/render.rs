@@ -190,7 +190,20 @@ pub fn realization_pool(
     recipe: &CornellRecipe,
 ) -> Result<Vec<PointSet>> {
     let tag = sampler.stream_tag();
-    (0..recipe.pool.min(recipe.pixels()))
+    // A file holding R realizations pools at most R.
+    let count = recipe
+        .pool
+        .min(recipe.pixels())
+        .min(sampler.realizations(n).unwrap_or(usize::MAX));
+    if count == 0 {
+        return Err(Error::param(
+            Param::Pool,
+            0,
+            format!("{} holds no realizations of N = {n}", sampler.spec()),
+        ));
+    }
+    sampler.prepare(n, recipe.seed, count)?;
+    (0..count)
         .into_par_iter()
         .map(|r| sampler.sample(n, &mut stream(recipe.seed, &tag, n as u64, r as u64)))
         .collect()

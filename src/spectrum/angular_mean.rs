@@ -157,6 +157,11 @@ pub trait SpherePoints: Sync {
     fn on_hemisphere(&self) -> bool;
     /// Realization r of N unit vectors under `seed`.
     fn realization(&self, n: usize, seed: u64, r: u64) -> Result<PointSet>;
+    /// Realizations 0..m of N points under `seed` are about to be drawn
+    /// (see `SphereSampler::prepare`); the default does nothing.
+    fn prepare_points(&self, _n: usize, _seed: u64, _m: usize) -> Result<()> {
+        Ok(())
+    }
 }
 
 /// The mean angular spectrum over realizations 0..m of `sampler` at N = n.
@@ -200,6 +205,7 @@ fn mean_of_sampler(
     if m == 0 {
         return Err(Error::param(Param::Realizations, 0, "at least 1"));
     }
+    sampler.prepare_points(n, seed, m)?;
     let hemi = sampler.on_hemisphere();
     mean_over(n, m, lmax, hemi, est, keep_each, Param::Realizations, |r| {
         sampler.realization(n, seed, r as u64)

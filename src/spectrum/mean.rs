@@ -30,6 +30,11 @@ pub trait TorusPoints: Sync {
     fn check_points(&self, n: usize) -> Result<()>;
     /// Realization r of N points under `seed`.
     fn realization(&self, n: usize, seed: u64, r: u64) -> Result<PointSet>;
+    /// Realizations 0..m of N points under `seed` are about to be drawn
+    /// (see `TorusSampler::prepare`); the default does nothing.
+    fn prepare_points(&self, _n: usize, _seed: u64, _m: usize) -> Result<()> {
+        Ok(())
+    }
 }
 
 /// The mean periodogram ⟨P_S(ω)⟩ on ‖ω‖∞ ≤ k over realizations 0..m of `sampler`
@@ -205,6 +210,7 @@ pub fn mean_periodogram_with_est(
         return Err(Error::param(Param::Realizations, 0, "at least 1"));
     }
     check_grid(sampler.points_dim(), k)?;
+    sampler.prepare_points(n, seed, m)?;
     mean_over_with(
         sampler.points_dim(),
         k,

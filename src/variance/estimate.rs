@@ -85,6 +85,8 @@ pub fn measure(
         ));
     }
     check_trial_memory(n, sampler.dim())?;
+    check_held(sampler.realizations(n), sampler.external(), trials)?;
+    sampler.prepare(n, seed, trials)?;
     let tag = sampler.stream_tag();
     measure_with(n, trials, f.integral(), 1.0, |t| {
         let points = sampler.sample(n, &mut stream(seed, &tag, n as u64, t))?;
@@ -113,11 +115,29 @@ pub fn measure_sphere(
         SphereDomain::Hemisphere => HEMISPHERE_MEASURE,
     };
     check_trial_memory(n, 3)?;
+    check_held(sampler.realizations(n), sampler.external(), trials)?;
+    sampler.prepare(n, seed, trials)?;
     let tag = sampler.stream_tag();
     measure_with(n, trials, f.integral(), mu, |t| {
         let points = sampler.sample(n, &mut stream(seed, &tag, n as u64, t))?;
         Ok(points.points().map(|p| f.value(p)).sum())
     })
+}
+
+/// Refuses more trials than a sampler from outside holds realizations
+/// (`held`: its R at N, `source`: where they come from).
+pub fn check_held(held: Option<usize>, source: Option<String>, trials: usize) -> Result<()> {
+    match held {
+        Some(r) if trials > r => Err(Error::param(
+            Param::Trials,
+            trials,
+            format!(
+                "{} holds {r} realizations; at most {r}",
+                source.unwrap_or_else(|| "the sampler".into())
+            ),
+        )),
+        _ => Ok(()),
+    }
 }
 
 /// The shared trial loop: `sum_of_trial(t)` returns Σ_k F(s_k) for trial t;

@@ -61,4 +61,10 @@ impl<S: SphereSampler> SphereSampler for Folded<S> {
     fn content_digest(&self, n: usize) -> Result<Option<u64>> {
         self.inner.content_digest(n)
     }
+    fn prepare(&self, n: usize, seed: u64, realizations: usize) -> Result<()> {
+        self.inner.prepare(n, seed, realizations)
+    }
+    fn fixed_n(&self) -> Option<usize> {
+        self.inner.fixed_n()
+    }
 }

@@ -84,6 +84,18 @@ pub trait SphereSampler: Send + Sync {
     fn content_digest(&self, _n: usize) -> Result<Option<u64>> {
         Ok(None)
     }
+    /// Called before a study draws realizations 0..`realizations` at N
+    /// under `seed`, so that a sampler that makes them all at once (a
+    /// generator command run once per N) can make them; the default does
+    /// nothing. Wrappers forward it.
+    fn prepare(&self, _n: usize, _seed: u64, _realizations: usize) -> Result<()> {
+        Ok(())
+    }
+    /// The only N the sampler makes, when there is one (a file holding sets
+    /// of one size), so that a study may leave N out; None for the others.
+    fn fixed_n(&self) -> Option<usize> {
+        None
+    }
 }
 
 impl SphereSampler for Box<dyn SphereSampler> {
@@ -126,6 +138,12 @@ impl SphereSampler for Box<dyn SphereSampler> {
     fn content_digest(&self, n: usize) -> Result<Option<u64>> {
         (**self).content_digest(n)
     }
+    fn prepare(&self, n: usize, seed: u64, realizations: usize) -> Result<()> {
+        (**self).prepare(n, seed, realizations)
+    }
+    fn fixed_n(&self) -> Option<usize> {
+        (**self).fixed_n()
+    }
 }
 
 impl<T: SphereSampler + ?Sized> crate::spectrum::angular_mean::SpherePoints for T {
@@ -140,6 +158,9 @@ impl<T: SphereSampler + ?Sized> crate::spectrum::angular_mean::SpherePoints for 
             n,
             &mut crate::rng::stream(seed, &self.stream_tag(), n as u64, r),
         )
+    }
+    fn prepare_points(&self, n: usize, seed: u64, m: usize) -> Result<()> {
+        self.prepare(n, seed, m)
     }
 }
 
@@ -162,29 +183,36 @@ pub fn descriptor(name: &str) -> Option<&'static SphereDescriptor> {
 
 /// Builds a sphere sampler from a `NAME[:key=value,...]` spec; `rotate`
 /// homogenizes it by a uniform random rotation per realization; `hemisphere`
-/// folds it onto H² (after the rotation).
+/// folds it onto H² (after the rotation). `file:…` and `cmd:…` are point
+/// sets from outside ([`super::external`]; on H² their points must have z ≥ 0).
 pub fn sphere_sampler(
     text: &str,
     rotate: bool,
     hemisphere: bool,
 ) -> Result<Box<dyn SphereSampler>> {
-    let mut spec = Spec::parse(SpecKind::Sampler, text)?;
-    let Some(d) = descriptor(&spec.name) else {
-        let names: Vec<&str> = REGISTRY.iter().map(|s| s.name).collect();
-        return Err(Error::param(
-            Param::Sampler,
-            crate::error::excerpt(&spec.name),
-            format!("one of {} on the sphere", names.join(", ")),
-        ));
-    };
-    let base = (d.build)(&mut spec)?;
-    spec.finish(&key_names(d.keys))?;
-    let base: Box<dyn SphereSampler> = match d.cache {
-        Some(version) => Box::new(super::cache::Cached {
-            inner: base,
-            version,
-        }),
-        None => base,
+    let base: Box<dyn SphereSampler> = if super::external::is_external(text) {
+        // A user's set on H² (z ≥ 0) is a sphere pattern that the fold
+        // leaves as it is: rotate and fold homogenize it as any other.
+        super::external::sphere(text, hemisphere)?
+    } else {
+        let mut spec = Spec::parse(SpecKind::Sampler, text)?;
+        let Some(d) = descriptor(&spec.name) else {
+            let names: Vec<&str> = REGISTRY.iter().map(|s| s.name).collect();
+            return Err(Error::param(
+                Param::Sampler,
+                crate::error::excerpt(&spec.name),
+                format!("one of {} on the sphere", names.join(", ")),
+            ));
+        };
+        let base = (d.build)(&mut spec)?;
+        spec.finish(&key_names(d.keys))?;
+        match d.cache {
+            Some(version) => Box::new(super::cache::Cached {
+                inner: base,
+                version,
+            }),
+            None => base,
+        }
     };
     let rotated: Box<dyn SphereSampler> = if rotate {
         Box::new(Rotated { inner: base })
