@@ -31,7 +31,7 @@ use crate::rng::{FNV1A64_START, fnv1a64_update};
 use std::io::{BufRead, BufReader, Read, Seek, SeekFrom};
 use std::path::{Path, PathBuf};
 
-/// How far a sphere point's norm may be from 1.
+/// How far a sphere point's norm may be from 1 (the messages print it as 1e-9).
 pub const UNIT_TOLERANCE: f64 = 1e-9;
 
 /// The most realizations a file may hold (2^26: the offsets of a txt file
@@ -82,7 +82,7 @@ impl Geometry {
                 let norm = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
                 if (norm - 1.0).abs() > UNIT_TOLERANCE {
                     return Err(format!(
-                        "|p| = {}: not a unit vector (within {UNIT_TOLERANCE})",
+                        "|p| = {}: not a unit vector (within 1e-9)",
                         crate::params::num(norm)
                     ));
                 }
