@@ -438,6 +438,20 @@ fn failing_commands_are_one_line_errors() {
     let start = std::time::Instant::now();
     fails(&refs, "time limit of 0.3 s and was killed");
     assert!(start.elapsed().as_secs() < 20, "the child was killed");
+    // The time limit from the environment, and a bad one.
+    let out = mcvar()
+        .args(variance_of("cmd:sleep 30", &["--n", "16", "--trials", "4"]))
+        .env("MCVAR_CMD_TIMEOUT", "0.2")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("time limit of 0.2 s"), "{err}");
+    fails_variance(
+        "cmd:true",
+        &["--n", "16", "--cmd-timeout", "0"],
+        "invalid --cmd-timeout = 0",
+    );
     // A command printing a set of another N.
     fails_variance(
         "cmd:echo 0.5 0.5",
@@ -445,4 +459,85 @@ fn failing_commands_are_one_line_errors() {
         "it printed sets of 1 points, not N = 16",
     );
     fails_variance("cmd:sh 'unclosed", &["--n", "16"], "a ' is not closed");
+}
+
+/// R realizations of N stratified points on H²: z uniform in [0, 1]
+/// stratified in N bands (the area is uniform in z, Archimedes), φ uniform;
+/// txt of x y z.
+fn hemisphere_txt(n: usize, r: usize, seed: u64) -> (String, Vec<Vec<[f64; 3]>>) {
+    let mut g = SplitMix(seed);
+    let sets: Vec<Vec<[f64; 3]>> = (0..r)
+        .map(|_| {
+            (0..n)
+                .map(|k| {
+                    let z = (k as f64 + g.uniform()) / n as f64;
+                    let phi = std::f64::consts::TAU * g.uniform();
+                    let s = (1.0 - z * z).max(0.0).sqrt();
+                    [s * phi.cos(), s * phi.sin(), z]
+                })
+                .collect()
+        })
+        .collect();
+    let mut out = String::new();
+    for (i, set) in sets.iter().enumerate() {
+        if i > 0 {
+            out.push_str("#\n");
+        }
+        for p in set {
+            out.push_str(&format!("{:?} {:?} {:?}\n", p[0], p[1], p[2]));
+        }
+    }
+    (out, sets)
+}
+
+#[test]
+fn on_the_hemisphere_no_rotate_is_the_given_estimator() {
+    let d = dir("hemi");
+    let (text, sets) = hemisphere_txt(48, 200, 11);
+    let p = d.join("h48.txt");
+    std::fs::write(&p, text).unwrap();
+    let spec = format!("file:path={}", path_str(&p));
+    // The cap of half-angle 50° about +z (z > cos 50°, inside one band); µ(H²) = 2π.
+    let x0 = 50f64.to_radians().cos();
+    let estimates: Vec<f64> = sets
+        .iter()
+        .map(|s| std::f64::consts::TAU * s.iter().filter(|q| q[2] > x0).count() as f64 / 48.0)
+        .collect();
+    let (mean, var) = mean_var(&estimates);
+    let args = |extra: &[&str]| {
+        let mut a = vec![
+            "variance",
+            "--quiet",
+            "--domain",
+            "hemisphere",
+            "--sampler",
+            &spec,
+            "--integrand",
+            "cap:theta=50",
+            "--format",
+            "json",
+        ];
+        a.extend_from_slice(extra);
+        a.into_iter().map(String::from).collect::<Vec<_>>()
+    };
+    let go = |a: Vec<String>| {
+        let refs: Vec<&str> = a.iter().map(String::as_str).collect();
+        let (code, out, err) = run(&refs);
+        assert_eq!(code, 0, "{err}");
+        rows(&out)
+    };
+    let r = go(args(&["--no-rotate"]));
+    assert_eq!((r[0][0], r[0][1]), (48.0, 200.0));
+    close(r[0][2], mean, "mean");
+    close(r[0][3], var, "variance");
+    // Rotated and folded (the default), the measured spectrum's S–24
+    // prediction agrees with the measurement within 4 standard errors
+    // (200 trials, one row; false alarm about 6e-5).
+    let r = go(args(&[]));
+    let [_, _, _, v, v_se, p, p_se] = r[0];
+    let z = (v - p) / (v_se * v_se + p_se.max(0.0) * p_se.max(0.0)).sqrt();
+    assert!(
+        z.abs() < 4.0,
+        "measured {v} ± {v_se}, predicted {p} ± {p_se}"
+    );
 }
