@@ -697,6 +697,7 @@ mod tests {
             assert_eq!((f.n, f.realizations), (1, 3), "{descr}");
             assert_eq!(f.read(1).unwrap().coords, vec![0.75, 0.0], "{descr}");
             assert_eq!(f.read(2).unwrap().coords, vec![0.125, 0.0], "{descr}");
+            assert_eq!(f.digest, crate::rng::fnv1a64(&std::fs::read(&p).unwrap()));
         }
         let p = write("b.npy", &npy("<f8", false, "(3, 2)", &le));
         let f = PointFile::scan(&p, Geometry::Torus(2)).unwrap();
