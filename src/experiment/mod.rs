@@ -15,4 +15,4 @@ pub mod study;
 pub mod with;
 
 pub use progress::Progress;
-pub use study::{PredictMode, Recipe, Row, Schedule, Study, run_study};
+pub use study::{HeldTrials, PredictMode, Recipe, Row, Schedule, Study, run_study};

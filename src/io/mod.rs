@@ -7,6 +7,7 @@
 pub mod hdr;
 pub mod npy;
 pub mod output;
+pub mod point_files;
 pub mod points;
 
 pub use hdr::{BUILTIN, BUILTIN_NAME, HdrImage, decode, load_image};
