@@ -541,3 +541,82 @@ fn on_the_hemisphere_no_rotate_is_the_given_estimator() {
         "measured {v} ± {v_se}, predicted {p} ± {p_se}"
     );
 }
+
+/// `reproduce --with file:…` (issue 14, part 2): a user's sets beside
+/// jittered in Fig. 6, the table and the report, at the N it has files for
+/// (16, 64, 256 of the quick recipe's 16…4096), with the 40 trials it holds
+/// (the recipe asks 1000); only on the torus (2-D points build no sphere
+/// sampler). A changed file is recomputed at its N and only there (its cells
+/// are keyed by the file's digest).
+#[test]
+fn reproduce_with_a_file_sampler_runs_the_sets_it_holds() {
+    let dir = dir("with-file");
+    for (k, seed) in [(4, 1), (8, 2), (16, 3)] {
+        let path = dir.join(format!("mine_{}.txt", k * k));
+        std::fs::write(&path, txt(&jittered_sets(k, 40, seed))).unwrap();
+    }
+    let spec = format!("file:path={}/mine_{{n}}.txt", dir.display());
+    let out = dir.join("out");
+    let args = [
+        "reproduce",
+        "all",
+        "--quick",
+        "--quiet",
+        "--only",
+        "jittered",
+        "--with",
+        &spec,
+        "--out-dir",
+        out.to_str().unwrap(),
+    ];
+    let (code, _, err) = run(&args);
+    assert_eq!(code, 0, "{err}");
+    let read = |name: &str| std::fs::read_to_string(out.join(name)).unwrap();
+    let f: serde_json::Value = serde_json::from_str(&read("figures.json")).unwrap();
+    let added = f["added"].as_array().unwrap();
+    assert_eq!(added.len(), 1, "torus only: {added:?}");
+    assert_eq!(added[0]["trials"], 40);
+    let external = added[0]["external"].as_str().unwrap();
+    assert!(external.contains("mine_{n}.txt"), "{external}");
+    let table = read("table.txt");
+    assert!(table.contains("40 trials"), "{table}");
+    assert!(
+        table.contains("1024") && table.contains("4096"),
+        "skipped N named: {table}"
+    );
+    let report = read("report.md");
+    assert!(report.contains("mine_{n}.txt"), "the report names the file");
+    assert!(read("fig6.csv").contains("mine_{n}.txt"), "Fig. 6 draws it");
+    // The added sampler's rows: N = 16, 64, 256, each with 40 trials.
+    let added_rows = |text: &str| -> Vec<(u64, f64)> {
+        text.lines()
+            .map(|l| serde_json::from_str::<serde_json::Value>(l).unwrap())
+            .filter(|s| s["sampler"].as_str().unwrap().starts_with("file:"))
+            .filter(|s| s["integrand"].as_str().unwrap().starts_with("disk"))
+            .flat_map(|s| {
+                s["rows"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|r| {
+                        assert_eq!(r["trials"], 40);
+                        (r["n"].as_u64().unwrap(), r["variance"].as_f64().unwrap())
+                    })
+                    .collect::<Vec<_>>()
+            })
+            .collect()
+    };
+    let before = added_rows(&read("studies.jsonl"));
+    assert_eq!(
+        before.iter().map(|r| r.0).collect::<Vec<_>>(),
+        vec![16, 64, 256]
+    );
+    // Other sets at N = 64: that N changes, the others are read back.
+    std::fs::write(dir.join("mine_64.txt"), txt(&jittered_sets(8, 40, 99))).unwrap();
+    let (code, _, err) = run(&args);
+    assert_eq!(code, 0, "{err}");
+    let after = added_rows(&read("studies.jsonl"));
+    assert_eq!(after[0], before[0]);
+    assert_ne!(after[1], before[1], "N = 64 recomputed from the new file");
+    assert_eq!(after[2], before[2]);
+}

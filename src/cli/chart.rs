@@ -46,7 +46,7 @@ pub struct Args {
     /// No progress lines on stderr.
     #[arg(long)]
     quiet: bool,
-    /// Add this sampler (any sampler spec; torus:SPEC or sphere:SPEC names its domain) to the samplers' panels; repeatable.
+    /// Add this sampler (any sampler spec; torus:SPEC, sphere:SPEC or hemisphere:SPEC narrow its domains) to the samplers' panels; repeatable.
     #[arg(long = "with", value_name = "SPEC")]
     with: Vec<String>,
 }

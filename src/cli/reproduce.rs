@@ -67,9 +67,11 @@ use std::path::{Path, PathBuf};
 ///
 /// --with SPEC (repeatable) adds a sampler of your own, any sampler spec
 /// (a registered one with other keys, or points from outside), to every
-/// study, figure, crossing search and the report of its domain: on the torus
-/// when the torus builder takes SPEC, on S² and H² when the sphere one does
-/// (torus:SPEC or sphere:SPEC names one). Its legend entry is SPEC (cut to
+/// study, figure, crossing search and the report of its domain: on every
+/// domain whose builder takes SPEC and where it makes some of the recipe's
+/// N (a file of 2-D points: the torus; of unit vectors: S², and H² when all
+/// have z ≥ 0; a registered sphere sampler: S² and, folded, H²);
+/// torus:SPEC, sphere:SPEC (S² and H²) or hemisphere:SPEC narrow it. Its legend entry is SPEC (cut to
 /// 32 characters), its colour black, then dark teal, wine, olive, navy,
 /// brown in --with order, none of them a registered sampler's; its Fig. 4
 /// or 5 row is fig4-withK.svg / fig5-withK.svg (K its place in the list),
@@ -106,7 +108,7 @@ pub struct Args {
     /// Recompute every cell: delete the finished cells an earlier run kept in DIR/cells.
     #[arg(long)]
     fresh: bool,
-    /// Add this sampler (any sampler spec; torus:SPEC or sphere:SPEC names its domain) to every study and figure; repeatable.
+    /// Add this sampler (any sampler spec; torus:SPEC, sphere:SPEC or hemisphere:SPEC narrow its domains) to every study and figure; repeatable.
     #[arg(long = "with", value_name = "SPEC")]
     with: Vec<String>,
 }

@@ -4,11 +4,14 @@
 //! section of its domain.
 //!
 //! # Which domain
-//! `torus:SPEC` and `sphere:SPEC` name the domain; a bare SPEC belongs to
-//! every domain whose builder accepts it (the torus builder in the recipe's
-//! dimension, then the sphere one; on the sphere it runs on S² and, folded,
-//! on H², as the registered sphere samplers do). A spec that builds on
-//! neither is an error naming the flag, with both builders' reasons.
+//! A SPEC runs on every domain whose builder accepts it and on which it
+//! makes some of the recipe's N (the torus builder in the recipe's
+//! dimension, then the sphere one): a file of 2-D points is the torus's, a
+//! file of unit vectors S²'s, and H²'s too when all its points have z ≥ 0;
+//! a registered sphere sampler runs on S² and, folded, on H², as in the
+//! paper. `torus:SPEC`, `sphere:SPEC` (S² and H²) and `hemisphere:SPEC` (H²
+//! only) narrow the domains tried. A spec that runs on none of them is an
+//! error naming the flag, with each domain's reason.
 //!
 //! # Duplicates
 //! A spec whose canonical form ([`TorusSampler::spec`]) is that of a sampler
@@ -33,7 +36,7 @@
 use super::Progress;
 use super::study::{Recipe, Study, build_sampler, run_sphere_study, run_study};
 use crate::error::{Error, Param, Result};
-use crate::integrand::TORUS_INTEGRANDS;
+use crate::integrand::PAPER_TORUS_INTEGRANDS;
 use crate::integrand::sphere::SPHERE_INTEGRANDS;
 use crate::sampler::sphere::{SphereDomain, sphere_sampler};
 use crate::sampler::{sphere, torus, torus_sampler};
@@ -158,9 +161,9 @@ pub fn plan_recipe(
     Ok((recipe, skipped))
 }
 
-/// Splits a `torus:` or `sphere:` prefix off a spec.
+/// Splits a `torus:`, `sphere:` or `hemisphere:` prefix off a spec.
 fn split_domain(text: &str) -> (Option<&'static str>, &str) {
-    for d in ["torus", "sphere"] {
+    for d in ["torus", "sphere", "hemisphere"] {
         if let Some(rest) = text.strip_prefix(d).and_then(|r| r.strip_prefix(':')) {
             return (Some(d), rest);
         }
@@ -196,11 +199,12 @@ pub fn plan_with(
     for (index, text) in specs.iter().enumerate() {
         let (only, spec) = split_domain(text);
         let t = match only {
-            Some("sphere") => None,
+            Some("sphere" | "hemisphere") => None,
             _ => Some(torus_sampler(spec, torus_recipe.dim)),
         };
         let s = match only {
             Some("torus") => None,
+            Some("hemisphere") => Some(sphere_sampler(spec, false, true)),
             _ => Some(sphere_sampler(spec, false, false)),
         };
         let (t, t_err) = match t {
@@ -222,7 +226,7 @@ pub fn plan_with(
                 param.clone(),
                 text,
                 format!(
-                    "a sampler spec that builds on the torus or the sphere (torus:SPEC, sphere:SPEC name one); {}",
+                    "a sampler spec that builds on the torus or the sphere (torus:SPEC, sphere:SPEC, hemisphere:SPEC name one); {}",
                     why.join("; ")
                 ),
             ));
@@ -245,6 +249,8 @@ pub fn plan_with(
                 ),
             )
         };
+        // Why a bare spec runs on none of the domains it builds on.
+        let mut reasons: Vec<String> = Vec::new();
         let mut plan = WithPlan {
             spec: spec.to_string(),
             torus: None,
@@ -260,16 +266,21 @@ pub fn plan_with(
             let slow = torus::descriptor(sampler.name()).is_some_and(|d| d.slow());
             let base = torus_recipe.for_sampler(slow);
             let built = build_sampler(spec, base.dim, base.shift)?;
-            let (recipe, skipped) = plan_recipe(
+            match plan_recipe(
                 &base,
                 text,
                 param,
                 |n| built.check_n(n),
                 |n| built.realizations(n),
-            )?;
-            let mut a = added(built.external(), &recipe, skipped);
-            a.recipe_trials = base.trials;
-            plan.torus = Some(DomainPlan { recipe, added: a });
+            ) {
+                Ok((recipe, skipped)) => {
+                    let mut a = added(built.external(), &recipe, skipped);
+                    a.recipe_trials = base.trials;
+                    plan.torus = Some(DomainPlan { recipe, added: a });
+                }
+                // A spec runs where it can (module doc).
+                Err(e) => reasons.push(format!("on the torus: {e}")),
+            }
         }
         if let Some(sampler) = s {
             let canon = sampler.spec();
@@ -279,23 +290,47 @@ pub fn plan_with(
             on_sphere.push(canon);
             let slow = sphere::descriptor(sampler.name()).is_some_and(|d| d.slow());
             let base = sphere_recipe.for_sampler(slow);
-            for domain in [SphereDomain::Sphere, SphereDomain::Hemisphere] {
-                let built = sphere_sampler(spec, base.rotate, domain == SphereDomain::Hemisphere)?;
-                let (recipe, skipped) = plan_recipe(
-                    &base,
-                    text,
-                    param,
-                    |n| built.check_n(n),
-                    |n| built.realizations(n),
-                )?;
-                let mut a = added(built.external(), &recipe, skipped);
-                a.recipe_trials = base.trials;
-                let p = Some(DomainPlan { recipe, added: a });
+            let domains: &[SphereDomain] = match only {
+                Some("sphere") | None => &[SphereDomain::Sphere, SphereDomain::Hemisphere],
+                _ => &[SphereDomain::Hemisphere],
+            };
+            for &domain in domains {
+                let hemi = domain == SphereDomain::Hemisphere;
+                let planned = sphere_sampler(spec, base.rotate, hemi).and_then(|built| {
+                    let (recipe, skipped) = plan_recipe(
+                        &base,
+                        text,
+                        param,
+                        |n| built.check_n(n),
+                        |n| built.realizations(n),
+                    )?;
+                    let mut a = added(built.external(), &recipe, skipped);
+                    a.recipe_trials = base.trials;
+                    Ok(DomainPlan { recipe, added: a })
+                });
+                let p = match planned {
+                    Ok(p) => Some(p),
+                    Err(e) => {
+                        let name = if hemi { "the hemisphere" } else { "the sphere" };
+                        reasons.push(format!("on {name}: {e}"));
+                        None
+                    }
+                };
                 match domain {
                     SphereDomain::Sphere => plan.sphere = p,
                     SphereDomain::Hemisphere => plan.hemisphere = p,
                 }
             }
+        }
+        if plan.torus.is_none() && plan.sphere.is_none() && plan.hemisphere.is_none() {
+            return Err(Error::param(
+                param.clone(),
+                text,
+                format!(
+                    "a sampler that makes some of the recipe's N on some domain; {}",
+                    reasons.join("; ")
+                ),
+            ));
         }
         plans.push(plan);
     }
@@ -311,7 +346,7 @@ pub fn run_torus_added(
     let mut studies = Vec::new();
     for p in plans {
         let Some(d) = &p.torus else { continue };
-        for f in TORUS_INTEGRANDS {
+        for f in PAPER_TORUS_INTEGRANDS {
             let mut study = run_study(&p.spec, f.name, &d.recipe, progress)?;
             study.added = Some(d.added.clone());
             each(&study)?;
@@ -477,7 +512,7 @@ mod tests {
         assert_eq!(skipped[0].0, 256);
         assert!(skipped[0].1.contains("16 or 64"), "{}", skipped[0].1);
         // The study runs 7 trials at every N it makes.
-        let f = crate::integrand::torus_integrand("gaussian").unwrap();
+        let f = crate::integrand::torus_integrand("gaussian", 2).unwrap();
         let study = run_study_with(&s, f.as_ref(), &recipe, &Progress::new(false)).unwrap();
         let trials: Vec<(usize, usize)> = study
             .rows
@@ -521,7 +556,7 @@ mod tests {
             predict: crate::experiment::PredictMode::None,
             ..Recipe::default()
         };
-        let f = crate::integrand::torus_integrand("disk").unwrap();
+        let f = crate::integrand::torus_integrand("disk", 2).unwrap();
         let s = seven();
         let p = Progress::new(false);
         let run = |s: &Seven| run_study_with(s, f.as_ref(), &recipe, &p).unwrap();
