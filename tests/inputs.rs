@@ -118,7 +118,7 @@ fn negative_and_huge_numbers_name_the_flag_and_the_range() {
                 "--format",
                 "xml",
             ],
-            "invalid --format = xml: one of txt, json".into(),
+            "invalid --format = xml: one of txt, json, npy".into(),
         ),
     ];
     for (args, want) in cases {
