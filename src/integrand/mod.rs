@@ -32,6 +32,17 @@ pub struct Concentration {
 }
 
 impl Concentration {
+    /// An indicator whose support has `support` (a fraction of the domain)
+    /// and does not overlap its copies: F² = F, so any half of the support
+    /// holds half of ∫F², and no smaller set can (F² ≤ 1). The disk, ball,
+    /// box and cap share it.
+    pub fn of_indicator(support: f64) -> Self {
+        Concentration {
+            measure: 0.5 * support,
+            share: 0.5,
+        }
+    }
+
     /// From pieces (value, measure as a fraction of the domain): the
     /// largest |value| first until half of Σ value²·measure is held. None
     /// when F² integrates to 0.

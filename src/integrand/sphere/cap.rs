@@ -108,10 +108,7 @@ impl SphereIntegrand for Cap {
     /// F² = F: half the cap, 2π(1 − x0)/2 of 4π, i.e. (1 − x0)/4 (as for the
     /// disk, any half of an indicator's support holds half of ∫F²).
     fn concentration(&self) -> Option<Concentration> {
-        Some(Concentration {
-            measure: 0.25 * (1.0 - self.x0),
-            share: 0.5,
-        })
+        Some(Concentration::of_indicator(0.5 * (1.0 - self.x0)))
     }
     fn tabulated(&self) -> bool {
         false
@@ -178,10 +175,7 @@ impl SphereIntegrand for HemiCap {
     /// Half the cap, as a fraction of H²'s 2π (the sampling measure on H²):
     /// π(1 − x0)/2π = (1 − x0)/2.
     fn concentration(&self) -> Option<Concentration> {
-        Some(Concentration {
-            measure: 0.5 * (1.0 - self.cap.x0),
-            share: 0.5,
-        })
+        Some(Concentration::of_indicator(1.0 - self.cap.x0))
     }
     fn tabulated(&self) -> bool {
         false

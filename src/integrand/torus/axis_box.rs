@@ -116,10 +116,7 @@ impl TorusIntegrand for AxisBox {
     /// F² = F is 1 on the box of measure L^d (L < 1: no overlap with its
     /// copies): half of it holds half of ∫F², and no smaller set can.
     fn concentration(&self) -> Option<Concentration> {
-        Some(Concentration {
-            measure: 0.5 * self.integral(),
-            share: 0.5,
-        })
+        Some(Concentration::of_indicator(self.integral()))
     }
     fn tabulated(&self) -> bool {
         false

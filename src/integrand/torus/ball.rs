@@ -139,10 +139,7 @@ impl TorusIntegrand for Ball {
     /// copies for r ≤ ½): any half of it holds half of ∫F², and no smaller
     /// set can (F² ≤ 1).
     fn concentration(&self) -> Option<Concentration> {
-        Some(Concentration {
-            measure: 0.5 * self.integral(),
-            share: 0.5,
-        })
+        Some(Concentration::of_indicator(self.integral()))
     }
     fn tabulated(&self) -> bool {
         false

@@ -106,10 +106,7 @@ impl TorusIntegrand for Disk {
     /// half of ∫F², and no set of smaller measure can (F² ≤ 1), so the
     /// measure is πr²/2.
     fn concentration(&self) -> Option<Concentration> {
-        Some(Concentration {
-            measure: 0.5 * PI * self.r * self.r,
-            share: 0.5,
-        })
+        Some(Concentration::of_indicator(PI * self.r * self.r))
     }
     fn tabulated(&self) -> bool {
         false
