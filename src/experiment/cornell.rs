@@ -133,7 +133,10 @@ pub fn run_cornell(
 ) -> Result<Vec<CornellStudy>> {
     let mut out = Vec::new();
     for mode in [AoMode::Sphere, AoMode::Hemisphere] {
-        for s in SPHERE_SAMPLERS.iter().filter(|s| keep(s.name)) {
+        for s in SPHERE_SAMPLERS
+            .iter()
+            .filter(|s| s.in_paper() && keep(s.name))
+        {
             let curve = cornell_convergence(s.name, mode, ns, recipe, Some(progress), cells)?;
             let theory = sphere_sampler(s.name, true, false)?
                 .profile()

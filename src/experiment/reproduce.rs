@@ -101,7 +101,10 @@ pub fn run_spherical_of(
 ) -> Result<Vec<Study>> {
     let mut studies = Vec::new();
     for domain in [SphereDomain::Sphere, SphereDomain::Hemisphere] {
-        for s in SPHERE_SAMPLERS.iter().filter(|s| keep(s.name)) {
+        for s in SPHERE_SAMPLERS
+            .iter()
+            .filter(|s| s.in_paper() && keep(s.name))
+        {
             for f in SPHERE_INTEGRANDS {
                 let study = run_sphere_study(
                     s.name,
@@ -136,7 +139,10 @@ pub fn run_torus_of(
     mut each: impl FnMut(&Study) -> Result<()>,
 ) -> Result<Vec<Study>> {
     let mut studies = Vec::new();
-    for s in TORUS_SAMPLERS.iter().filter(|s| keep(s.name)) {
+    for s in TORUS_SAMPLERS
+        .iter()
+        .filter(|s| s.in_paper() && keep(s.name))
+    {
         for f in PAPER_TORUS_INTEGRANDS {
             let study = run_study(s.name, f.name, &recipe.for_sampler(s.slow()), progress)?;
             each(&study)?;

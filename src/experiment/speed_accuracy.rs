@@ -97,10 +97,12 @@ pub fn plan(quick: bool) -> EfficiencyPlan {
     EfficiencyPlan {
         torus: TORUS_SAMPLERS
             .iter()
+            .filter(|s| s.in_paper())
             .map(|s| (s.name.to_string(), cut(&torus_n, s.slow())))
             .collect(),
         sphere: SPHERE_SAMPLERS
             .iter()
+            .filter(|s| s.in_paper())
             .map(|s| (s.name.to_string(), cut(&sphere_n, s.slow())))
             .collect(),
         trials: if quick { 100 } else { 500 },

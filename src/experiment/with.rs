@@ -186,13 +186,13 @@ pub fn plan_with(
     // Canonical specs already in the run, per domain.
     let mut on_torus: Vec<String> = torus::REGISTRY
         .iter()
-        .filter(|d| keep(d.name))
+        .filter(|d| d.in_paper() && keep(d.name))
         .filter_map(|d| torus_sampler(d.name, torus_recipe.dim).ok())
         .map(|s| s.spec())
         .collect();
     let mut on_sphere: Vec<String> = sphere::REGISTRY
         .iter()
-        .filter(|d| keep(d.name))
+        .filter(|d| d.in_paper() && keep(d.name))
         .filter_map(|d| sphere_sampler(d.name, false, false).ok())
         .map(|s| s.spec())
         .collect();

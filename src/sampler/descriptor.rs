@@ -34,6 +34,18 @@ pub enum Cost {
     Optimizing,
 }
 
+/// Which study a sampler belongs to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Family {
+    /// The paper's samplers: every study of `reproduce all`, its figures,
+    /// the report and the golden snapshots.
+    Paper,
+    /// The quasi-Monte Carlo samplers renderers use (Sobol, Halton,
+    /// lattices, PMJ02): their own study, `reproduce qmc`; every other
+    /// command takes them like any sampler.
+    Qmc,
+}
+
 /// The dimensions a torus sampler is implemented in.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Dims {
@@ -119,6 +131,8 @@ pub struct Descriptor<B> {
     pub dims: Dims,
     /// Its cost class.
     pub cost: Cost,
+    /// The study it belongs to.
+    pub family: Family,
     /// The generator's version in the realization caches, for the samplers
     /// worth caching (the registry wraps them in [`super::cache::Cached`]);
     /// None: not cached. A sampler changes it whenever a change of its
@@ -135,6 +149,12 @@ pub struct Descriptor<B> {
 }
 
 impl<B> Descriptor<B> {
+    /// True for the paper's samplers ([`Family::Paper`]): those of
+    /// `reproduce all`, its figures and the golden snapshots.
+    pub fn in_paper(&self) -> bool {
+        self.family == Family::Paper
+    }
+
     /// True for the optimizing samplers.
     pub fn slow(&self) -> bool {
         self.cost == Cost::Optimizing

@@ -90,7 +90,7 @@ use crate::params::Spec;
 use crate::rng::{Stream, permutation};
 use crate::sampler::check_positive;
 use crate::sampler::descriptor::{
-    Cost, Descriptor, Dims, Key, SlopeCheck, SlopeRule, SphereDescriptor,
+    Cost, Descriptor, Dims, Family, Key, SlopeCheck, SlopeRule, SphereDescriptor,
 };
 use crate::spectrum::periodogram::frac_product;
 use crate::theory::ProfileClass;
@@ -773,6 +773,7 @@ pub const DESCRIPTOR: SphereDescriptor = Descriptor {
     valid_n: "any N >= 1 with capacity*N <= 2^24",
     dims: Dims::Only(2),
     cost: Cost::Optimizing,
+    family: Family::Paper,
     cache: Some(VERSION),
     paper: Some(|| {
         PaperBounds::new(

@@ -7,7 +7,7 @@ use crate::domain::PointSet;
 use crate::error::Result;
 use crate::rng::Stream;
 use crate::sampler::check_positive;
-use crate::sampler::descriptor::{Cost, Descriptor, Dims, SlopeCheck, SphereDescriptor};
+use crate::sampler::descriptor::{Cost, Descriptor, Dims, Family, SlopeCheck, SphereDescriptor};
 use crate::spectrum::periodogram::frac_product;
 use std::f64::consts::TAU;
 
@@ -56,6 +56,7 @@ pub const DESCRIPTOR: SphereDescriptor = Descriptor {
     valid_n: "any N >= 1",
     dims: Dims::Only(2),
     cost: Cost::Fast,
+    family: Family::Paper,
     cache: None,
     paper: None,
     slope: SlopeCheck::RATE,

@@ -11,7 +11,9 @@ use crate::error::{Error, Param, Result};
 use crate::params::Spec;
 use crate::rng::Stream;
 use crate::sampler::MAX_N;
-use crate::sampler::descriptor::{Cost, Descriptor, Dims, Key, SlopeCheck, SphereDescriptor};
+use crate::sampler::descriptor::{
+    Cost, Descriptor, Dims, Family, Key, SlopeCheck, SphereDescriptor,
+};
 
 /// The depth with 12·4^depth = n, or an error naming the nearest valid N.
 pub fn healpix_depth(n: usize, depth: Option<u8>, name: &str) -> Result<u8> {
@@ -112,6 +114,7 @@ pub const DESCRIPTOR: SphereDescriptor = Descriptor {
     valid_n: "N = 12*4^depth",
     dims: Dims::Only(2),
     cost: Cost::Fast,
+    family: Family::Paper,
     cache: None,
     paper: None,
     slope: SlopeCheck::RATE,

@@ -9,7 +9,7 @@ use crate::domain::PointSet;
 use crate::domain::sphere::from_lonlat;
 use crate::error::Result;
 use crate::rng::{Stream, uniform};
-use crate::sampler::descriptor::{Cost, Descriptor, Dims, SlopeCheck, SphereDescriptor};
+use crate::sampler::descriptor::{Cost, Descriptor, Dims, Family, SlopeCheck, SphereDescriptor};
 use crate::theory::bounds::PaperBounds;
 use crate::theory::profile::SpectralProfile;
 
@@ -61,6 +61,7 @@ pub const DESCRIPTOR: SphereDescriptor = Descriptor {
     valid_n: "N = 12*4^depth",
     dims: Dims::Only(2),
     cost: Cost::Fast,
+    family: Family::Paper,
     cache: None,
     paper: Some(|| {
         PaperBounds::new(

@@ -20,7 +20,7 @@ use crate::domain::sphere::uniform_point;
 use crate::error::{Error, Param, Result};
 use crate::rng::Stream;
 use crate::sampler::check_positive;
-use crate::sampler::descriptor::{Cost, Descriptor, Dims, SphereDescriptor};
+use crate::sampler::descriptor::{Cost, Descriptor, Dims, Family, SphereDescriptor};
 use crate::sampler::torus::poisson_disk::{FLOOR_UNDER_RAMP, RHO_KEY, rho_key};
 use crate::theory::ProfileClass;
 use crate::theory::bounds::PaperBounds;
@@ -146,6 +146,7 @@ pub const DESCRIPTOR: SphereDescriptor = Descriptor {
     valid_n: "any N >= 1 that fits at rho",
     dims: Dims::Only(2),
     cost: Cost::Fast,
+    family: Family::Paper,
     cache: Some(VERSION),
     paper: Some(|| {
         PaperBounds::new(

@@ -6,7 +6,7 @@ use crate::domain::sphere::uniform_point;
 use crate::error::Result;
 use crate::rng::Stream;
 use crate::sampler::check_positive;
-use crate::sampler::descriptor::{Cost, Descriptor, Dims, SlopeCheck, SphereDescriptor};
+use crate::sampler::descriptor::{Cost, Descriptor, Dims, Family, SlopeCheck, SphereDescriptor};
 use crate::theory::bounds::PaperBounds;
 use crate::theory::profile::SpectralProfile;
 
@@ -51,6 +51,7 @@ pub const DESCRIPTOR: SphereDescriptor = Descriptor {
     valid_n: "any N >= 1",
     dims: Dims::Only(2),
     cost: Cost::Fast,
+    family: Family::Paper,
     cache: None,
     paper: Some(|| {
         PaperBounds::new(

@@ -46,7 +46,9 @@ use crate::domain::power_diagram::{Cell, power_diagram};
 use crate::domain::torus::wrap;
 use crate::error::{Error, Param, Result};
 use crate::rng::{Stream, uniform};
-use crate::sampler::descriptor::{Cost, Descriptor, Dims, Key, SlopeCheck, TorusDescriptor};
+use crate::sampler::descriptor::{
+    Cost, Descriptor, Dims, Family, Key, SlopeCheck, TorusDescriptor,
+};
 use crate::sampler::{TorusSampler, check_positive, spec_with};
 use crate::theory::ProfileClass;
 use crate::theory::bounds::PaperBounds;
@@ -356,6 +358,7 @@ pub const DESCRIPTOR: TorusDescriptor = Descriptor {
     valid_n: "any N >= 1",
     dims: Dims::Only(2),
     cost: Cost::Optimizing,
+    family: Family::Paper,
     cache: Some(VERSION),
     paper: Some(|| {
         PaperBounds::new(

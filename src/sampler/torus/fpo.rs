@@ -32,7 +32,7 @@ use crate::domain::torus::wrap;
 use crate::error::{Error, Param, Result};
 use crate::rng::{Stream, uniform};
 use crate::sampler::descriptor::{
-    Cost, Descriptor, Dims, Key, SlopeCheck, SlopeRule, TorusDescriptor,
+    Cost, Descriptor, Dims, Family, Key, SlopeCheck, SlopeRule, TorusDescriptor,
 };
 use crate::sampler::torus::poisson_disk::r_max;
 use crate::sampler::{TorusSampler, check_positive, spec_with};
@@ -315,6 +315,7 @@ pub const DESCRIPTOR: TorusDescriptor = Descriptor {
     valid_n: "any N >= 1",
     dims: Dims::Only(2),
     cost: Cost::Optimizing,
+    family: Family::Paper,
     cache: Some(VERSION),
     paper: Some(|| {
         PaperBounds::new(

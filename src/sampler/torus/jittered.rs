@@ -5,7 +5,7 @@ use crate::domain::PointSet;
 use crate::domain::torus::in_stratum;
 use crate::error::Result;
 use crate::rng::{Stream, uniform};
-use crate::sampler::descriptor::{Cost, Descriptor, Dims, SlopeCheck, TorusDescriptor};
+use crate::sampler::descriptor::{Cost, Descriptor, Dims, Family, SlopeCheck, TorusDescriptor};
 use crate::sampler::{TorusSampler, perfect_power_root};
 use crate::spectrum::{JitteredSpectrum, SpectrumModel};
 use crate::theory::ProfileClass;
@@ -69,6 +69,7 @@ pub const DESCRIPTOR: TorusDescriptor = Descriptor {
     valid_n: "N = k^d",
     dims: Dims::Any,
     cost: Cost::Fast,
+    family: Family::Paper,
     cache: None,
     paper: Some(|| {
         let alpha = 3f64.sqrt() / std::f64::consts::PI;

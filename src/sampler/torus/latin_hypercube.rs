@@ -4,7 +4,7 @@ use crate::domain::PointSet;
 use crate::domain::torus::in_stratum;
 use crate::error::Result;
 use crate::rng::{Stream, permutation, uniform};
-use crate::sampler::descriptor::{Cost, Descriptor, Dims, SlopeCheck, TorusDescriptor};
+use crate::sampler::descriptor::{Cost, Descriptor, Dims, Family, SlopeCheck, TorusDescriptor};
 use crate::sampler::{TorusSampler, check_positive};
 use crate::spectrum::{LatinHypercubeSpectrum, SpectrumModel};
 use crate::theory::ProfileClass;
@@ -65,6 +65,7 @@ pub const DESCRIPTOR: TorusDescriptor = Descriptor {
     valid_n: "any N >= 1",
     dims: Dims::Any,
     cost: Cost::Fast,
+    family: Family::Paper,
     cache: None,
     paper: None,
     slope: SlopeCheck::RATE,

@@ -34,7 +34,7 @@ use crate::error::{Error, Param, Result};
 use crate::params::Spec;
 use crate::rng::{Stream, below, uniform};
 use crate::sampler::descriptor::{
-    Cost, Descriptor, Dims, Key, SlopeCheck, SlopeRule, TorusDescriptor,
+    Cost, Descriptor, Dims, Family, Key, SlopeCheck, SlopeRule, TorusDescriptor,
 };
 use crate::sampler::{MAX_N, TorusSampler, check_positive};
 use crate::theory::ProfileClass;
@@ -458,6 +458,7 @@ pub const DESCRIPTOR: TorusDescriptor = Descriptor {
     valid_n: "any N >= 1 that fits at rho",
     dims: Dims::Only(2),
     cost: Cost::Fast,
+    family: Family::Paper,
     cache: Some(VERSION),
     paper: Some(|| {
         PaperBounds::new(

@@ -3,7 +3,7 @@
 use crate::domain::PointSet;
 use crate::error::Result;
 use crate::rng::Stream;
-use crate::sampler::descriptor::{Cost, Descriptor, Dims, SlopeCheck, TorusDescriptor};
+use crate::sampler::descriptor::{Cost, Descriptor, Dims, Family, SlopeCheck, TorusDescriptor};
 use crate::sampler::{TorusSampler, perfect_power_root};
 use crate::spectrum::{RegularSpectrum, SpectrumModel};
 use crate::theory::ProfileClass;
@@ -77,6 +77,7 @@ pub const DESCRIPTOR: TorusDescriptor = Descriptor {
     valid_n: "N = k^d",
     dims: Dims::Any,
     cost: Cost::Fast,
+    family: Family::Paper,
     cache: None,
     paper: None,
     slope: SlopeCheck::RATE,

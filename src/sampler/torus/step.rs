@@ -109,7 +109,9 @@ use crate::domain::grid::TorusGrid;
 use crate::error::{Error, Param, Result};
 use crate::optim::{Armijo, Options, Status, Stop, minimize};
 use crate::rng::{Stream, uniform};
-use crate::sampler::descriptor::{Cost, Descriptor, Dims, Key, SlopeCheck, TorusDescriptor};
+use crate::sampler::descriptor::{
+    Cost, Descriptor, Dims, Family, Key, SlopeCheck, TorusDescriptor,
+};
 use crate::sampler::{TorusSampler, check_positive};
 use crate::special::bessel::{j0_zero, j1};
 use crate::theory::ProfileClass;
@@ -420,6 +422,7 @@ pub const DESCRIPTOR: TorusDescriptor = Descriptor {
     valid_n: "any N >= 1",
     dims: Dims::Only(2),
     cost: Cost::Optimizing,
+    family: Family::Paper,
     cache: Some(VERSION),
     paper: Some(|| {
         let s = SpectralProfile::step(1.0 / std::f64::consts::PI.sqrt(), 1.0);

@@ -3,7 +3,7 @@
 use crate::domain::PointSet;
 use crate::error::Result;
 use crate::rng::{Stream, uniform};
-use crate::sampler::descriptor::{Cost, Descriptor, Dims, SlopeCheck, TorusDescriptor};
+use crate::sampler::descriptor::{Cost, Descriptor, Dims, Family, SlopeCheck, TorusDescriptor};
 use crate::sampler::{TorusSampler, check_positive};
 use crate::spectrum::{SpectrumModel, WhiteSpectrum};
 use crate::theory::ProfileClass;
@@ -53,6 +53,7 @@ pub const DESCRIPTOR: TorusDescriptor = Descriptor {
     valid_n: "any N >= 1",
     dims: Dims::Any,
     cost: Cost::Fast,
+    family: Family::Paper,
     cache: None,
     paper: None,
     slope: SlopeCheck::RATE,
