@@ -2,7 +2,10 @@
 
 pub mod bnot;
 pub mod fpo;
+pub mod halton;
+pub mod hammersley;
 pub mod jittered;
+pub mod kronecker;
 pub mod latin_hypercube;
 pub mod poisson_disk;
 pub mod regular;
@@ -11,7 +14,10 @@ pub mod white;
 
 pub use bnot::Bnot;
 pub use fpo::Fpo;
+pub use halton::Halton;
+pub use hammersley::Hammersley;
 pub use jittered::Jittered;
+pub use kronecker::Kronecker;
 pub use latin_hypercube::LatinHypercube;
 pub use poisson_disk::PoissonDisk;
 pub use regular::Regular;
@@ -31,6 +37,9 @@ pub const REGISTRY: &[TorusDescriptor] = &[
     bnot::DESCRIPTOR,
     fpo::DESCRIPTOR,
     step::DESCRIPTOR,
+    halton::DESCRIPTOR,
+    hammersley::DESCRIPTOR,
+    kronecker::DESCRIPTOR,
 ];
 
 /// The descriptor named `name` in [`REGISTRY`].
