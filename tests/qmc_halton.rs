@@ -78,8 +78,8 @@ fn unscrambled_halton_is_the_radical_inverses_from_the_origin() {
             "point 0 is the origin"
         );
         for i in 1..=8 {
-            for j in 0..dim {
-                let (a, b) = BY_HAND[j][i - 1];
+            for (j, row) in BY_HAND.iter().enumerate().take(dim) {
+                let (a, b) = row[i - 1];
                 // Both sides are one correctly rounded quotient: equal bits.
                 assert_eq!(
                     p.coords[i * dim + j],
@@ -103,11 +103,11 @@ fn hammersley_is_i_over_n_then_radical_inverses() {
     let p = points("hammersley", 3, n, 1, 0);
     for i in 0..n {
         assert_eq!(p.coords[i * 3], i as f64 / n as f64);
-        for j in 0..2 {
+        for (j, row) in BY_HAND.iter().enumerate().take(2) {
             let want = if i == 0 {
                 0.0
             } else {
-                let (a, b) = BY_HAND[j][i - 1];
+                let (a, b) = row[i - 1];
                 f64::from(a) / f64::from(b)
             };
             assert_eq!(p.coords[i * 3 + 1 + j], want, "i = {i}, j = {j}");

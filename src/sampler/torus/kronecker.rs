@@ -135,8 +135,8 @@ mod tests {
         let p = s.sample(1000, &mut stream(1, "k", 1000, 0)).unwrap();
         let a = alphas(3);
         for i in 1..=1000usize {
-            for j in 0..3 {
-                let want = (0.5 + i as f64 * a[j]).fract();
+            for (j, &aj) in a.iter().enumerate() {
+                let want = (0.5 + i as f64 * aj).fract();
                 let got = p.coords[(i - 1) * 3 + j];
                 let diff = (got - want).abs();
                 assert!(diff.min(1.0 - diff) < 1e-12, "i = {i}, j = {j}");
