@@ -149,7 +149,8 @@ fn scrambles_keep_the_strata_of_each_base() {
                 let p = points(&spec, 5, n, 11, r);
                 let mut count = vec![0u32; n];
                 for q in p.points() {
-                    count[(q[j] * n as f64) as usize] += 1;
+                    // x·n may round up to n for x within an ulp of 1: the last cell.
+                    count[((q[j] * n as f64) as usize).min(n - 1)] += 1;
                 }
                 assert!(
                     count.iter().all(|&c| c == 1),
@@ -183,7 +184,7 @@ fn each_scrambled_point_is_uniform() {
             for j in [0usize, 1, 5] {
                 let mut count = vec![0f64; bins];
                 for p in &sets {
-                    count[(p.coords[i * dim + j] * bins as f64) as usize] += 1.0;
+                    count[((p.coords[i * dim + j] * bins as f64) as usize).min(bins - 1)] += 1.0;
                 }
                 let e = reps as f64 / bins as f64;
                 let chi2: f64 = count.iter().map(|c| (c - e) * (c - e) / e).sum();

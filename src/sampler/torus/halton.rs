@@ -349,7 +349,7 @@ mod tests {
             let mut seen = vec![false; n as usize];
             for i in 0..n {
                 let x = owen_radical_inverse(i, b, 0x1234_5678_9abc_def0);
-                let cell = (x * n as f64).floor() as usize;
+                let cell = ((x * n as f64) as usize).min(n as usize - 1);
                 assert!(!seen[cell], "base {b}: cell {cell} twice");
                 seen[cell] = true;
             }
