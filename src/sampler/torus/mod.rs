@@ -6,6 +6,7 @@ pub mod jittered;
 pub mod latin_hypercube;
 pub mod poisson_disk;
 pub mod regular;
+pub mod sobol;
 pub mod step;
 pub mod white;
 
@@ -15,6 +16,7 @@ pub use jittered::Jittered;
 pub use latin_hypercube::LatinHypercube;
 pub use poisson_disk::PoissonDisk;
 pub use regular::Regular;
+pub use sobol::Sobol;
 pub use step::Step;
 pub use white::White;
 
@@ -31,6 +33,7 @@ pub const REGISTRY: &[TorusDescriptor] = &[
     bnot::DESCRIPTOR,
     fpo::DESCRIPTOR,
     step::DESCRIPTOR,
+    sobol::DESCRIPTOR,
 ];
 
 /// The descriptor named `name` in [`REGISTRY`].
