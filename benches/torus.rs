@@ -40,6 +40,31 @@ fn samplers(c: &mut Criterion) {
     g.finish();
 }
 
+/// The QMC samplers (issue 15) at the study's sizes, each randomization
+/// side by side: points per second.
+fn qmc(c: &mut Criterion) {
+    let mut g = c.benchmark_group("sampler/qmc");
+    g.sample_size(20);
+    for spec in [
+        "sobol:scramble=none",
+        "sobol:scramble=xor",
+        "sobol:scramble=owen",
+    ] {
+        let s = torus_sampler(spec, 2).unwrap();
+        for n in [4096usize, 65536] {
+            g.throughput(Throughput::Elements(n as u64));
+            g.bench_with_input(BenchmarkId::new(spec, n), &n, |b, &n| {
+                let mut r = 0u64;
+                b.iter(|| {
+                    r += 1;
+                    black_box(s.sample(n, &mut stream(1, "bench", n as u64, r)).unwrap())
+                })
+            });
+        }
+    }
+    g.finish();
+}
+
 fn periodogram(c: &mut Criterion) {
     let white = torus_sampler("white", 2).unwrap();
     let mut g = c.benchmark_group("spectrum/periodogram");
@@ -79,5 +104,5 @@ fn periodogram(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, samplers, periodogram);
+criterion_group!(benches, samplers, qmc, periodogram);
 criterion_main!(benches);
