@@ -9,6 +9,7 @@ pub mod kronecker;
 pub mod latin_hypercube;
 pub mod poisson_disk;
 pub mod regular;
+pub mod sobol;
 pub mod step;
 pub mod white;
 
@@ -21,6 +22,7 @@ pub use kronecker::Kronecker;
 pub use latin_hypercube::LatinHypercube;
 pub use poisson_disk::PoissonDisk;
 pub use regular::Regular;
+pub use sobol::Sobol;
 pub use step::Step;
 pub use white::White;
 
@@ -37,6 +39,7 @@ pub const REGISTRY: &[TorusDescriptor] = &[
     bnot::DESCRIPTOR,
     fpo::DESCRIPTOR,
     step::DESCRIPTOR,
+    sobol::DESCRIPTOR,
     halton::DESCRIPTOR,
     hammersley::DESCRIPTOR,
     kronecker::DESCRIPTOR,
