@@ -5,6 +5,7 @@ pub mod fpo;
 pub mod jittered;
 pub mod latin_hypercube;
 pub mod poisson_disk;
+pub mod rank1;
 pub mod regular;
 pub mod step;
 pub mod white;
@@ -14,6 +15,7 @@ pub use fpo::Fpo;
 pub use jittered::Jittered;
 pub use latin_hypercube::LatinHypercube;
 pub use poisson_disk::PoissonDisk;
+pub use rank1::Rank1;
 pub use regular::Regular;
 pub use step::Step;
 pub use white::White;
@@ -31,6 +33,7 @@ pub const REGISTRY: &[TorusDescriptor] = &[
     bnot::DESCRIPTOR,
     fpo::DESCRIPTOR,
     step::DESCRIPTOR,
+    rank1::DESCRIPTOR,
 ];
 
 /// The descriptor named `name` in [`REGISTRY`].
