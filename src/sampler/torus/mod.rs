@@ -4,6 +4,7 @@ pub mod bnot;
 pub mod fpo;
 pub mod jittered;
 pub mod latin_hypercube;
+pub mod pmj02;
 pub mod poisson_disk;
 pub mod rank1;
 pub mod regular;
@@ -14,6 +15,7 @@ pub use bnot::Bnot;
 pub use fpo::Fpo;
 pub use jittered::Jittered;
 pub use latin_hypercube::LatinHypercube;
+pub use pmj02::Pmj02;
 pub use poisson_disk::PoissonDisk;
 pub use rank1::Rank1;
 pub use regular::Regular;
@@ -34,6 +36,7 @@ pub const REGISTRY: &[TorusDescriptor] = &[
     fpo::DESCRIPTOR,
     step::DESCRIPTOR,
     rank1::DESCRIPTOR,
+    pmj02::DESCRIPTOR,
 ];
 
 /// The descriptor named `name` in [`REGISTRY`].
