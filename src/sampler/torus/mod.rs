@@ -7,7 +7,9 @@ pub mod hammersley;
 pub mod jittered;
 pub mod kronecker;
 pub mod latin_hypercube;
+pub mod pmj02;
 pub mod poisson_disk;
+pub mod rank1;
 pub mod regular;
 pub mod sobol;
 pub mod step;
@@ -20,7 +22,9 @@ pub use hammersley::Hammersley;
 pub use jittered::Jittered;
 pub use kronecker::Kronecker;
 pub use latin_hypercube::LatinHypercube;
+pub use pmj02::Pmj02;
 pub use poisson_disk::PoissonDisk;
+pub use rank1::Rank1;
 pub use regular::Regular;
 pub use sobol::Sobol;
 pub use step::Step;
@@ -43,6 +47,8 @@ pub const REGISTRY: &[TorusDescriptor] = &[
     halton::DESCRIPTOR,
     hammersley::DESCRIPTOR,
     kronecker::DESCRIPTOR,
+    rank1::DESCRIPTOR,
+    pmj02::DESCRIPTOR,
 ];
 
 /// The descriptor named `name` in [`REGISTRY`].
