@@ -178,3 +178,136 @@ fn quick_cornell_slopes() {
         cornell_golden_summary(&recipe, &ns, &studies),
     );
 }
+
+/// Issue 15's study of the renderers' samplers (`mcvar reproduce qmc
+/// --quick`), pinned in golden/qmc_quick.snap, each number either checked
+/// here against what the theory says or pinned with the reason it is not
+/// expected to hold:
+/// - checked: the shifted sets are homogeneous, so E–10 holds (§3.1): every
+///   randomized set's E–10 within 4 standard errors of its measurement; every
+///   deterministic set's measured variance within 4 standard errors of its
+///   exact (real-space) variance, and E–10 within its truncation bound of
+///   the exact variance where that bound is proven (rank-1 lattices; the
+///   others' E–10 rests on a periodogram truncated at K = 64, a bound that
+///   is an assumption: pinned);
+/// - checked: Owen-scrambled Sobol' and PMJ02 without the shift on the
+///   product Π 2x_i (smooth in the square, not periodic) fall faster than
+///   N^−2.5 (Owen's N^−3 log N), and the shift raises their variance from
+///   N = 256 on (the renderers' experience);
+/// - checked: on the disk (§6's worst case) every shifted set's slope within
+///   0.1 (plus twice its standard error) of the rate §7 implies for its fitted
+///   radial profile (−1.5 for every profile of degree ≥ 1 or a step, E–32, E–35);
+/// - pinned: the slopes on the Gaussian (the radial mean hides the
+///   anisotropic, Walsh-structured spectra: the question the study asks),
+///   the unshifted sets' E–10 ratios (not homogeneous: §9's limit), the
+///   biases and the N between powers of two;
+/// - checked: the spectral Korobov generator's shortest dual vector is at
+///   least the Fibonacci generator's (the Fibonacci generator (1, F_{k−1})
+///   is a Korobov generator, over which the spectral one maximizes), and at
+///   N = 987 they are 29.70 and 33.14 (the values issue 15 quotes).
+#[test]
+fn qmc_quick_study() {
+    use mcvar::experiment::qmc::{QMC_SAMPLERS, qmc_golden_summary, quick_qmc, run_qmc};
+    use mcvar::theory::IntegrandClass;
+    let recipe = quick_qmc();
+    let specs: Vec<String> = QMC_SAMPLERS.iter().map(|s| s.to_string()).collect();
+    let study = run_qmc(&recipe, &specs, &Progress::new(false)).unwrap();
+    for e in &study.entries {
+        for (r, x) in e.shifted.rows.iter().zip(&e.exact) {
+            if r.measured.resolution_limited {
+                continue;
+            }
+            let n = r.measured.n;
+            match (e.deterministic, x) {
+                (false, _) => {
+                    let p = r.prediction.as_ref().unwrap();
+                    if p.trusted() {
+                        let z = r.z.unwrap();
+                        assert!(
+                            z.abs() < 4.0,
+                            "{} on {} at N = {n}: z = {z}",
+                            e.sampler,
+                            e.integrand
+                        );
+                    }
+                }
+                (true, Some(x)) => {
+                    let z = (r.measured.variance - x) / r.measured.variance_se;
+                    assert!(
+                        z.abs() < 4.0,
+                        "{} on {} at N = {n}: measured vs exact z = {z}",
+                        e.sampler,
+                        e.integrand
+                    );
+                    let p = r.prediction.as_ref().unwrap();
+                    if p.bound_rigorous {
+                        assert!(
+                            (p.variance - x).abs() <= p.truncation_bound + 1e-9 * x,
+                            "{} on {} at N = {n}: E-10 {} vs exact {x}, bound {}",
+                            e.sampler,
+                            e.integrand,
+                            p.variance,
+                            p.truncation_bound
+                        );
+                    }
+                }
+                (true, None) => panic!(
+                    "{} on {} at N = {n}: no exact variance",
+                    e.sampler, e.integrand
+                ),
+            }
+        }
+        let f = mcvar::integrand::torus_integrand(&e.integrand, 2).unwrap();
+        if f.class() == IntegrandClass::WorstCase && f.name() == "disk" {
+            let slope = e.shifted.slope.unwrap();
+            let rate = e.implied_rate.and_then(|r| r.exponent()).unwrap();
+            let tol = 0.1 + 2.0 * slope.se.unwrap_or(0.0);
+            assert!(
+                (slope.value - rate).abs() <= tol,
+                "{} on the disk: slope {} vs implied {rate} (tolerance {tol})",
+                e.sampler,
+                slope.value
+            );
+        }
+    }
+    // Owen (1997, Ann. Statist. 25): nested uniform scrambling of a
+    // (0, m, 2)-net integrates a smooth function of [0, 1)² with variance
+    // O(N^−3 log N); the shift wraps the product's faces into the square,
+    // an axis-aligned jump: the shifted set is slower, and its variance
+    // larger at every N from 256 on.
+    for e in study
+        .entries
+        .iter()
+        .filter(|e| e.integrand == "product" && (e.sampler == "sobol" || e.sampler == "pmj02"))
+    {
+        let u = e.unshifted.as_ref().unwrap();
+        let slope = u.slope.unwrap().value;
+        assert!(
+            slope < -2.5,
+            "{} unshifted on the product: slope {slope}",
+            e.sampler
+        );
+        for (n, q) in mcvar::experiment::qmc::shift_ratios(e) {
+            assert!(
+                n < 256 || q > 1.0,
+                "{} at N = {n}: Var(shift)/Var(no shift) = {q}",
+                e.sampler
+            );
+        }
+    }
+    for r in &study.lattice {
+        assert!(
+            r.spectral.1 >= r.fibonacci.1 - 1e-12,
+            "N = {}: {:?}",
+            r.n,
+            r
+        );
+        if r.n == 987 {
+            assert_eq!(
+                format!("{:.2} {:.2}", r.fibonacci.1, r.spectral.1),
+                "29.70 33.14"
+            );
+        }
+    }
+    snapshot("qmc_quick", qmc_golden_summary(&study));
+}

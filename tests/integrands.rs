@@ -395,3 +395,73 @@ fn disk_and_gaussian_concentrations_match_their_closed_forms() {
         "{m} vs {closed}: the images should matter"
     );
 }
+
+/// The product Π 2x_i (issue 15): its Fourier coefficients against the
+/// midpoint rule on a 4096 × 4096 grid (whose error for a function with a
+/// jump on the cell boundaries is O(|ω|²/m²) of the coefficient: 1e-5 at
+/// |ω| ≤ 3), phase included, and against the 1-D closed form i/(πω)
+/// integrated by parts by hand (∫_0^1 2x e^{−2πiωx} dx); its half-energy set
+/// in d = 1 against 1 − 2^(−1/3) (F² = 4x², ∫_t^1 4x² = ½∫_0^1 4x² at
+/// t = 2^(−1/3)), and in d = 3 against the sorted midpoint values of a 256³ grid.
+#[test]
+fn product_matches_quadrature_and_closed_forms() {
+    let f = torus_integrand("product", 2).unwrap();
+    let m = 4096usize;
+    for w in [[1i64, 0], [0, 3], [2, -1], [-1, -1]] {
+        let (mut re, mut im) = (0.0, 0.0);
+        for i in 0..m {
+            let x = (i as f64 + 0.5) / m as f64;
+            for j in 0..m {
+                let y = (j as f64 + 0.5) / m as f64;
+                let v = f.value(&[x, y]);
+                let a = -TAU * (w[0] as f64 * x + w[1] as f64 * y);
+                re += v * a.cos();
+                im += v * a.sin();
+            }
+        }
+        let q = (re / (m * m) as f64, im / (m * m) as f64);
+        let c = f.fourier(&w);
+        assert!(
+            (c.re - q.0).abs() < 1e-5 && (c.im - q.1).abs() < 1e-5,
+            "{w:?}: {c:?} vs quadrature {q:?}"
+        );
+        // By hand: c(0) = 1, c(ω) = i/(πω), multiplied over the axes.
+        let by_hand = |k: i64| {
+            if k == 0 {
+                rustfft::num_complex::Complex64::new(1.0, 0.0)
+            } else {
+                rustfft::num_complex::Complex64::new(0.0, 1.0 / (PI * k as f64))
+            }
+        };
+        let h = by_hand(w[0]) * by_hand(w[1]);
+        assert!((h - c).norm() < 1e-15, "{w:?}: {c:?} vs {h:?}");
+        assert!((f.power(&w) - h.norm_sqr()).abs() < 1e-15);
+    }
+    let one = torus_integrand("product", 1)
+        .unwrap()
+        .concentration()
+        .unwrap();
+    assert!(
+        (one.measure - (1.0 - 2f64.powf(-1.0 / 3.0))).abs() < 1e-12,
+        "{one:?}"
+    );
+    let f3 = torus_integrand("product", 3).unwrap();
+    let c3 = f3.concentration().unwrap();
+    let g = 256usize;
+    let w = 1.0 / (g * g * g) as f64;
+    let mut pieces = Vec::with_capacity(g * g * g);
+    for i in 0..g {
+        for j in 0..g {
+            for k in 0..g {
+                let p = [i, j, k].map(|t| (t as f64 + 0.5) / g as f64);
+                pieces.push((f3.value(&p).powi(2), w));
+            }
+        }
+    }
+    let q = half_energy_by_sorting(pieces, false);
+    assert!(
+        (c3.measure - q).abs() < 2e-3 * q,
+        "d = 3: {} vs grid {q}",
+        c3.measure
+    );
+}

@@ -153,6 +153,9 @@ fn write_cornell_images(
 }
 
 pub fn run(a: Args) -> Result<()> {
+    if a.which == Figure::Qmc {
+        return run_qmc_study(a);
+    }
     let (mut recipe, mut sphere_recipe) = if a.quick {
         (quick_recipe(), quick_sphere_recipe())
     } else {
@@ -282,6 +285,55 @@ pub fn run(a: Args) -> Result<()> {
         summary.display(),
         csv.display(),
         jsonl.display()
+    ));
+    Ok(())
+}
+
+/// `mcvar reproduce qmc`: the study of [`mcvar::experiment::qmc`], its
+/// tables, figures, JSON and report in DIR (default out/reproduce-qmc-quick
+/// or out/reproduce-qmc-full).
+fn run_qmc_study(a: Args) -> Result<()> {
+    use mcvar::experiment::qmc::{full_qmc, qmc_samplers, qmc_table, quick_qmc, run_qmc_with};
+    let recipe = if a.quick { quick_qmc() } else { full_qmc() };
+    let samplers = qmc_samplers(&a.only, &a.with, &own("--with"))?;
+    if samplers.is_empty() {
+        return Err(Error::param(
+            own("--only"),
+            a.only.join(","),
+            format!(
+                "names of the study's samplers: {}",
+                mcvar::experiment::qmc::QMC_SAMPLERS.join(", ")
+            ),
+        ));
+    }
+    let default_dir = if a.quick {
+        "out/reproduce-qmc-quick"
+    } else {
+        "out/reproduce-qmc-full"
+    };
+    let dir = a.out_dir.unwrap_or_else(|| PathBuf::from(default_dir));
+    create_dir(&dir)?;
+    let _lock = DirLock::acquire(&dir, |note| eprintln!("mcvar: {note}"))?;
+    sweep_temps(&dir);
+    let cells = dir.join("cells");
+    if a.fresh && cells.exists() {
+        std::fs::remove_dir_all(&cells).map_err(|e| output_error(&cells, e))?;
+    }
+    sweep_temps(&cells);
+    let progress = Progress::new(!a.quiet);
+    let study = run_qmc_with(&recipe, &samplers, Some(CellStore::new(&cells)), &progress)?;
+    let text = qmc_table(&study);
+    emit(Some(&dir.join("qmc.json")), &json(&study))?;
+    mcvar::experiment::qmc_report::write_qmc_figures(&dir, &study)?;
+    emit(
+        Some(&dir.join("qmc-report.md")),
+        &mcvar::experiment::qmc_report::qmc_report(&study),
+    )?;
+    emit(Some(&dir.join("qmc-table.txt")), &text)?;
+    emit(None, &text)?;
+    progress.note(&format!(
+        "wrote qmc.json, qmc-table.txt, qmc-report.md and the figures in {}",
+        dir.display()
     ));
     Ok(())
 }

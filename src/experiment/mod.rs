@@ -8,6 +8,8 @@ pub mod estimators;
 pub mod figures;
 pub mod paper_figures;
 pub mod progress;
+pub mod qmc;
+pub mod qmc_report;
 pub mod report;
 pub mod reproduce;
 pub mod speed_accuracy;

@@ -62,13 +62,18 @@ pub enum Figure {
     CornellAo,
     /// All of them.
     All,
+    /// Not a figure of the paper: the study of the renderers' samplers
+    /// (Sobol', PMJ02, Halton, lattices) and where the theory fails.
+    Qmc,
 }
 
 impl Figure {
     /// True when asking for `self` writes `f` (all writes every figure;
     /// Fig. 6 includes its Cornell panel).
     pub fn includes(self, f: Figure) -> bool {
-        self == Figure::All || self == f || (self == Figure::Fig6 && f == Figure::CornellAo)
+        (self == Figure::All && f != Figure::Qmc)
+            || self == f
+            || (self == Figure::Fig6 && f == Figure::CornellAo)
     }
 }
 

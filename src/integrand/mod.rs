@@ -156,7 +156,7 @@ pub const PAPER_TORUS_INTEGRANDS: &[TorusIntegrandDescriptor] = &[
 ];
 
 /// Every torus integrand, in the order `mcvar list` shows them: the
-/// paper's, then those of T^d, d = 1…4 (ball, box). A new integrand is a
+/// paper's, then those of T^d, d = 1…4 (ball, box, product). A new integrand is a
 /// file in torus/ and one line here.
 pub const TORUS_INTEGRANDS: &[TorusIntegrandDescriptor] = &[
     torus::disk::DESCRIPTOR,
@@ -164,6 +164,7 @@ pub const TORUS_INTEGRANDS: &[TorusIntegrandDescriptor] = &[
     torus::image::DESCRIPTOR,
     torus::ball::DESCRIPTOR,
     torus::axis_box::DESCRIPTOR,
+    torus::product::DESCRIPTOR,
 ];
 
 /// Builds a torus integrand on T^`dim` from a `NAME[:key=value,...]` spec.

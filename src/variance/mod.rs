@@ -4,6 +4,7 @@ pub mod estimate;
 pub mod moments;
 pub mod predict;
 pub mod predict_sphere;
+pub mod real_space;
 pub mod slope;
 pub mod under_profile;
 

@@ -1,5 +1,5 @@
 //! Integrands on T^d, one file each: the disk and the image on T², the
-//! Gaussian, the ball and the box on T^d for d = 1…4.
+//! Gaussian, the ball, the box and the product on T^d for d = 1…4.
 
 pub mod axis_box;
 pub mod ball;
@@ -7,6 +7,7 @@ pub mod disk;
 pub mod gaussian;
 pub mod image;
 mod pixels;
+pub mod product;
 
 pub use axis_box::AxisBox;
 pub use ball::Ball;
