@@ -283,3 +283,78 @@ fn bad_keys_dimensions_and_sizes_are_errors_naming_them() {
         Param::N
     );
 }
+
+/// The registry lets sobol through to its own limit, d = 64 (the Joe–Kuo
+/// table shipped), and the last dimension's first points are their dyadic
+/// definition, computed here by hand from line 64 of new-joe-kuo-6.21201,
+/// `64 9 62 1 1 3 13 25 47 39 87 257` (s = 9, m_1..m_9 given, so no
+/// recurrence below index 2^9): v_k = m_k/2^k, point i is the XOR of the v_k
+/// with bit k − 1 of the Gray code g(i) = i ⊕ (i >> 1) set.
+#[test]
+fn sobol_reaches_d_64_through_the_registry_and_d_65_is_refused() {
+    // i: g(i), the v_k XORed, the point.
+    let expected: [(usize, f64); 8] = [
+        (0, 0.0),             // g = 0
+        (1, 1.0 / 2.0),       // g = 1: v1 = 0.1₂
+        (2, 3.0 / 4.0),       // g = 11₂: v1 ⊕ v2 = 0.10 ⊕ 0.01
+        (3, 1.0 / 4.0),       // g = 10₂: v2 = 1/4
+        (4, 1.0 / 8.0),       // g = 110₂: v2 ⊕ v3 = 0.010 ⊕ 0.011 = 0.001
+        (5, 5.0 / 8.0),       // g = 111₂: 0.100 ⊕ 0.010 ⊕ 0.011 = 0.101
+        (16, 3.0 / 32.0),     // g = 11000₂: v4 ⊕ v5 = 0.11010 ⊕ 0.11001
+        (256, 431.0 / 512.0), // g = 110000000₂: v8 ⊕ v9 = 87/256 ⊕ 257/512 = 010101110 ⊕ 100000001
+    ];
+    let p = points("sobol:scramble=none", 64, 512, 0, 0);
+    assert_eq!(p.len(), 512 * 64);
+    for (i, x) in expected {
+        assert_eq!(p[i * 64 + 63], x, "point {i}, dimension 64");
+    }
+    // The oracle tells rows apart: dimension 63's line (`63 9 59 1 1 5 13
+    // 31 15 55 25 161`) gives point 4 v2 ⊕ v3 = 0.010 ⊕ 0.101 = 7/8.
+    assert_eq!(p[4 * 64 + 62], 7.0 / 8.0);
+    let (param, allowed) = invalid(torus_sampler("sobol", 65).err().unwrap());
+    assert_eq!(param, Param::Dim);
+    assert!(
+        allowed.contains("1 to 64") && allowed.contains("sobol"),
+        "{allowed}"
+    );
+    // A sampler without a limit of its own keeps the common one.
+    let (param, allowed) = invalid(torus_sampler("white", 17).err().unwrap());
+    assert_eq!(
+        (param, allowed.as_str()),
+        (Param::Dim, "an integer from 1 to 16")
+    );
+    let (_, allowed) = invalid(torus_sampler("halton", 17).err().unwrap());
+    assert!(allowed.contains("1 to 16 (halton's"), "{allowed}");
+    assert!(torus_sampler("halton", 16).is_ok());
+}
+
+/// On the command line: d = 64 samples, d = 65 is exit 2 naming the limit.
+#[test]
+fn the_cli_takes_sobol_to_d_64() {
+    let run = |dim: &str| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_mcvar"))
+            .args([
+                "sample",
+                "--sampler",
+                "sobol:scramble=none",
+                "--n",
+                "2",
+                "--dim",
+                dim,
+            ])
+            .output()
+            .unwrap()
+    };
+    let ok = run("64");
+    assert_eq!(ok.status.code(), Some(0));
+    let text = String::from_utf8(ok.stdout).unwrap();
+    let second: Vec<&str> = text.lines().nth(1).unwrap().split_whitespace().collect();
+    assert_eq!(second, vec!["0.5"; 64]);
+    let bad = run("65");
+    assert_eq!(bad.status.code(), Some(2));
+    let err = String::from_utf8(bad.stderr).unwrap();
+    assert_eq!(
+        err.trim(),
+        "mcvar: error: invalid --dim = 65: an integer from 1 to 64 (sobol's limit)"
+    );
+}

@@ -168,7 +168,12 @@ fn allowed(flag: &str, args: &[std::ffi::OsString]) -> Option<String> {
                 mcvar::sampler::MAX_N
             ));
         }
-        "--dim" => return Some("a whole number from 1 to 16".into()),
+        "--dim" => {
+            return Some(format!(
+                "a whole number from 1 to {}",
+                mcvar::sampler::torus::MAX_DIM
+            ));
+        }
         _ => {}
     }
     // The flag's type, in the subcommand named by the first argument.

@@ -46,11 +46,16 @@ pub enum Family {
     Qmc,
 }
 
+/// The largest d of a sampler that does not state its own ([`Dims::Any`]).
+pub const DEFAULT_MAX_DIM: usize = 16;
+
 /// The dimensions a torus sampler is implemented in.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Dims {
-    /// Every d from 1 to 16.
+    /// Every d from 1 to [`DEFAULT_MAX_DIM`] = 16.
     Any,
+    /// Every d from 1 to this one (sobol: 64, the Joe–Kuo table shipped).
+    UpTo(usize),
     /// This d only.
     Only(usize),
 }
@@ -59,8 +64,16 @@ impl Dims {
     /// True when the sampler is implemented in dimension `d`.
     pub fn allows(self, d: usize) -> bool {
         match self {
-            Dims::Any => true,
+            Dims::Any | Dims::UpTo(_) => (1..=self.max()).contains(&d),
             Dims::Only(only) => d == only,
+        }
+    }
+
+    /// The largest d it is implemented in.
+    pub const fn max(self) -> usize {
+        match self {
+            Dims::Any => DEFAULT_MAX_DIM,
+            Dims::UpTo(max) | Dims::Only(max) => max,
         }
     }
 }
@@ -195,7 +208,14 @@ mod tests {
 
     #[test]
     fn dims_allow_what_they_name() {
-        assert!(Dims::Any.allows(7));
+        assert!(Dims::Any.allows(7) && Dims::Any.allows(16));
+        assert!(!Dims::Any.allows(17) && !Dims::Any.allows(0));
+        assert!(Dims::UpTo(64).allows(64) && !Dims::UpTo(64).allows(65));
+        assert!(!Dims::UpTo(64).allows(0));
         assert!(Dims::Only(2).allows(2) && !Dims::Only(2).allows(3));
+        assert_eq!(
+            (Dims::Any.max(), Dims::UpTo(64).max(), Dims::Only(2).max()),
+            (16, 64, 2)
+        );
     }
 }

@@ -118,15 +118,27 @@ pub fn is_registered(name: &str) -> bool {
 /// Builds a torus sampler from a `NAME[:key=value,...]` spec in dimension
 /// `dim`, through its descriptor in [`torus::REGISTRY`]; `file:…` and
 /// `cmd:…` build point sets from outside ([`external`]).
+///
+/// d is checked against the sampler's own limit, [`Dims::max`] of its
+/// descriptor (16 unless it states more: sobol 64). A sampler without a
+/// limit of its own, an unknown name and point sets from outside keep the
+/// common message for d > 16.
 pub fn torus_sampler(text: &str, dim: usize) -> Result<Box<dyn TorusSampler>> {
-    if dim == 0 || dim > 16 {
-        return Err(Error::param(Param::Dim, dim, "an integer from 1 to 16"));
+    let cap = || Error::param(Param::Dim, dim, "an integer from 1 to 16");
+    if dim == 0 {
+        return Err(cap());
     }
     if external::is_external(text) {
+        if dim > descriptor::DEFAULT_MAX_DIM {
+            return Err(cap());
+        }
         return external::torus(text, dim);
     }
     let mut spec = Spec::parse(SpecKind::Sampler, text)?;
     let Some(d) = torus::descriptor(&spec.name) else {
+        if dim > descriptor::DEFAULT_MAX_DIM {
+            return Err(cap());
+        }
         let names: Vec<&str> = torus::REGISTRY.iter().map(|s| s.name).collect();
         return Err(Error::param(
             Param::Sampler,
@@ -134,6 +146,17 @@ pub fn torus_sampler(text: &str, dim: usize) -> Result<Box<dyn TorusSampler>> {
             format!("one of {}", names.join(", ")),
         ));
     };
+    match d.dims {
+        Dims::UpTo(max) if dim > max => {
+            return Err(Error::param(
+                Param::Dim,
+                dim,
+                format!("an integer from 1 to {max} ({}'s limit)", d.name),
+            ));
+        }
+        Dims::Any | Dims::Only(_) if dim > descriptor::DEFAULT_MAX_DIM => return Err(cap()),
+        _ => {}
+    }
     let sampler = (d.build)(&mut spec, dim)?;
     spec.finish(&descriptor::key_names(d.keys))?;
     if let Dims::Only(only) = d.dims

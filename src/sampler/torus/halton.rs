@@ -280,7 +280,7 @@ pub const DESCRIPTOR: TorusDescriptor = Descriptor {
                   owen (nested uniform scrambling in base b)",
     }],
     valid_n: "any N >= 1",
-    dims: Dims::Any,
+    dims: Dims::UpTo(PRIMES.len()),
     cost: Cost::Fast,
     family: Family::Qmc,
     cache: None,

@@ -55,7 +55,7 @@ pub const DESCRIPTOR: TorusDescriptor = Descriptor {
     summary: "Hammersley set: i/N, then radical inverses of i in the first d-1 primes, d <= 16",
     keys: &[],
     valid_n: "any N >= 1 (the set depends on N)",
-    dims: Dims::Any,
+    dims: Dims::UpTo(PRIMES.len()),
     cost: Cost::Fast,
     family: Family::Qmc,
     cache: None,

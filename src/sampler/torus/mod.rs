@@ -51,6 +51,21 @@ pub const REGISTRY: &[TorusDescriptor] = &[
     pmj02::DESCRIPTOR,
 ];
 
+/// The largest d any torus sampler is implemented in (sobol's 64): the
+/// range of `--dim`, before the sampler's own limit is checked.
+pub const MAX_DIM: usize = {
+    let mut max = 0;
+    let mut i = 0;
+    while i < REGISTRY.len() {
+        let m = REGISTRY[i].dims.max();
+        if m > max {
+            max = m;
+        }
+        i += 1;
+    }
+    max
+};
+
 /// The descriptor named `name` in [`REGISTRY`].
 pub fn descriptor(name: &str) -> Option<&'static TorusDescriptor> {
     REGISTRY.iter().find(|d| d.name == name)

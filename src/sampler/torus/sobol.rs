@@ -387,7 +387,7 @@ pub const DESCRIPTOR: TorusDescriptor = Descriptor {
         allowed: "none (the net, = scipy's scramble=False), xor (random digital shift) or owen (nested uniform scrambling)",
     }],
     valid_n: "any N >= 1 (a (t,m,d)-net at N = 2^m)",
-    dims: Dims::Any,
+    dims: Dims::UpTo(MAX_DIM),
     cost: Cost::Fast,
     family: Family::Qmc,
     cache: None,
