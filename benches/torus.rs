@@ -8,11 +8,13 @@ use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_m
 use mcvar::params::{Spec, SpecKind};
 use mcvar::rng::stream;
 use mcvar::sampler::torus::REGISTRY as TORUS_SAMPLERS;
+use mcvar::sampler::torus::rank1::spectral_korobov;
 use mcvar::sampler::torus_sampler;
 use mcvar::spectrum::naive::periodogram_naive;
 use mcvar::spectrum::nufft::Nufft;
 use mcvar::spectrum::periodogram::Periodogram;
 use std::hint::black_box;
+use std::time::Duration;
 
 fn samplers(c: &mut Criterion) {
     // Time the generators, not the caches: a descriptor builds the sampler
@@ -41,14 +43,32 @@ fn samplers(c: &mut Criterion) {
 }
 
 /// The QMC samplers (issue 15) at the study's sizes, each randomization
-/// side by side: points per second.
+/// side by side, with white noise as the baseline of the same run: points
+/// per second. rank1 caches the generator it found per N, so its entries
+/// time the sampling; the search for the spectral Korobov generator is
+/// timed apart (`sampler/qmc/search/rank1-spectral`, one search per
+/// iteration). Short measurements (1 s warm-up, 3 s, 10 samples) keep the
+/// group under a few minutes: `RAYON_NUM_THREADS=1 cargo bench --bench
+/// torus -- sampler/qmc`; the table is in benches/README.md.
 fn qmc(c: &mut Criterion) {
     let mut g = c.benchmark_group("sampler/qmc");
-    g.sample_size(20);
+    g.sample_size(10)
+        .warm_up_time(Duration::from_secs(1))
+        .measurement_time(Duration::from_secs(3));
     for spec in [
+        "white",
         "sobol:scramble=none",
         "sobol:scramble=xor",
         "sobol:scramble=owen",
+        "halton:scramble=none",
+        "halton:scramble=permute",
+        "halton:scramble=owen",
+        "hammersley",
+        "kronecker",
+        "rank1:gen=auto",
+        "rank1:gen=spectral",
+        "pmj02:scramble=none",
+        "pmj02:scramble=owen",
     ] {
         let s = torus_sampler(spec, 2).unwrap();
         for n in [4096usize, 65536] {
@@ -61,6 +81,13 @@ fn qmc(c: &mut Criterion) {
                 })
             });
         }
+    }
+    // The generator search alone, in points of the lattice it is for.
+    for n in [4096u64, 65536] {
+        g.throughput(Throughput::Elements(n));
+        g.bench_with_input(BenchmarkId::new("search/rank1-spectral", n), &n, |b, &n| {
+            b.iter(|| black_box(spectral_korobov(2, black_box(n)).unwrap()))
+        });
     }
     g.finish();
 }

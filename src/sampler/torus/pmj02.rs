@@ -56,11 +56,23 @@ fn mix(mut z: u64) -> u64 {
 /// digit k (k = 0 the first) flips by the top bit of a hash of the node
 /// (1 << k) | (the k digits above), unique per (k, prefix).
 pub fn owen_scramble(x: u64, key: u64) -> u64 {
+    scramble_with(x, key, node_flip)
+}
+
+/// The flip bit of a node under `key`: the top bit of mix(key ⊕ mix(node)).
+#[inline]
+fn node_flip(key: u64, node: u64) -> u64 {
+    mix(key ^ mix(node)) >> 63
+}
+
+/// [`owen_scramble`] with the flip of each node given by `flip(key, node)`
+/// (the tests hold weaker flips against the same statistics).
+#[inline]
+fn scramble_with(x: u64, key: u64, flip: impl Fn(u64, u64) -> u64) -> u64 {
     let mut out = x;
     for k in 0..BITS {
         let node = (1u64 << k) | (x >> (BITS - k));
-        let flip = mix(key ^ mix(node)) >> 63;
-        out ^= flip << (BITS - 1 - k);
+        out ^= (flip(key, node) & 1) << (BITS - 1 - k);
     }
     out
 }
@@ -325,5 +337,167 @@ mod tests {
         }
         assert!(seen.iter().all(|&b| b));
         assert_ne!(owen_scramble(0, 99), 0);
+    }
+
+    /// The flip of digit k (0-based, weight 2^−(k+1)) under `flip` for the
+    /// k digits above it `prefix` and the digits below it `below`, digit k
+    /// itself 0: read off the scrambled value.
+    fn digit_flip(
+        flip: &dyn Fn(u64, u64) -> u64,
+        k: u32,
+        prefix: u64,
+        key: u64,
+        below: u64,
+    ) -> u64 {
+        let low_mask = (1u64 << (BITS - 1 - k)) - 1;
+        let top = if k == 0 {
+            0
+        } else {
+            (prefix & ((1u64 << k) - 1)) << (BITS - k)
+        };
+        let x = top | (below & low_mask);
+        let s = scramble_with(x, key, flip);
+        ((s ^ x) >> (BITS - 1 - k)) & 1
+    }
+
+    /// The largest |z| of the flip statistics of `flip` over 20 000 uniform
+    /// keys, for digits k = 0..51: the count of flips of digit k that are 1,
+    /// and the count of agreements of the flips of digit k for two different
+    /// prefixes — siblings (differing in the digit just above k), differing
+    /// in digit 0, and drawn at random — each with the digits below drawn
+    /// anew. For Owen's independent fair coins each count is
+    /// Binomial(20000, 1/2), z = (count − 10000)/√5000. As
+    /// src/sampler/torus/sobol.rs's test of its hash.
+    fn worst_flip_z(flip: &dyn Fn(u64, u64) -> u64) -> (f64, String) {
+        const KEYS: usize = 20_000;
+        let sigma = (KEYS as f64 * 0.25).sqrt();
+        let z = |c: usize| (c as f64 - KEYS as f64 / 2.0) / sigma;
+        let mut rng = stream(2018, "pmj02-flips", 0, 0);
+        let keys: Vec<u64> = (0..KEYS).map(|_| rng.next_u64()).collect();
+        let mut worst = (0.0f64, String::new());
+        let mut note = |zz: f64, what: String| {
+            if zz.abs() > worst.0.abs() {
+                worst = (zz, what);
+            }
+        };
+        for k in 0..BITS {
+            // prefix bit j is digit k − 1 − j: bit 0 the digit just above k.
+            let p = rng.next_u64() & ((1u64 << k) - 1);
+            let sibling = p ^ 1;
+            let first = if k >= 1 { p ^ (1u64 << (k - 1)) } else { p };
+            let pairs = [
+                (p, sibling),
+                (p, first),
+                (p, rng.next_u64() & ((1u64 << k) - 1)),
+            ];
+            let mut ones = 0;
+            let mut agree = [0usize; 3];
+            for &key in &keys {
+                let below = rng.next_u64();
+                ones += digit_flip(flip, k, p, key, below) as usize;
+                for (j, &(a, b)) in pairs.iter().enumerate() {
+                    let below2 = rng.next_u64();
+                    agree[j] += (digit_flip(flip, k, a, key, below)
+                        == digit_flip(flip, k, b, key, below2))
+                        as usize;
+                }
+            }
+            note(z(ones), format!("digit {k}: P(flip = 1)"));
+            for (j, &c) in agree.iter().enumerate() {
+                // Digit 0 has no digits above; a random pair may equal p.
+                if k > 0 && pairs[j].0 != pairs[j].1 {
+                    note(z(c), format!("digit {k}, prefix pair {j}: agreement"));
+                }
+            }
+        }
+        worst
+    }
+
+    /// The scramble's flips behave as independent fair coins (the nested
+    /// uniform scramble of Owen 1995 needs one per node): every statistic
+    /// of [`worst_flip_z`] within 4.5σ. False alarm 6.8e-6 per count
+    /// (two-sided 4.5σ), under 1.4e-3 over the 205 counts (52 balances,
+    /// 51 × 3 agreements). The check can fail: flips blind to the prefix
+    /// (one coin per digit, a random digital shift), the unmixed key ⊕ node
+    /// (whose top bit is the key's: nodes are below 2^53), and key ⊕
+    /// mix(node) without the outer mix (two nodes' flips agree for every key
+    /// or for none) are each caught.
+    #[test]
+    fn the_scrambles_flips_behave_as_independent_fair_coins() {
+        let (z, what) = worst_flip_z(&node_flip);
+        assert!(z.abs() < 4.5, "pmj02's hash: {what}: z = {z}");
+        let per_digit = |key: u64, node: u64| mix(key ^ u64::from(64 - node.leading_zeros())) >> 63;
+        let (z, what) = worst_flip_z(&per_digit);
+        assert!(z.abs() > 50.0, "one coin per digit passed: {what}: z = {z}");
+        let (z, what) = worst_flip_z(&|key: u64, node: u64| (key ^ node) >> 63);
+        assert!(z.abs() > 50.0, "key ^ node passed: {what}: z = {z}");
+        let (z, what) = worst_flip_z(&|key: u64, node: u64| (key ^ mix(node)) >> 63);
+        assert!(z.abs() > 50.0, "key ^ mix(node) passed: {what}: z = {z}");
+    }
+
+    /// Sample Pearson correlation of two equally long series.
+    fn corr(a: &[f64], b: &[f64]) -> f64 {
+        let n = a.len() as f64;
+        let (ma, mb) = (a.iter().sum::<f64>() / n, b.iter().sum::<f64>() / n);
+        let (mut sab, mut saa, mut sbb) = (0.0, 0.0, 0.0);
+        for (x, y) in a.iter().zip(b) {
+            sab += (x - ma) * (y - mb);
+            saa += (x - ma) * (x - ma);
+            sbb += (y - mb) * (y - mb);
+        }
+        sab / (saa * sbb).sqrt()
+    }
+
+    /// Distinct streams give independent scrambles. One unscrambled set
+    /// (N = 16), scrambled under the keys of 4000 pairs of streams: the
+    /// sampler's (realizations r and r + 1 of one seed; seeds 5 and 6 at
+    /// realization r) and adversarial ones (keys t and t + 1). Per point
+    /// i ∈ {0, 3, 9} and coordinate value, the scrambled values under the
+    /// two keys of a pair are uncorrelated: |r| < 4.5/√4000 = 0.071 (under
+    /// independence r is about N(0, 1/4000): a false alarm 6.8e-6 per
+    /// correlation, under 1e-4 over the 9 × 2 checked). The bound can
+    /// fail: the same key twice gives r = 1, and keys t and t ⊕ 1 under
+    /// the outer-mix-free flip (key ⊕ mix(node)) give |r| > 0.9.
+    #[test]
+    fn distinct_streams_give_independent_scrambles() {
+        const R: u64 = 4000;
+        let bound = 4.5 / (R as f64).sqrt();
+        let pts = construct(16, &mut stream(3, "fixed", 16, 0)).unwrap();
+        let scale = 1.0 / (1u64 << BITS) as f64;
+        let key = |seed: u64, r: u64| stream(seed, "pmj02-keys", 16, r).next_u64();
+        type KeyPair = Box<dyn Fn(u64) -> (u64, u64)>;
+        let key_pairs: [(&str, KeyPair); 3] = [
+            (
+                "realizations r, r + 1",
+                Box::new(move |t| (key(5, t), key(5, t + 1))),
+            ),
+            ("seeds 5, 6", Box::new(move |t| (key(5, t), key(6, t)))),
+            ("keys t, t + 1", Box::new(|t| (t, t + 1))),
+        ];
+        let series = |flip: &dyn Fn(u64, u64) -> u64, pair: &dyn Fn(u64) -> (u64, u64), x: u64| {
+            let (mut a, mut b) = (Vec::new(), Vec::new());
+            for t in 0..R {
+                let (ka, kb) = pair(t);
+                a.push(scramble_with(x, ka, flip) as f64 * scale);
+                b.push(scramble_with(x, kb, flip) as f64 * scale);
+            }
+            (a, b)
+        };
+        for (what, pair) in &key_pairs {
+            for i in [0usize, 3, 9] {
+                for (c, x) in [("x", pts[i].0), ("y", pts[i].1)] {
+                    let (a, b) = series(&node_flip, pair.as_ref(), x);
+                    let r = corr(&a, &b);
+                    assert!(r.abs() < bound, "{what}, point {i} {c}: r = {r}");
+                }
+            }
+        }
+        // The statistic can fail.
+        let (a, b) = series(&node_flip, &|t| (t, t), pts[3].0);
+        assert!(corr(&a, &b) > 0.999);
+        let weak = |key: u64, node: u64| (key ^ mix(node)) >> 63;
+        let (a, b) = series(&weak, &|t| (2 * t, 2 * t + 1), pts[3].0);
+        let r = corr(&a, &b);
+        assert!(r.abs() > 0.9, "the weak flip's keys t, t ^ 1: r = {r}");
     }
 }
