@@ -8,12 +8,14 @@ use mcvar::experiment::Progress;
 use mcvar::experiment::study::build_sampler;
 use mcvar::io::points::{check_unit_vectors, read_txt};
 use mcvar::sampler::sphere::{SphereDomain, sphere_sampler};
+use mcvar::scene::png::encode_gray8;
 use mcvar::spectrum::SpectrumGrid;
 use mcvar::spectrum::angular::AngularEstimator;
 use mcvar::spectrum::angular_mean::{
     check_angular_budget, check_lmax, mean_angular_power, mean_angular_spectrum_of,
 };
 use mcvar::spectrum::estimator::{DEFAULT_TOLERANCE, Estimator, choose};
+use mcvar::spectrum::image::{image_side, periodogram_image};
 use mcvar::spectrum::mean::{
     check_grid, check_mean_budget, mean_periodogram_est, mean_periodogram_of_est,
 };
@@ -70,6 +72,14 @@ pub enum Format {
 /// Sphere and hemisphere: domain, source, seed, n, realizations, lmax, and
 /// angular: the list of P̆_S(l) for l = 0..L, normalized so that white noise
 /// gives 1 (P̆_S(0) = N). numpy.asarray(json.load(f)["power"]) is the grid.
+///
+/// --image FILE.png (torus, d = 2) also writes the grid as an 8-bit gray
+/// PNG, beside the output above: DC at the centre, ω_x to the right, ω_y up;
+/// gray 255·(log10 P + 2)/4, clamped: P ≤ 1e-2 black, P ≥ 1e2 white, white
+/// noise (P = 1) the middle gray 128; DC (= N) white. Each frequency is a
+/// square of s×s pixels, s the least integer with s(2K+1) ≥ 512, so the
+/// picture is s(2K+1) pixels wide (527 at K = 8, 2K+1 from K = 256)
+/// (src/spectrum/image.rs).
 ///
 /// npy output: the grid alone as a float64 array of shape (2K+1,)*d in C
 /// order, indexed like json's power (DC at [K, K, …]); on the sphere the
@@ -152,6 +162,10 @@ pub struct Args {
     /// Output file (default: stdout).
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Also write the 2-D grid as a log-scaled gray PNG (torus, d = 2): DC at
+    /// the centre, ω_y up, P from 1e-2 (black) to 1e2 (white), P = 1 gray 128.
+    #[arg(long, value_name = "FILE.png")]
+    image: Option<PathBuf>,
     /// No progress lines on stderr.
     #[arg(long)]
     quiet: bool,
@@ -241,6 +255,7 @@ pub fn run(a: Args) -> Result<()> {
                 }
                 check_grid(a.dim, max_freq)?;
                 check_output(a.dim, max_freq, a.format)?;
+                check_image(a.image.as_deref(), a.dim, max_freq)?;
                 sampler.check_n(n)?;
                 let model = sampler.spectrum_model(n).ok_or_else(|| {
                     Error::param(
@@ -257,6 +272,7 @@ pub fn run(a: Args) -> Result<()> {
                 sampler.check_n(n)?;
                 check_grid(a.dim, max_freq)?;
                 check_output(a.dim, max_freq, a.format)?;
+                check_image(a.image.as_deref(), a.dim, max_freq)?;
                 let est = resolve(estimator, a.dim, n, max_freq)?;
                 // Refused before the progress line says it starts.
                 check_mean_budget(
@@ -292,6 +308,7 @@ pub fn run(a: Args) -> Result<()> {
             let (dim, n) = sets.first().map_or((a.dim, 0), |s| (s.dim, s.len()));
             check_grid(dim, max_freq)?;
             check_output(dim, max_freq, a.format)?;
+            check_image(a.image.as_deref(), dim, max_freq)?;
             let est = resolve(estimator, dim, n, max_freq)?;
             (
                 path.display().to_string(),
@@ -330,7 +347,42 @@ pub fn run(a: Args) -> Result<()> {
         }
         Format::Npy => npy(&vec![grid.side() as u64; grid.dim], &grid.power)?,
     };
+    // The picture first: a failed write (exit 1) leaves stdout empty.
+    if let Some(path) = &a.image {
+        let img = periodogram_image(&grid).ok_or_else(|| image_dim_error(path, grid.dim))?;
+        let png = encode_gray8(&img.pixels, img.width, img.height)?;
+        mcvar::io::output::write_file(path, png)?;
+    }
     emit_bytes(a.out.as_deref(), &text)
+}
+
+fn image_dim_error(path: &std::path::Path, dim: usize) -> Error {
+    Error::param(
+        own("--image"),
+        path.display(),
+        format!(
+            "a picture of a 2-D spectrum, and this one is d = {dim} (use --dim 2 or an --input of 2-D points)"
+        ),
+    )
+}
+
+/// Refuses --image outside d = 2, and a picture over the memory budget
+/// (its s(2K+1) squared bytes, and as much again for the PNG encoder's
+/// buffers), before anything is computed.
+fn check_image(image: Option<&std::path::Path>, dim: usize, k: u64) -> Result<()> {
+    let Some(path) = image else {
+        return Ok(());
+    };
+    if dim != 2 {
+        return Err(image_dim_error(path, dim));
+    }
+    let side = image_side(k);
+    mcvar::budget::check_memory(
+        Param::MaxFreq,
+        k,
+        2.0 * side * side,
+        &format!("the {side:.0}x{side:.0} --image"),
+    )
 }
 
 /// Refuses an output over the memory budget, before anything is computed.
@@ -393,6 +445,13 @@ fn run_spherical(a: Args, domain: SphereDomain) -> Result<()> {
             own("--closed-form"),
             "set",
             "closed-form spectra are tabulated on the torus only",
+        ));
+    }
+    if a.image.is_some() {
+        return Err(Error::param(
+            own("--image"),
+            "set",
+            "the picture is of the torus's 2-D grid; the sphere's spectrum is a list over l",
         ));
     }
     let lmax = a

@@ -27,17 +27,24 @@ pub fn gray8(c: f64) -> u8 {
 /// it is one checked [`crate::io::output`] write).
 pub fn encode_png(img: &AoImage) -> Result<Vec<u8>> {
     let bytes: Vec<u8> = img.values.iter().map(|v| v.map_or(0, gray8)).collect();
+    encode_gray8(&bytes, img.width, img.height)
+}
+
+/// 8-bit gray levels, `width` × `height` row-major from the top-left, as
+/// the bytes of a PNG file (color type 0, bit depth 8; no gamma chunk: the
+/// levels are written as given).
+pub fn encode_gray8(levels: &[u8], width: usize, height: usize) -> Result<Vec<u8>> {
     let mut png = Vec::new();
     PngEncoder::new(&mut png)
         .write_image(
-            &bytes,
-            img.width as u32,
-            img.height as u32,
+            levels,
+            width as u32,
+            height as u32,
             image::ExtendedColorType::L8,
         )
         .map_err(|e| Error::InvalidParameter {
             param: crate::Param::ImageSize,
-            value: format!("{}x{}", img.width, img.height),
+            value: format!("{width}x{height}"),
             allowed: format!("an image PNG can encode ({e})"),
         })?;
     Ok(png)

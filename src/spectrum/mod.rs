@@ -7,7 +7,7 @@
 //!   (Barnett, Magland & af Klinteberg 2019), and [`estimator`]: the choice
 //!   between it and the exact kernel by a measured cost model;
 //! - [`mean`]: the mean periodogram of a sampler over M realizations;
-//! - [`radial`]: its radial mean;
+//! - [`radial`]: its radial mean; [`image`]: the 2-D grid as a log-scaled picture;
 //! - [`SpectrumModel`]: exact mean spectra ⟨P_S(ω)⟩ of samplers (white noise,
 //!   E–40 for jittered, the regular grid, Latin hypercube) and of measured grids.
 
@@ -16,6 +16,7 @@ pub mod angular_mean;
 pub mod angular_model;
 pub mod estimator;
 pub mod grid;
+pub mod image;
 pub mod jittered;
 pub mod latin_hypercube;
 pub mod mean;
