@@ -425,6 +425,7 @@ mod tests {
     #[test]
     fn the_scrambles_flips_behave_as_independent_fair_coins() {
         let (z, what) = worst_flip_z(&node_flip);
+        eprintln!("pmj02's flips: worst z = {z:.2} ({what})");
         assert!(z.abs() < 4.5, "pmj02's hash: {what}: z = {z}");
         let per_digit = |key: u64, node: u64| mix(key ^ u64::from(64 - node.leading_zeros())) >> 63;
         let (z, what) = worst_flip_z(&per_digit);
@@ -455,7 +456,8 @@ mod tests {
     /// i ∈ {0, 3, 9} and coordinate value, the scrambled values under the
     /// two keys of a pair are uncorrelated: |r| < 4.5/√4000 = 0.071 (under
     /// independence r is about N(0, 1/4000): a false alarm 6.8e-6 per
-    /// correlation, under 1e-4 over the 9 × 2 checked). The bound can
+    /// correlation, under 1.3e-4 over the 18 checked: 3 pairings × 3 points
+    /// × 2 coordinates). The bound can
     /// fail: the same key twice gives r = 1, and keys t and t ⊕ 1 under
     /// the outer-mix-free flip (key ⊕ mix(node)) give |r| > 0.9.
     #[test]
@@ -483,15 +485,18 @@ mod tests {
             }
             (a, b)
         };
+        let mut worst = 0.0f64;
         for (what, pair) in &key_pairs {
             for i in [0usize, 3, 9] {
                 for (c, x) in [("x", pts[i].0), ("y", pts[i].1)] {
                     let (a, b) = series(&node_flip, pair.as_ref(), x);
                     let r = corr(&a, &b);
+                    worst = worst.max(r.abs());
                     assert!(r.abs() < bound, "{what}, point {i} {c}: r = {r}");
                 }
             }
         }
+        eprintln!("pmj02 scrambles across streams: max |r| = {worst:.4} (bound {bound:.4})");
         // The statistic can fail.
         let (a, b) = series(&node_flip, &|t| (t, t), pts[3].0);
         assert!(corr(&a, &b) > 0.999);
