@@ -457,9 +457,9 @@ mod tests {
     /// two keys of a pair are uncorrelated: |r| < 4.5/√4000 = 0.071 (under
     /// independence r is about N(0, 1/4000): a false alarm 6.8e-6 per
     /// correlation, under 1.3e-4 over the 18 checked: 3 pairings × 3 points
-    /// × 2 coordinates). The bound can
-    /// fail: the same key twice gives r = 1, and keys t and t ⊕ 1 under
-    /// the outer-mix-free flip (key ⊕ mix(node)) give |r| > 0.9.
+    /// × 2 coordinates). The bound can fail: the same key twice gives
+    /// r = 1, and keys t and t ⊕ 1 under the outer-mix-free flip
+    /// (key ⊕ mix(node)) give |r| > 0.9.
     #[test]
     fn distinct_streams_give_independent_scrambles() {
         const R: u64 = 4000;
