@@ -75,7 +75,7 @@ pub enum Format {
 ///
 /// --image FILE.png (torus, d = 2) also writes the grid as an 8-bit gray
 /// PNG, beside the output above: DC at the centre, ω_x to the right, ω_y up;
-/// gray 255·(log10 P + 2)/4, clamped: P ≤ 1e-2 black, P ≥ 1e2 white, white
+/// gray 255·(log10 P + 2)/4, rounded and clamped: P ≤ 1e-2 black, P ≥ 1e2 white, white
 /// noise (P = 1) the middle gray 128; DC (= N) white. Each frequency is a
 /// square of s×s pixels, s the least integer with s(2K+1) ≥ 512, so the
 /// picture is s(2K+1) pixels wide (527 at K = 8, 2K+1 from K = 256)
