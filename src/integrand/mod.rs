@@ -117,6 +117,14 @@ pub trait TorusIntegrand: Send + Sync {
     /// True for the tabulated integrands (pixels read from a file), false
     /// for the analytic ones: the report's real-integrand section selects by it.
     fn tabulated(&self) -> bool;
+    /// C(δ) = ∫_{T^d} F(x) F(x + δ) dx, the integrand's periodic
+    /// autocorrelation, when it has a closed form (None otherwise). By
+    /// Parseval C(δ) = Σ_ω |F̂(ω)|² e^{2πiω·δ}: C(0) = ∫F², and the
+    /// variance of a fixed point set under a uniform random shift is a
+    /// double sum of C over its pairs ([`crate::variance::real_space`]).
+    fn autocorrelation(&self, _delta: &[f64]) -> Option<f64> {
+        None
+    }
 }
 
 /// What an integrand is, written once in its own file: name, summary,

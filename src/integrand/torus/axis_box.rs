@@ -118,6 +118,25 @@ impl TorusIntegrand for AxisBox {
     fn concentration(&self) -> Option<Concentration> {
         Some(Concentration::of_indicator(self.integral()))
     }
+    /// C(δ) = Π_i ℓ(δ_i): the box is a product of 1-D intervals of length
+    /// L, so the overlap of the box with its translate is the product of
+    /// the 1-D periodic overlaps ℓ(t) = Σ_{n∈Z} max(0, L − |t + n|). With t
+    /// reduced to [−½, ½] and L < 1, only n ∈ {−1, 0, 1} can contribute
+    /// (|t + n| ≥ 3/2 > L otherwise).
+    fn autocorrelation(&self, delta: &[f64]) -> Option<f64> {
+        let l = self.side;
+        Some(
+            delta
+                .iter()
+                .map(|&t| {
+                    let t = t - t.round();
+                    (-1..=1)
+                        .map(|n| (l - (t + n as f64).abs()).max(0.0))
+                        .sum::<f64>()
+                })
+                .product(),
+        )
+    }
     fn tabulated(&self) -> bool {
         false
     }

@@ -111,6 +111,41 @@ impl TorusIntegrand for Disk {
     fn tabulated(&self) -> bool {
         false
     }
+    /// C(δ) = Σ_{n∈Z²} A(|δ + n|), A the area of the lens where two disks
+    /// of radius r at distance t overlap: A(t) = 2r²·acos(t/2r) −
+    /// (t/2)·√(4r² − t²) for t < 2r, else 0 (two circular segments of
+    /// half-angle acos(t/2r)). F is the sum of the disk's periodic copies,
+    /// which do not overlap (r ≤ ½), so ∫_{T²} F(x)F(x + δ) dx =
+    /// Σ_n ∫_{R²} 1_D(x)·1_D(x + δ + n) dx, exactly. With δ reduced to
+    /// [−½, ½]², every n outside {−1, 0, 1}² has |δ + n| ≥ 3/2 > 2r, so the
+    /// nine nearest images are all there are; for r ≤ ¼ only n = 0 can
+    /// contribute (|δ + n| ≥ ½ ≥ 2r otherwise), and it alone is summed.
+    fn autocorrelation(&self, delta: &[f64]) -> Option<f64> {
+        let dx = delta[0] - delta[0].round();
+        let dy = delta[1] - delta[1].round();
+        if self.r <= 0.25 {
+            return Some(lens_area(self.r, (dx * dx + dy * dy).sqrt()));
+        }
+        let mut sum = 0.0;
+        for nx in -1..=1 {
+            for ny in -1..=1 {
+                let (x, y) = (dx + nx as f64, dy + ny as f64);
+                sum += lens_area(self.r, (x * x + y * y).sqrt());
+            }
+        }
+        Some(sum)
+    }
+}
+
+/// The area of the intersection of two disks of radius r whose centres are
+/// t apart: 2r²·acos(t/2r) − (t/2)·√(4r² − t²) for t < 2r, else 0
+/// (πr² at t = 0).
+pub fn lens_area(r: f64, t: f64) -> f64 {
+    let d = 2.0 * r;
+    if t >= d {
+        return 0.0;
+    }
+    2.0 * r * r * (t / d).acos() - 0.5 * t * ((d - t) * (d + t)).sqrt()
 }
 
 /// The default radius.

@@ -24,6 +24,45 @@ pub struct Gaussian {
     dim: usize,
     terms: i64,
     real_space: bool,
+    /// The series of the autocorrelation's wrapped Gaussian of width σ√2.
+    auto_terms: i64,
+    auto_real_space: bool,
+}
+
+/// Which series evaluates the wrapped Gaussian of width σ, and to how many
+/// terms: image terms decay as e^{−n²/(2σ²)}, Fourier terms as e^{−2π²σ²m²};
+/// the faster one is summed until its terms fall below 1e-18 of the first.
+fn series_for(sigma: f64) -> (i64, bool) {
+    let a_real = 1.0 / (2.0 * sigma * sigma);
+    let a_fourier = 2.0 * PI * PI * sigma * sigma;
+    let real_space = a_real >= a_fourier;
+    (
+        terms_for(if real_space { a_real } else { a_fourier }),
+        real_space,
+    )
+}
+
+/// The 1-D periodic unit-mass Gaussian of width σ at offset t, by the series
+/// [`series_for`] chose: the image sum Σ_n e^{−(t−n)²/2σ²}/(σ√2π) (nearest
+/// image first) or the Fourier series 1 + 2Σ_m e^{−2π²σ²m²}cos 2πmt.
+fn wrapped(s: f64, terms: i64, real_space: bool, t: f64) -> f64 {
+    if real_space {
+        let t = t - t.round(); // nearest image first
+        let norm = 1.0 / (s * TAU.sqrt());
+        let mut sum = (-t * t / (2.0 * s * s)).exp();
+        for n in 1..=terms {
+            let (a, b) = (t - n as f64, t + n as f64);
+            sum += (-a * a / (2.0 * s * s)).exp() + (-b * b / (2.0 * s * s)).exp();
+        }
+        norm * sum
+    } else {
+        let mut sum = 0.0;
+        for m in (1..=terms).rev() {
+            let m = m as f64;
+            sum += 2.0 * (-2.0 * PI * PI * s * s * m * m).exp() * (TAU * m * t).cos();
+        }
+        1.0 + sum
+    }
 }
 
 /// Terms of a series e^{−a n²} until they fall below 1e-18 of the first.
@@ -65,40 +104,22 @@ impl Gaussian {
                 "a width with sigma > 0",
             ));
         }
-        // Image terms decay as e^{−n²/(2σ²)}, Fourier terms as e^{−2π²σ²m²}.
-        let a_real = 1.0 / (2.0 * sigma * sigma);
-        let a_fourier = 2.0 * PI * PI * sigma * sigma;
-        let real_space = a_real >= a_fourier;
-        let terms = terms_for(if real_space { a_real } else { a_fourier });
+        let (terms, real_space) = series_for(sigma);
+        let (auto_terms, auto_real_space) = series_for(sigma * std::f64::consts::SQRT_2);
         Ok(Gaussian {
             sigma,
             c: centre,
             dim,
             terms,
             real_space,
+            auto_terms,
+            auto_real_space,
         })
     }
 
     /// The 1-D periodic unit-mass Gaussian at offset t.
     fn g1(&self, t: f64) -> f64 {
-        let s = self.sigma;
-        if self.real_space {
-            let t = t - t.round(); // nearest image first
-            let norm = 1.0 / (s * TAU.sqrt());
-            let mut sum = (-t * t / (2.0 * s * s)).exp();
-            for n in 1..=self.terms {
-                let (a, b) = (t - n as f64, t + n as f64);
-                sum += (-a * a / (2.0 * s * s)).exp() + (-b * b / (2.0 * s * s)).exp();
-            }
-            norm * sum
-        } else {
-            let mut sum = 0.0;
-            for m in (1..=self.terms).rev() {
-                let m = m as f64;
-                sum += 2.0 * (-2.0 * PI * PI * s * s * m * m).exp() * (TAU * m * t).cos();
-            }
-            1.0 + sum
-        }
+        wrapped(self.sigma, self.terms, self.real_space, t)
     }
 
     /// The half-energy set (see [`TorusIntegrand::concentration`]) by
@@ -312,6 +333,22 @@ impl TorusIntegrand for Gaussian {
     }
     fn tabulated(&self) -> bool {
         false
+    }
+    /// C(δ) = Π_i g̃(δ_i), g̃ the wrapped unit-mass Gaussian of width σ√2:
+    /// C(δ) = Σ_ω |F̂(ω)|² e^{2πiω·δ} = Π_i Σ_m e^{−4π²σ²m²} e^{2πimδ_i}, the
+    /// Fourier series of the Gaussian of variance 2σ² periodized (the
+    /// autocorrelation of a Gaussian of variance σ² is one of variance 2σ²),
+    /// whatever the centre. Each factor sums the faster of its two series
+    /// until its terms fall below 1e-18 of the first ([`series_for`]): the
+    /// omitted terms are a geometric-like tail below 1e-17 of the factor.
+    fn autocorrelation(&self, delta: &[f64]) -> Option<f64> {
+        let s = self.sigma * std::f64::consts::SQRT_2;
+        let g = |t: f64| wrapped(s, self.auto_terms, self.auto_real_space, t);
+        Some(if self.dim == 2 {
+            g(delta[0]) * g(delta[1])
+        } else {
+            delta[..self.dim].iter().map(|&t| g(t)).product()
+        })
     }
 }
 

@@ -1,0 +1,315 @@
+//! The integrands' closed-form autocorrelations C(δ) = ∫F(x)F(x + δ)dx, the
+//! real-space variance of a fixed set under a random shift built on them
+//! (src/variance/real_space.rs), and E–10's predictions for the
+//! deterministic sets checked against it (issue 15).
+//!
+//! Statistics: a measured variance s² over T trials is compared with the
+//! exact one through z = (s² − σ²)/se(s²), se from the fourth moment, s²
+//! close to normal at T = 4000; |z| < 4.5: two-sided normal false-alarm
+//! rate 6.8e-6 per comparison, under 2e-4 for the 20 comparisons of the
+//! test. Every run is seeded, so the outcome is deterministic.
+
+use mcvar::integrand::{TorusIntegrand, torus_integrand};
+use mcvar::sampler::{Shifted, TorusSampler, torus_sampler};
+use mcvar::variance::real_space::{MAX_N, shift_variance};
+use mcvar::variance::{measure, shift_variance_of};
+use std::f64::consts::{PI, TAU};
+
+/// ∫F(x)F(x + δ)dx by the midpoint rule on an M × M grid offset by an
+/// irrational fraction of a cell (so that no grid line sits on a boundary
+/// of symmetry): the independent oracle, from `value` alone.
+fn quadrature_2d(f: &dyn TorusIntegrand, delta: [f64; 2], m: usize) -> f64 {
+    let h = 1.0 / m as f64;
+    let (ox, oy) = (0.313_7 * h, 0.577_215_664 * h);
+    let mut sum = 0.0;
+    for i in 0..m {
+        let x = ox + i as f64 * h;
+        let xs = (x + delta[0]).rem_euclid(1.0);
+        for j in 0..m {
+            let y = oy + j as f64 * h;
+            let a = f.value(&[x, y]);
+            if a != 0.0 {
+                sum += a * f.value(&[xs, (y + delta[1]).rem_euclid(1.0)]);
+            }
+        }
+    }
+    sum * h * h
+}
+
+/// The disk's lens-area autocorrelation against quadrature of the indicator
+/// (M = 2048): the midpoint rule's error on an indicator is about the
+/// boundary's length times h² per cell it crosses, with signs that mostly
+/// cancel; 3e-5 (about 1e-4 of πr² at r = 0.25 …) holds with a margin of
+/// several times the errors seen, while a wrong lens formula (a segment
+/// missing, an image left out at r > ¼) is off by 1e-2 or more. r = 0.4 and
+/// 0.5 need the periodic images (two or four lenses overlap at once).
+#[test]
+fn disk_autocorrelation_is_the_overlap_area() {
+    for r in [0.1, 0.25, 0.4, 0.5] {
+        let f = torus_integrand(&format!("disk:r={r},cx=0.3,cy=0.6"), 2).unwrap();
+        let c0 = f.autocorrelation(&[0.0, 0.0]).unwrap();
+        assert!((c0 - PI * r * r).abs() < 1e-15, "C(0) = {c0}");
+        for delta in [
+            [0.05, 0.02],
+            [0.3, -0.1],
+            [0.5, 0.0],
+            [0.5, 0.5],
+            [0.17, 0.71],
+        ] {
+            let c = f.autocorrelation(&delta).unwrap();
+            let q = quadrature_2d(f.as_ref(), delta, 2048);
+            assert!((c - q).abs() < 3e-5, "r = {r}, δ = {delta:?}: {c} vs {q}");
+            // Periodic and even.
+            let c2 = f
+                .autocorrelation(&[delta[0] - 3.0, -delta[1] + 1.0])
+                .unwrap();
+            assert!((c - c2).abs() < 1e-14);
+        }
+    }
+    // By hand: r = ½ at δ = (½, 0) is two lenses at distance ½:
+    // 2·(2r²acos(1/2) − (1/4)√(1 − 1/4)) = π/3 − √3/4.
+    let f = torus_integrand("disk:r=0.5", 2).unwrap();
+    let c = f.autocorrelation(&[0.5, 0.0]).unwrap();
+    assert!((c - (PI / 3.0 - 3f64.sqrt() / 4.0)).abs() < 1e-15, "{c}");
+}
+
+/// The Gaussian's autocorrelation against its Fourier series
+/// Σ_ω |F̂(ω)|² e^{2πiω·δ} = Σ_ω e^{−4π²σ²|ω|²} cos 2πω·δ, summed over the
+/// full box ‖ω‖∞ ≤ 60 (terms below e^{−4π²·0.04²·3600} < 1e-98 past it… for
+/// σ ≥ 0.04 the omitted part is < 1e-20), at σ from narrow (real-space
+/// series) to wide (Fourier series), in d = 2 and 3, and δ = 0 against ∫F².
+#[test]
+fn gaussian_autocorrelation_is_its_fourier_series() {
+    for (sigma, dim) in [(0.04, 2), (0.1, 2), (0.25, 2), (0.6, 2), (0.15, 3)] {
+        let spec = format!("gaussian:sigma={sigma}");
+        let f = torus_integrand(&spec, dim).unwrap();
+        let k: i64 = if dim == 2 { 60 } else { 24 };
+        let deltas: [[f64; 3]; 4] = [
+            [0.0, 0.0, 0.0],
+            [0.03, -0.02, 0.1],
+            [0.5, 0.25, -0.4],
+            [0.21, 0.77, 0.5],
+        ];
+        for delta in deltas {
+            let c = f.autocorrelation(&delta[..dim]).unwrap();
+            let side = (2 * k + 1) as usize;
+            let mut sum = 0.0;
+            for idx in 0..side.pow(dim as u32) {
+                let (mut r, mut n2, mut phase) = (idx, 0i64, 0.0);
+                for d in delta.iter().take(dim) {
+                    let w = (r % side) as i64 - k;
+                    r /= side;
+                    n2 += w * w;
+                    phase += w as f64 * d;
+                }
+                sum += (-4.0 * PI * PI * sigma * sigma * n2 as f64).exp() * (TAU * phase).cos();
+            }
+            assert!(
+                (c - sum).abs() < 1e-12 * sum.abs().max(1.0),
+                "{spec} d = {dim} δ = {delta:?}: {c} vs {sum}"
+            );
+            if delta[0] == 0.0 {
+                let l2 = f.l2_norm_sq();
+                assert!((c - l2).abs() < 1e-13 * l2, "{c} vs ∫F² = {l2}");
+            }
+        }
+    }
+}
+
+/// The box's product of 1-D overlaps against quadrature (M = 2048). The
+/// edges are axis-aligned, so the grid counts each 1-D overlap ℓ to within
+/// one cell per end, |Δℓ| ≤ 2h, and the product to within
+/// 2h(ℓx + ℓy) + 4h²; a missed image changes ℓ by up to L − ½ or more
+/// (0.2 at side 0.7, δ = ½), far beyond it.
+#[test]
+fn box_autocorrelation_is_the_overlap_volume() {
+    for side in [0.3, 0.7] {
+        let f = torus_integrand(&format!("box:side={side}"), 2).unwrap();
+        for delta in [[0.0, 0.0], [0.1, 0.2], [0.5, -0.45], [0.35, 0.9]] {
+            let c = f.autocorrelation(&delta).unwrap();
+            let q = quadrature_2d(f.as_ref(), delta, 2048);
+            let h = 1.0 / 2048.0;
+            let l: Vec<f64> = delta
+                .iter()
+                .map(|t| {
+                    let t = t - t.round();
+                    (-1..=1)
+                        .map(|n| (side - (t + n as f64).abs()).max(0.0))
+                        .sum()
+                })
+                .collect();
+            let tol = 2.0 * h * (l[0] + l[1]) + 4.0 * h * h;
+            assert!((c - q).abs() <= tol, "side {side} δ {delta:?}: {c} vs {q}");
+        }
+    }
+}
+
+/// N = 1: the shift makes F(x_1 + u) uniform over T², so Var = ∫F² − (∫F)².
+#[test]
+fn one_point_has_the_integrand_variance() {
+    for spec in [
+        "disk:r=0.25",
+        "disk:r=0.45",
+        "gaussian:sigma=0.1",
+        "box:side=0.4",
+    ] {
+        let f = torus_integrand(spec, 2).unwrap();
+        let v = shift_variance(&[0.3, 0.8], 2, f.as_ref()).unwrap().unwrap();
+        let want = f.l2_norm_sq() - f.integral().powi(2);
+        assert!(
+            (v - want).abs() < 4.0 * f64::EPSILON * want,
+            "{spec}: {v} vs {want}"
+        );
+    }
+}
+
+/// A k × k grid of cell centres on the disk (r = 0.3, centre off the grid's
+/// symmetry) against an independent brute force: I(u) counted point by
+/// point, its variance averaged over a midpoint grid of M × M shifts in one
+/// cell [0, 1/k)² (the set is 1/k-periodic, so the shift's law reduces to
+/// that cell). I(u) is piecewise constant in u with jumps along arcs; the
+/// M = 600 midpoint average's relative error, judged by its change from
+/// M = 300, is under 2e-3, inside the 1e-2 tolerance; a wrong sign or a
+/// factor in the double sum moves the variance by far more.
+#[test]
+fn grid_on_the_disk_matches_a_brute_force_over_shifts() {
+    let f = torus_integrand("disk:r=0.3,cx=0.41,cy=0.53", 2).unwrap();
+    for k in [4usize, 9] {
+        let mut pts = Vec::new();
+        for i in 0..k {
+            for j in 0..k {
+                pts.extend([(i as f64 + 0.5) / k as f64, (j as f64 + 0.5) / k as f64]);
+            }
+        }
+        let exact = shift_variance(&pts, 2, f.as_ref()).unwrap().unwrap();
+        let brute = |m: usize| {
+            let mean = f.integral();
+            let mut acc = 0.0;
+            for a in 0..m {
+                for b in 0..m {
+                    let u = [
+                        (a as f64 + 0.5) / (m * k) as f64,
+                        (b as f64 + 0.5) / (m * k) as f64,
+                    ];
+                    let s: f64 = pts
+                        .chunks_exact(2)
+                        .map(|p| f.value(&[(p[0] + u[0]).fract(), (p[1] + u[1]).fract()]))
+                        .sum();
+                    let e = s / (k * k) as f64 - mean;
+                    acc += e * e;
+                }
+            }
+            acc / (m * m) as f64
+        };
+        let (b, coarse) = (brute(600), brute(300));
+        // The oracle's own convergence: M = 300 → 600 moves it by < 2e-3.
+        assert!((b - coarse).abs() < 2e-3 * b, "k = {k}: {coarse:e} → {b:e}");
+        assert!(
+            (exact - b).abs() < 1e-2 * exact,
+            "k = {k}: real space {exact:e}, brute force {b:e}"
+        );
+    }
+}
+
+/// Against the measured variance of the same set under random shifts
+/// (`measure` with a Shifted sampler, T = 4000, seeded; see the module doc
+/// for the false-alarm rate), for every deterministic sampler of issue 15.
+#[test]
+fn shift_variance_matches_the_measured_variance() {
+    let samplers = [
+        "sobol:scramble=none",
+        "halton:scramble=none",
+        "hammersley",
+        "kronecker",
+        "rank1",
+    ];
+    for s in samplers {
+        let inner = torus_sampler(s, 2).unwrap();
+        assert!(inner.deterministic(), "{s}");
+        let shifted = Shifted { inner };
+        // σ = 0.02: at σ = 0.1 the lattice's variance at N = 1000 is about
+        // 1e-31, far below the real-space sum's rounding floor (see
+        // `resolution`); at 0.02 it is ~1e-7.
+        for fs in ["disk:r=0.25", "gaussian:sigma=0.02"] {
+            let f = torus_integrand(fs, 2).unwrap();
+            for n in [64usize, 1000] {
+                let exact = shift_variance_of(&shifted.inner, f.as_ref(), n, 7)
+                    .unwrap()
+                    .unwrap();
+                let m = measure(&shifted, f.as_ref(), n, 4000, 11).unwrap();
+                let z = (m.variance - exact) / m.variance_se;
+                assert!(
+                    z.abs() < 4.5,
+                    "{s} on {fs}, N = {n}: measured {:e} ± {:e}, exact {exact:e}, z = {z:.2}",
+                    m.variance,
+                    m.variance_se
+                );
+            }
+        }
+    }
+}
+
+/// The block sums are reduced in a fixed order: one thread and the default
+/// pool give the same bits (N = 3001, not a multiple of the block).
+#[test]
+fn shift_variance_does_not_depend_on_the_thread_count() {
+    let f = torus_integrand("disk:r=0.3", 2).unwrap();
+    let s = torus_sampler("kronecker", 2).unwrap();
+    let pts = s
+        .sample(3001, &mut mcvar::rng::stream(0, "x", 0, 0))
+        .unwrap()
+        .coords;
+    let many = shift_variance(&pts, 2, f.as_ref()).unwrap().unwrap();
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap()
+        .install(|| shift_variance(&pts, 2, f.as_ref()).unwrap().unwrap());
+    assert_eq!(many.to_bits(), one.to_bits());
+}
+
+#[test]
+fn bad_input_is_an_error_naming_the_parameter() {
+    let f = torus_integrand("disk", 2).unwrap();
+    // A random pattern.
+    let j = torus_sampler("jittered", 2).unwrap();
+    let e = shift_variance_of(j.as_ref(), f.as_ref(), 16, 0)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("jittered") && e.contains("deterministic"), "{e}");
+    // Over the cap, refused before any pair is summed.
+    let big = vec![0.25; 2 * (MAX_N + 1)];
+    let e = shift_variance(&big, 2, f.as_ref()).unwrap_err().to_string();
+    assert!(e.contains("N") && e.contains("65536"), "{e}");
+    // A ragged set, a wrong dimension.
+    assert!(shift_variance(&[0.1, 0.2, 0.3], 2, f.as_ref()).is_err());
+    assert!(shift_variance(&[0.1, 0.2, 0.3], 3, f.as_ref()).is_err());
+    // No closed form: None.
+    let img = torus_integrand("image", 2);
+    if let Ok(img) = img {
+        assert!(
+            shift_variance(&[0.1, 0.2], 2, img.as_ref())
+                .unwrap()
+                .is_none()
+        );
+    }
+}
+
+/// The cost at N = 65536 (ignored: about a minute; run with
+/// `cargo test --test real_space -- --ignored timing --nocapture`).
+#[test]
+#[ignore]
+fn timing_at_65536() {
+    for fs in ["disk:r=0.25", "gaussian:sigma=0.25"] {
+        let f = torus_integrand(fs, 2).unwrap();
+        let s = torus_sampler("sobol:scramble=none", 2).unwrap();
+        let t = std::time::Instant::now();
+        let v = shift_variance_of(s.as_ref(), f.as_ref(), 65536, 0)
+            .unwrap()
+            .unwrap();
+        println!(
+            "{fs}: N = 65536, var {v:e}, {:.1} s",
+            t.elapsed().as_secs_f64()
+        );
+    }
+}
