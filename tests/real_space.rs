@@ -313,3 +313,44 @@ fn timing_at_65536() {
         );
     }
 }
+
+/// E–10 for rank-1 lattices in 2-D sums over the dual lattice and bounds
+/// the rest by counting (src/variance/predict.rs, `lattice_tail_2d`): it
+/// agrees with the real-space variance within the stated bound (plus the
+/// real-space sum's rounding, [`resolution`]), and the bound is at most
+/// 1e-3 of the prediction: issue 15's check. σ = 0.01 for the Gaussian:
+/// at the default 0.25 a lattice's variance at these N is below 1e-100,
+/// under any floating-point resolution.
+#[test]
+fn lattice_prediction_is_the_real_space_variance_within_its_bound() {
+    use mcvar::variance::real_space::resolution;
+    use mcvar::variance::{PredictionOptions, predict};
+    for rule in ["auto", "spectral"] {
+        let s = torus_sampler(&format!("rank1:gen={rule}"), 2).unwrap();
+        for fs in ["disk:r=0.25", "gaussian:sigma=0.01"] {
+            let f = torus_integrand(fs, 2).unwrap();
+            for n in [89usize, 256, 987, 4096] {
+                let t = std::time::Instant::now();
+                let model = s.spectrum_model(n).unwrap();
+                let p =
+                    predict(model.as_ref(), f.as_ref(), n, PredictionOptions::default()).unwrap();
+                let dt = t.elapsed().as_secs_f64();
+                let exact = shift_variance_of(s.as_ref(), f.as_ref(), n, 0)
+                    .unwrap()
+                    .unwrap();
+                let gap = (p.variance - exact).abs();
+                println!(
+                    "rank1:gen={rule} {fs} N = {n}: E-10 {:e} (bound {:e}, R = {}, {dt:.2} s), \
+                     real space {exact:e}, gap {gap:e}",
+                    p.variance, p.truncation_bound, p.max_freq
+                );
+                assert!(p.bound_rigorous && p.target_met, "{p:?}");
+                assert!(p.truncation_bound <= 1e-3 * p.variance, "{p:?}");
+                assert!(
+                    gap <= p.truncation_bound + resolution(f.as_ref()),
+                    "rank1:gen={rule} {fs} N = {n}: {p:?} vs {exact:e}"
+                );
+            }
+        }
+    }
+}

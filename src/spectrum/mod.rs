@@ -34,6 +34,6 @@ pub use jittered::JitteredSpectrum;
 pub use latin_hypercube::LatinHypercubeSpectrum;
 pub use mean::mean_periodogram;
 pub use measured::MeasuredSpectrum;
-pub use model::{Form, SpectrumModel};
+pub use model::{DualLattice2d, Form, SpectrumModel};
 pub use regular::RegularSpectrum;
 pub use white::WhiteSpectrum;

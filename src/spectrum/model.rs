@@ -13,6 +13,19 @@ pub enum Form {
     OneMinus,
 }
 
+/// A [`Form::Direct`] model that is `value` on a lattice L* of Z² (0
+/// excluded) and 0 elsewhere, given by a basis: a rank-1 lattice's
+/// spectrum (N on its dual lattice). E–10 then sums over L* alone, out to a
+/// radius, and bounds the rest by counting lattice points
+/// ([`crate::variance::predict`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct DualLattice2d {
+    /// ⟨P_S⟩ on L* \ {0}.
+    pub value: u64,
+    /// A basis of L*, Lagrange-reduced (|b₁| ≤ |b₂|, |b₁·b₂| ≤ |b₁|²/2).
+    pub basis: [[i64; 2]; 2],
+}
+
 /// A mean periodogram ⟨P_S(ω)⟩ on Z^d, at one N.
 pub trait SpectrumModel: Send + Sync {
     /// What it is, e.g. `jittered (E-40), k = 8`.
@@ -49,6 +62,12 @@ pub trait SpectrumModel: Send + Sync {
     /// ⟨P_S⟩ is taken at beyond it. 1 (G = 0) unless the model says otherwise.
     fn plateau(&self) -> f64 {
         1.0
+    }
+    /// For a Direct model in d = 2 that is a constant on a lattice and 0
+    /// elsewhere: that lattice ([`DualLattice2d`]). None (the default): the
+    /// sum runs over the box ‖ω‖∞ ≤ K.
+    fn dual_lattice_2d(&self) -> Option<DualLattice2d> {
+        None
     }
 }
 

@@ -9,14 +9,22 @@
 //! summed as (1/N)[∫|F|² − (∫F)² − Σ G|F̂|²], whose truncated part decays with
 //! G; [`Form::Direct`] models on a lattice sZ^d are summed on the lattice only.
 //!
+//! A Direct model that is a constant c on a lattice L* of Z² and 0 elsewhere
+//! ([`SpectrumModel::dual_lattice_2d`]: a rank-1 lattice, c = N on its
+//! dual) is summed over L* alone, by its reduced basis, out to a Euclidean
+//! radius R grown until the bound meets the target; the rest is bounded by
+//! counting ([`lattice_tail_2d`]). Its `max_freq` is then ⌈R⌉.
+//!
 //! [`Envelope::lattice_tail`]: crate::integrand::Envelope::lattice_tail
 
 use crate::error::{Error, Param, Result};
+use crate::integrand::Envelope;
 use crate::integrand::TorusIntegrand;
 use crate::integrand::envelope::tail_rho_min_in;
-use crate::spectrum::{Form, SpectrumModel};
+use crate::spectrum::{DualLattice2d, Form, SpectrumModel};
 use rayon::prelude::*;
 use serde::Serialize;
+use std::f64::consts::PI;
 
 /// How far to sum.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -193,6 +201,179 @@ fn shell_sum_2d(
     (total, total_plain)
 }
 
+/// An upper bound on Σ f(|h|) over the points h of a 2-D lattice L* of
+/// determinant `det` with |h|² > `r2`, given `count` = #{h ∈ L* : 0 < |h|² ≤ r2}
+/// (exact, from the enumeration), the diameter `diam` of a fundamental
+/// cell P = {s b₁ + t b₂ : s, t ∈ [0, 1)} (its longest vertex, max(|b₁|,
+/// |b₂|, |b₁ + b₂|)), and f the envelope, decreasing, ≥ |F̂|² for |ω| ≥ R = √r2.
+///
+/// Counting: the cells h + P (h ∈ L*) are disjoint, of area det, and those
+/// with |h| ≤ ρ lie in the disk of radius ρ + D; so
+/// n(ρ) = #{0 < |h| ≤ ρ} ≤ U(ρ) = π(ρ + D)²/det. Summation by parts
+/// (Stieltjes, f decreasing, f·U → 0 at ∞):
+///   Σ_{|h|>R} f(|h|) = −f(R)n(R) + ∫_R^∞ n(ρ)(−f′(ρ)) dρ
+///                    ≤ f(R)(U(R) − n(R)) + ∫_R^∞ U′(ρ) f(ρ) dρ,
+/// U′ = 2π(ρ + D)/det. Power law aρ^{−p}, p > 2:
+/// ∫_R^∞ (ρ + D)aρ^{−p} = a(R^{2−p}/(p − 2) + D·R^{1−p}/(p − 1)). Gaussian
+/// a·e^{−bρ²}: ∫_R^∞ ρe^{−bρ²} = e^{−bR²}/(2b) and ∫_R^∞ e^{−bρ²} ≤
+/// e^{−bR²}/(2bR) (erfc x ≤ e^{−x²}/(x√π)). None for the separable
+/// envelopes (box, pixels): their radial bound decays as ρ^{−2}, whose
+/// integral diverges; the box sum is used for them.
+pub fn lattice_tail_2d(f: &Envelope, det: f64, diam: f64, r2: u64, count: u64) -> Option<f64> {
+    let r = (r2 as f64).sqrt();
+    if r <= 0.0 {
+        return None;
+    }
+    let u = PI * (r + diam).powi(2) / det;
+    let boundary = f.at(r) * (u - count as f64).max(0.0);
+    let integral = match *f {
+        Envelope::PowerLaw { a, p } if p > 2.0 => {
+            a * (r.powf(2.0 - p) / (p - 2.0) + diam * r.powf(1.0 - p) / (p - 1.0))
+        }
+        Envelope::Gaussian { a, b } if b > 0.0 => {
+            a * (-b * r * r).exp() * (1.0 / (2.0 * b) + diam / (2.0 * b * r))
+        }
+        _ => return None,
+    };
+    // Rounded up so that it stays an upper bound.
+    Some((boundary + 2.0 * PI / det * integral) * (1.0 + 1e-12))
+}
+
+/// Σ |F̂(h)|² over h = a·b₁ + b·b₂ with r2_prev < |h|² ≤ r2, and the count of
+/// those h. The line b (fixed) is at distance |b|·det/|b₁| from 0, so
+/// |b| ≤ R|b₁|/det; on it |h|² is a quadratic in a, whose roots bound a
+/// (widened by one, every candidate tested exactly in integers). F is real,
+/// so |F̂(−h)|² = |F̂(h)|²: only the half b > 0, or b = 0 and a > 0, is
+/// enumerated, and counted twice. Lines in parallel, summed in order.
+fn lattice_shell_2d(
+    lat: &DualLattice2d,
+    f: &dyn TorusIntegrand,
+    r2_prev: u64,
+    r2: u64,
+) -> (Sum, u64) {
+    let [b1, b2] = lat.basis;
+    let n11 = (b1[0] * b1[0] + b1[1] * b1[1]) as f64;
+    let n12 = (b1[0] * b2[0] + b1[1] * b2[1]) as f64;
+    let det = (b1[0] as i128 * b2[1] as i128 - b1[1] as i128 * b2[0] as i128).abs() as f64;
+    let r = (r2 as f64).sqrt();
+    let b_max = (r * n11.sqrt() / det).floor() as i64 + 1;
+    let rows: Vec<(Sum, u64)> = (0..=b_max)
+        .into_par_iter()
+        .map(|b| {
+            let mut acc = Sum::default();
+            let mut count = 0u64;
+            // |a b₁ + b b₂|² = n11 a² + 2ab n12 + b²n22; its minimum over real
+            // a is b²det²/n11, at a0 = −b n12/n11.
+            let a0 = -(b as f64) * n12 / n11;
+            let min2 = (b as f64).powi(2) * det * det / n11;
+            let half = |q: f64| ((q - min2).max(0.0) / n11).sqrt();
+            let (w_out, w_in) = (half(r2 as f64), half(r2_prev as f64));
+            let mut lo = (a0 - w_out).floor() as i64 - 1;
+            if b == 0 {
+                lo = lo.max(1);
+            }
+            let hi = (a0 + w_out).ceil() as i64 + 1;
+            // Strictly inside the inner disk (|h|² ≤ r2_prev): skipped unseen.
+            let (skip_lo, skip_hi) = if r2_prev > 0 && (r2_prev as f64) > min2 {
+                (
+                    (a0 - w_in).ceil() as i64 + 1,
+                    (a0 + w_in).floor() as i64 - 1,
+                )
+            } else {
+                (1, 0)
+            };
+            let mut a = lo;
+            while a <= hi {
+                if a == skip_lo && skip_lo <= skip_hi {
+                    a = skip_hi + 1;
+                    continue;
+                }
+                let h = [a * b1[0] + b * b2[0], a * b1[1] + b * b2[1]];
+                let q = (h[0] as i128 * h[0] as i128 + h[1] as i128 * h[1] as i128) as u128;
+                if q > r2_prev as u128 && q <= r2 as u128 {
+                    acc.add(f.power(&h));
+                    count += 1;
+                }
+                a += 1;
+            }
+            (acc, count)
+        })
+        .collect();
+    let (mut total, mut count) = (Sum::default(), 0u64);
+    for (s, c) in &rows {
+        total.add(2.0 * s.s);
+        total.add(2.0 * s.c);
+        count += 2 * c;
+    }
+    (total, count)
+}
+
+/// E–10 for a model that is c on a 2-D lattice L* (module doc):
+/// Var = (c/N) Σ_{h ∈ L* \ {0}} |F̂(h)|², summed over |h| ≤ R with R grown
+/// (by the bound's own rate, between ×1.25 and ×4 a step) until
+/// (c/N)·[`lattice_tail_2d`] ≤ target × Var or the next disk would hold
+/// more than `max_terms` points. None when the envelope has no radial tail.
+fn predict_on_lattice(
+    model: &dyn SpectrumModel,
+    lat: &DualLattice2d,
+    f: &dyn TorusIntegrand,
+    n: usize,
+    opts: PredictionOptions,
+) -> Option<Prediction> {
+    let [b1, b2] = lat.basis;
+    let norm = |v: [i64; 2]| ((v[0] as f64).powi(2) + (v[1] as f64).powi(2)).sqrt();
+    let det = (b1[0] as i128 * b2[1] as i128 - b1[1] as i128 * b2[0] as i128).abs() as f64;
+    let diam = norm(b1)
+        .max(norm(b2))
+        .max(norm([b1[0] + b2[0], b1[1] + b2[1]]));
+    let scale = lat.value as f64 / n as f64;
+    // Start past a few shells of the shortest vector.
+    let mut r2: u64 = (4.0 * norm(b1).max(1.0)).powi(2).ceil() as u64;
+    let mut r2_prev = 0u64;
+    let mut sum = Sum::default();
+    let mut count = 0u64;
+    loop {
+        let (shell, c) = lattice_shell_2d(lat, f, r2_prev, r2);
+        sum.add(shell.s);
+        sum.add(shell.c);
+        count += c;
+        let r = (r2 as f64).sqrt();
+        let env = f.envelope(r);
+        let tail = lattice_tail_2d(&env, det, diam, r2, count)?;
+        let variance = scale * sum.value();
+        let bound = scale * tail;
+        let met = bound <= opts.target_fraction * variance.abs();
+        // Grow R by the rate at which the bound falls (∝ R^{2−p} for a
+        // power law), aiming a little past the target.
+        let goal = opts.target_fraction * variance.abs();
+        let factor = match env {
+            Envelope::PowerLaw { p, .. } if goal > 0.0 && p > 2.0 => {
+                (1.05 * (bound / goal).powf(1.0 / (p - 2.0))).clamp(1.25, 4.0)
+            }
+            _ => 2.0,
+        };
+        let next_r2 = ((r * factor).powi(2)).ceil();
+        let next_points = PI * (next_r2.sqrt() + diam).powi(2) / det;
+        if met || next_points > opts.max_terms as f64 || next_r2 > 1e30 {
+            return Some(Prediction {
+                variance,
+                max_freq: r.ceil() as u64,
+                truncation_bound: bound,
+                bound_rigorous: model.bound_is_rigorous(),
+                target_met: met,
+                model: format!(
+                    "{}; summed over the dual lattice to |h| <= {:.0}, tail bounded by counting",
+                    model.describe(),
+                    r
+                ),
+                variance_se: None,
+            });
+        }
+        r2_prev = r2;
+        r2 = next_r2 as u64;
+    }
+}
+
 /// The largest d of [`predict`]: the frequency box (2K + 1)^d grows fast,
 /// and the integrands on T^d stop at d = 4.
 pub const MAX_PREDICT_DIM: usize = 4;
@@ -222,6 +403,13 @@ pub fn predict(
     }
     if n == 0 {
         return Err(Error::param(Param::N, 0, "N must be at least 1"));
+    }
+    if model.form() == Form::Direct
+        && dim == 2
+        && let Some(lat) = model.dual_lattice_2d()
+        && let Some(p) = predict_on_lattice(model, &lat, f, n, opts)
+    {
+        return Ok(p);
     }
     let inv_n = 1.0 / n as f64;
     let s = match model.form() {

@@ -24,7 +24,7 @@ use crate::sampler::descriptor::{
     Cost, Descriptor, Dims, Family, SlopeCheck, SlopeRule, TorusDescriptor,
 };
 use crate::sampler::{TorusSampler, check_positive};
-use crate::spectrum::{Form, SpectrumModel};
+use crate::spectrum::{DualLattice2d, Form, SpectrumModel};
 
 /// How the generator is chosen.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -128,6 +128,54 @@ pub fn shortest_dual_2d(n: u64, g2: u64) -> u64 {
         }
         std::mem::swap(&mut b1, &mut b2);
     }
+}
+
+/// A Lagrange-reduced basis (|b₁| ≤ |b₂|, |b₁·b₂| ≤ |b₁|²/2, b₁·b₂ ≤ 0)
+/// of the 2-D dual lattice {h : h₁g₁ + h₂g₂ ≡ 0 mod n}, from the basis
+/// (n, 0), (−g₂g₁⁻¹ mod n, 1) when g₁ is invertible mod n, or (0, n),
+/// (1, −g₁g₂⁻¹ mod n) when g₂ is; None when neither is (a generator sharing
+/// factors with n in both components). Either basis has determinant n, the
+/// index of the lattice in Z² (h ↦ h·g mod n is onto when a component is
+/// invertible). The reduction is that of [`shortest_dual_2d`].
+pub fn reduced_dual_basis_2d(n: u64, g: [u64; 2]) -> Option<[[i64; 2]; 2]> {
+    let nn = n as i128;
+    let (mut b1, mut b2) = if let Some(inv) = inverse_mod(g[0] % n, n) {
+        let c = (g[1] as i128 % nn * inv as i128).rem_euclid(nn);
+        ([nn, 0], [(nn - c) % nn, 1])
+    } else {
+        let inv = inverse_mod(g[1] % n, n)?;
+        let c = (g[0] as i128 % nn * inv as i128).rem_euclid(nn);
+        ([0, nn], [1, (nn - c) % nn])
+    };
+    let dot = |u: [i128; 2], v: [i128; 2]| u[0] * v[0] + u[1] * v[1];
+    if dot(b1, b1) > dot(b2, b2) {
+        std::mem::swap(&mut b1, &mut b2);
+    }
+    loop {
+        let nb = dot(b1, b1);
+        let mu = (2 * dot(b1, b2) + nb).div_euclid(2 * nb);
+        b2 = [b2[0] - mu * b1[0], b2[1] - mu * b1[1]];
+        if dot(b2, b2) >= nb {
+            break;
+        }
+        std::mem::swap(&mut b1, &mut b2);
+    }
+    if dot(b1, b2) > 0 {
+        b2 = [-b2[0], -b2[1]];
+    }
+    Some([[b1[0] as i64, b1[1] as i64], [b2[0] as i64, b2[1] as i64]])
+}
+
+/// x⁻¹ mod n when gcd(x, n) = 1 (n ≥ 1; at n = 1 every x is 0 and its own inverse).
+fn inverse_mod(x: u64, n: u64) -> Option<u64> {
+    let (mut r0, mut r1) = (n as i128, x as i128);
+    let (mut t0, mut t1) = (0i128, 1i128);
+    while r1 != 0 {
+        let q = r0 / r1;
+        (r0, r1) = (r1, r0 - q * r1);
+        (t0, t1) = (t1, t0 - q * t1);
+    }
+    (r0 == 1 || n == 1).then(|| t0.rem_euclid(n as i128) as u64)
 }
 
 /// The representative of r mod n nearest 0, in (−n/2, n/2].
@@ -342,6 +390,18 @@ impl SpectrumModel for Rank1Spectrum {
     fn term_bound_beyond(&self, _k: u64) -> f64 {
         self.n as f64
     }
+    /// In 2-D: N on the dual lattice, by its reduced basis
+    /// ([`reduced_dual_basis_2d`]); E–10 then sums over it alone, with a
+    /// counting bound on the rest.
+    fn dual_lattice_2d(&self) -> Option<DualLattice2d> {
+        if self.g.len() != 2 {
+            return None;
+        }
+        reduced_dual_basis_2d(self.n, [self.g[0], self.g[1]]).map(|basis| DualLattice2d {
+            value: self.n,
+            basis,
+        })
+    }
 }
 
 /// The key `gen`.
@@ -474,6 +534,41 @@ mod tests {
         let auto = Rank1::new(2, Generator::Auto);
         assert_eq!(auto.generator_at(987).unwrap(), vec![1, 610]);
         assert_ne!(auto.generator_at(988).unwrap()[1], 610);
+    }
+
+    /// The reduced basis spans the dual lattice: both vectors on it, the
+    /// determinant ±N (so no sublattice), the first vector as short as the
+    /// brute-force minimum, and reduced; for generators with g₁ or g₂ invertible.
+    #[test]
+    fn reduced_dual_basis_spans_the_dual_lattice() {
+        for (n, g) in [
+            (987u64, [1u64, 610]),
+            (1000, [1, 3]),
+            (256, [1, 101]),
+            (64, [1, 0]),
+            (100, [5, 3]),
+            (1, [1, 1]),
+            (97, [96, 5]),
+        ] {
+            let b = reduced_dual_basis_2d(n, g).unwrap();
+            for v in b {
+                let s = v[0] as i128 * g[0] as i128 + v[1] as i128 * g[1] as i128;
+                assert_eq!(s.rem_euclid(n as i128), 0, "{n} {g:?} {b:?}");
+            }
+            let det = b[0][0] as i128 * b[1][1] as i128 - b[0][1] as i128 * b[1][0] as i128;
+            assert_eq!(det.unsigned_abs(), n as u128, "{n} {g:?} {b:?}");
+            let n1 = (b[0][0] * b[0][0] + b[0][1] * b[0][1]) as u64;
+            let n2 = (b[1][0] * b[1][0] + b[1][1] * b[1][1]) as u64;
+            let dot = b[0][0] * b[1][0] + b[0][1] * b[1][1];
+            assert!(
+                n1 <= n2 && 2 * dot.unsigned_abs() <= n1 && dot <= 0,
+                "{b:?}"
+            );
+            if n > 1 {
+                assert_eq!(n1, brute_force(&g, n), "{n} {g:?}");
+            }
+        }
+        assert!(reduced_dual_basis_2d(100, [10, 4]).is_none());
     }
 
     #[test]
