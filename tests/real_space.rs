@@ -354,3 +354,72 @@ fn lattice_prediction_is_the_real_space_variance_within_its_bound() {
         }
     }
 }
+
+/// The counting tail bound against the sum itself: Σ_{|h|>R} f(|h|) over
+/// the dual lattice of the Fibonacci lattice (987, (1, 610)) and over Z²,
+/// f = ρ^{−3} and f = e^{−ρ²/50}, summed directly over |h| ≤ 4000 (the
+/// rest, under 2π·(1/det)/4000·(1 + D/4000) for the power law, is added as
+/// its own bound, so the reference is an upper value). The bound must hold,
+/// and be tight: within a factor 1.3 for the power law (asymptotically
+/// exact: the lattice density 1/det times the integral, plus boundary terms
+/// O(D/R)), within 1 + 2bRD + 0.1 for the Gaussian (the first shell's
+/// slack, see `lattice_tail_2d`).
+#[test]
+fn counting_tail_bounds_the_lattice_sum() {
+    use mcvar::integrand::Envelope;
+    use mcvar::sampler::torus::rank1::reduced_dual_basis_2d;
+    use mcvar::variance::predict::lattice_tail_2d;
+    // Radii well past λ₁ (1 and 29.7): the bound is for tails, not for the first shells.
+    for (det, basis, radii2) in [
+        (1.0, [[1i64, 0], [0, 1]], [400u64, 10_000]),
+        (
+            987.0,
+            reduced_dual_basis_2d(987, [1, 610]).unwrap(),
+            [40_000, 1_000_000],
+        ),
+    ] {
+        let [b1, b2] = basis;
+        let nrm = |v: [i64; 2]| ((v[0] * v[0] + v[1] * v[1]) as f64).sqrt();
+        let reach =
+            0.5 * nrm([b1[0] + b2[0], b1[1] + b2[1]]).max(nrm([b1[0] - b2[0], b1[1] - b2[1]]));
+        for env in [
+            Envelope::PowerLaw { a: 1.0, p: 3.0 },
+            Envelope::Gaussian { a: 1.0, b: 0.02 },
+        ] {
+            for r2 in radii2 {
+                let big = 4000.0f64;
+                let (mut tail, mut count) = (0.0, 0u64);
+                let m = (big * nrm(b1).max(nrm(b2)) / det).ceil() as i64 + 2;
+                let m = m.max((big / nrm(b1).min(nrm(b2))).ceil() as i64 + 2);
+                let m = if det == 1.0 { 4002 } else { m.min(4002) };
+                for a in -m..=m {
+                    for b in -m..=m {
+                        let h = [a * b1[0] + b * b2[0], a * b1[1] + b * b2[1]];
+                        let q = (h[0] * h[0] + h[1] * h[1]) as u64;
+                        if q == 0 {
+                            continue;
+                        }
+                        if q <= r2 {
+                            count += 1;
+                        } else if (q as f64) <= big * big {
+                            tail += env.at((q as f64).sqrt());
+                        }
+                    }
+                }
+                let rest = match env {
+                    Envelope::PowerLaw { .. } => 2.0 * PI / det / big * (1.0 + reach / big) * 1.01,
+                    _ => 0.0,
+                };
+                let slack = match env {
+                    Envelope::Gaussian { b, .. } => 1.1 + 2.0 * b * (r2 as f64).sqrt() * reach,
+                    _ => 1.3,
+                };
+                let bound = lattice_tail_2d(&env, det, reach, r2, count).unwrap();
+                assert!(
+                    bound >= tail && bound <= slack * (tail + rest),
+                    "det {det} {env:?} R² = {r2}: bound {bound:e}, sum {tail:e} + {rest:e}"
+                );
+            }
+        }
+    }
+}

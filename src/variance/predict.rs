@@ -203,9 +203,10 @@ fn shell_sum_2d(
 
 /// An upper bound on Σ f(|h|) over the points h of a 2-D lattice L* of
 /// determinant `det` with |h|² > `r2`, given `count` = #{h ∈ L* : 0 < |h|² ≤ r2}
-/// (exact, from the enumeration), the diameter `diam` of a fundamental
-/// cell P = {s b₁ + t b₂ : s, t ∈ [0, 1)} (its longest vertex, max(|b₁|,
-/// |b₂|, |b₁ + b₂|)), and f the envelope, decreasing, ≥ |F̂|² for |ω| ≥ R = √r2.
+/// (exact, from the enumeration), the reach D of a centred fundamental cell
+/// P = {s b₁ + t b₂ : s, t ∈ [−½, ½)} (the distance from its centre to its
+/// farthest vertex, max(|b₁ + b₂|, |b₁ − b₂|)/2; `reach`), and f the
+/// envelope, decreasing, ≥ |F̂|² for |ω| ≥ R = √r2.
 ///
 /// Counting: the cells h + P (h ∈ L*) are disjoint, of area det, and those
 /// with |h| ≤ ρ lie in the disk of radius ρ + D; so
@@ -218,12 +219,16 @@ fn shell_sum_2d(
 /// a·e^{−bρ²}: ∫_R^∞ ρe^{−bρ²} = e^{−bR²}/(2b) and ∫_R^∞ e^{−bρ²} ≤
 /// e^{−bR²}/(2bR) (erfc x ≤ e^{−x²}/(x√π)). None for the separable
 /// envelopes (box, pixels): their radial bound decays as ρ^{−2}, whose
-/// integral diverges; the box sum is used for them.
-pub fn lattice_tail_2d(f: &Envelope, det: f64, diam: f64, r2: u64, count: u64) -> Option<f64> {
+/// integral diverges; the box sum is used for them. The power law's bound
+/// is tight as R grows (the boundary term is O(D/R) of the integral); a
+/// Gaussian's, dominated by the first shell, is loose by a factor up to
+/// about 1 + 2bRD (tests/real_space.rs measures both).
+pub fn lattice_tail_2d(f: &Envelope, det: f64, reach: f64, r2: u64, count: u64) -> Option<f64> {
     let r = (r2 as f64).sqrt();
     if r <= 0.0 {
         return None;
     }
+    let diam = reach;
     let u = PI * (r + diam).powi(2) / det;
     let boundary = f.at(r) * (u - count as f64).max(0.0);
     let integral = match *f {
@@ -323,9 +328,8 @@ fn predict_on_lattice(
     let [b1, b2] = lat.basis;
     let norm = |v: [i64; 2]| ((v[0] as f64).powi(2) + (v[1] as f64).powi(2)).sqrt();
     let det = (b1[0] as i128 * b2[1] as i128 - b1[1] as i128 * b2[0] as i128).abs() as f64;
-    let diam = norm(b1)
-        .max(norm(b2))
-        .max(norm([b1[0] + b2[0], b1[1] + b2[1]]));
+    let reach =
+        0.5 * norm([b1[0] + b2[0], b1[1] + b2[1]]).max(norm([b1[0] - b2[0], b1[1] - b2[1]]));
     let scale = lat.value as f64 / n as f64;
     // Start past a few shells of the shortest vector.
     let mut r2: u64 = (4.0 * norm(b1).max(1.0)).powi(2).ceil() as u64;
@@ -339,7 +343,7 @@ fn predict_on_lattice(
         count += c;
         let r = (r2 as f64).sqrt();
         let env = f.envelope(r);
-        let tail = lattice_tail_2d(&env, det, diam, r2, count)?;
+        let tail = lattice_tail_2d(&env, det, reach, r2, count)?;
         let variance = scale * sum.value();
         let bound = scale * tail;
         let met = bound <= opts.target_fraction * variance.abs();
@@ -353,7 +357,7 @@ fn predict_on_lattice(
             _ => 2.0,
         };
         let next_r2 = ((r * factor).powi(2)).ceil();
-        let next_points = PI * (next_r2.sqrt() + diam).powi(2) / det;
+        let next_points = PI * (next_r2.sqrt() + reach).powi(2) / det;
         if met || next_points > opts.max_terms as f64 || next_r2 > 1e30 {
             return Some(Prediction {
                 variance,
