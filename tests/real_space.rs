@@ -423,3 +423,31 @@ fn counting_tail_bounds_the_lattice_sum() {
         }
     }
 }
+
+/// The Gaussian's autocorrelation is the wrapped Gaussian of width σ√2 as
+/// the integrand itself evaluates it (an independent code path: `value` of
+/// gaussian:sigma=σ√2 centred at 0, term by term), to 1e-13, over widths
+/// from 0.001 (far tails, where the fast series falls back) to 1.
+#[test]
+fn gaussian_autocorrelation_is_the_wider_gaussian() {
+    for sigma in [0.001, 0.01, 0.1, 0.25, 0.3, 1.0] {
+        let f = torus_integrand(&format!("gaussian:sigma={sigma}"), 2).unwrap();
+        let w = torus_integrand(
+            &format!("gaussian:sigma={},cx=0,cy=0", sigma * 2f64.sqrt()),
+            2,
+        )
+        .unwrap();
+        for k in 0..200 {
+            let d = [
+                (k as f64 * 0.618_034).fract() - 0.5,
+                (k as f64 * 0.1234).fract(),
+            ];
+            let c = f.autocorrelation(&d).unwrap();
+            let v = w.value(&[d[0].rem_euclid(1.0), d[1].rem_euclid(1.0)]);
+            assert!(
+                (c - v).abs() <= 1e-13 * v.abs().max(1e-300) || (c - v).abs() < 1e-290,
+                "σ {sigma} δ {d:?}: {c} vs {v}"
+            );
+        }
+    }
+}

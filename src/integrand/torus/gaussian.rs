@@ -24,9 +24,81 @@ pub struct Gaussian {
     dim: usize,
     terms: i64,
     real_space: bool,
-    /// The series of the autocorrelation's wrapped Gaussian of width σ√2.
-    auto_terms: i64,
-    auto_real_space: bool,
+    /// The autocorrelation's wrapped Gaussian of width σ√2.
+    auto: Wrapped,
+}
+
+/// A wrapped unit-mass Gaussian of width s with its series' coefficients
+/// precomputed, for the O(N²) pair sums of the real-space variance: two
+/// exponentials a call (image sum) or one cosine (Fourier series) instead
+/// of one per term.
+#[derive(Debug, Clone, Copy)]
+struct Wrapped {
+    s: f64,
+    terms: usize,
+    real_space: bool,
+    /// Image sum: c_n = e^{−n²/(2s²)}; Fourier: 2e^{−2π²s²m²}; n, m = 1..=terms.
+    coef: [f64; 8],
+}
+
+impl Wrapped {
+    /// At most 7 terms: [`series_for`] picks the series whose rate a is at
+    /// least π (the two rates multiply to π²), so terms_for(a) ≤ √(18 ln 10/π) + 2 < 7.
+    fn new(s: f64) -> Self {
+        let (terms, real_space) = series_for(s);
+        let terms = (terms as usize).min(7);
+        let mut coef = [0.0; 8];
+        for (n, c) in coef.iter_mut().enumerate().skip(1).take(terms) {
+            let n2 = (n * n) as f64;
+            *c = if real_space {
+                (-n2 / (2.0 * s * s)).exp()
+            } else {
+                2.0 * (-2.0 * PI * PI * s * s * n2).exp()
+            };
+        }
+        Wrapped {
+            s,
+            terms,
+            real_space,
+            coef,
+        }
+    }
+
+    /// The value at t. Image sum, t reduced to [−½, ½]:
+    /// e^{−(t−n)²/2s²} = e^{−t²/2s²}·q^n·c_n with q = e^{t/s²} (each product
+    /// q^{±n}c_n = e^{(±2nt − n²)/2s²} ≤ 1; past |t| = 300s², where q
+    /// would overflow, term by term as [`wrapped`]). Fourier:
+    /// cos 2πmt by the Chebyshev recurrence cos(m+1)x = 2cos x·cos mx − cos(m−1)x,
+    /// whose error grows by about an ulp a step (7 steps at most).
+    fn at(&self, t: f64) -> f64 {
+        let s = self.s;
+        if self.real_space {
+            let t = t - t.round();
+            if t.abs() > 300.0 * s * s {
+                // q would overflow (a narrow Gaussian far out): term by term.
+                return wrapped(s, self.terms as i64, true, t);
+            }
+            let q = (t / (s * s)).exp();
+            let qi = 1.0 / q;
+            let (mut up, mut down) = (1.0, 1.0);
+            let mut sum = 1.0;
+            for &c in &self.coef[1..=self.terms] {
+                up *= q;
+                down *= qi;
+                sum += c * (up + down);
+            }
+            (-t * t / (2.0 * s * s)).exp() * sum / (s * TAU.sqrt())
+        } else {
+            let c1 = (TAU * t).cos();
+            let (mut prev, mut cur) = (1.0, c1);
+            let mut sum = 0.0;
+            for &c in &self.coef[1..=self.terms] {
+                sum += c * cur;
+                (prev, cur) = (cur, 2.0 * c1 * cur - prev);
+            }
+            1.0 + sum
+        }
+    }
 }
 
 /// Which series evaluates the wrapped Gaussian of width σ, and to how many
@@ -105,15 +177,14 @@ impl Gaussian {
             ));
         }
         let (terms, real_space) = series_for(sigma);
-        let (auto_terms, auto_real_space) = series_for(sigma * std::f64::consts::SQRT_2);
+        let auto = Wrapped::new(sigma * std::f64::consts::SQRT_2);
         Ok(Gaussian {
             sigma,
             c: centre,
             dim,
             terms,
             real_space,
-            auto_terms,
-            auto_real_space,
+            auto,
         })
     }
 
@@ -341,9 +412,9 @@ impl TorusIntegrand for Gaussian {
     /// whatever the centre. Each factor sums the faster of its two series
     /// until its terms fall below 1e-18 of the first ([`series_for`]): the
     /// omitted terms are a geometric-like tail below 1e-17 of the factor.
+    /// Evaluated by [`Wrapped::at`] (two exponentials or one cosine a factor).
     fn autocorrelation(&self, delta: &[f64]) -> Option<f64> {
-        let s = self.sigma * std::f64::consts::SQRT_2;
-        let g = |t: f64| wrapped(s, self.auto_terms, self.auto_real_space, t);
+        let g = |t: f64| self.auto.at(t);
         Some(if self.dim == 2 {
             g(delta[0]) * g(delta[1])
         } else {
