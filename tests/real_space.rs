@@ -451,3 +451,109 @@ fn gaussian_autocorrelation_is_the_wider_gaussian() {
         }
     }
 }
+
+/// The periodogram of the one set of a deterministic sampler (shifted or
+/// not: `deterministic_spectrum`) as E–10's model
+/// ([`MeasuredSpectrum::of_fixed_set`], K = 64): on the Gaussian (σ = 0.05,
+/// whose |F̂|² past K = 64 is below e^{−400}) its rigorous bound is at most
+/// 1e-3 of the prediction, and the prediction is the real-space variance
+/// within that bound plus the real-space rounding.
+#[test]
+fn fixed_set_prediction_on_the_gaussian_is_the_real_space_variance() {
+    use mcvar::spectrum::MeasuredSpectrum;
+    use mcvar::spectrum::periodogram::periodogram;
+    use mcvar::variance::real_space::resolution;
+    use mcvar::variance::{PredictionOptions, predict};
+    let f = torus_integrand("gaussian:sigma=0.05", 2).unwrap();
+    for s in [
+        "sobol:scramble=none",
+        "halton:scramble=none",
+        "hammersley",
+        "kronecker",
+    ] {
+        let inner = torus_sampler(s, 2).unwrap();
+        let shifted = Shifted { inner };
+        assert!(
+            shifted.deterministic_spectrum() && !shifted.deterministic(),
+            "{s}"
+        );
+        for n in [256usize, 1024, 4096] {
+            let pts = shifted
+                .inner
+                .sample(
+                    n,
+                    &mut mcvar::rng::stream(0, &shifted.stream_tag(), n as u64, 0),
+                )
+                .unwrap();
+            let model = MeasuredSpectrum::of_fixed_set(periodogram(&pts, 64));
+            let p = predict(&model, f.as_ref(), n, PredictionOptions::default()).unwrap();
+            let exact = shift_variance(&pts.coords, 2, f.as_ref()).unwrap().unwrap();
+            let gap = (p.variance - exact).abs();
+            println!(
+                "{s} N = {n}: E-10 {:e} (bound {:e}), real space {exact:e}, gap {gap:e}",
+                p.variance, p.truncation_bound
+            );
+            assert!(p.bound_rigorous, "{p:?}");
+            assert!(
+                p.truncation_bound <= 1e-3 * p.variance,
+                "{s} N = {n}: {p:?}"
+            );
+            assert!(
+                gap <= p.truncation_bound + resolution(f.as_ref()),
+                "{s} N = {n}: {p:?} vs {exact:e}"
+            );
+        }
+    }
+}
+
+/// On the disk no bound from a grid of P is useful (the tail past K decays
+/// as 1/K), so the gap between E–10 from the fixed set's periodogram at
+/// K = 64, 128, 256 and the real-space variance is measured and printed
+/// (the numbers of the final report; `--nocapture`); what is asserted is
+/// only that it shrinks from K = 64 to K = 256.
+#[test]
+fn fixed_set_prediction_on_the_disk_converges_in_k() {
+    use mcvar::spectrum::MeasuredSpectrum;
+    use mcvar::spectrum::periodogram::periodogram;
+    use mcvar::variance::{PredictionOptions, predict};
+    let f = torus_integrand("disk:r=0.25", 2).unwrap();
+    for s in [
+        "sobol:scramble=none",
+        "halton:scramble=none",
+        "hammersley",
+        "kronecker",
+    ] {
+        let sampler = torus_sampler(s, 2).unwrap();
+        for n in [1024usize, 4096] {
+            let pts = sampler
+                .sample(
+                    n,
+                    &mut mcvar::rng::stream(0, &sampler.stream_tag(), n as u64, 0),
+                )
+                .unwrap();
+            let exact = shift_variance(&pts.coords, 2, f.as_ref()).unwrap().unwrap();
+            let grid = periodogram(&pts, 256);
+            let mut gaps = Vec::new();
+            for k in [64u64, 128, 256] {
+                let mut g = mcvar::spectrum::SpectrumGrid::zeros(2, k, n);
+                let mut omega = [0i64; 2];
+                for idx in 0..g.power.len() {
+                    g.omega(idx, &mut omega);
+                    g.power[idx] = grid.get(&omega).unwrap();
+                }
+                g.realizations = 1;
+                let model = MeasuredSpectrum::of_fixed_set(g);
+                let p = predict(&model, f.as_ref(), n, PredictionOptions::default()).unwrap();
+                gaps.push((p.variance - exact) / exact);
+                println!(
+                    "{s} N = {n} K = {k}: E-10 {:e}, real space {exact:e}, relative gap {:+.3e} \
+                     (bound {:.1e})",
+                    p.variance,
+                    (p.variance - exact) / exact,
+                    p.truncation_bound
+                );
+            }
+            assert!(gaps[2].abs() < gaps[0].abs(), "{s} N = {n}: {gaps:?}");
+        }
+    }
+}

@@ -772,11 +772,18 @@ fn predict_measured(
         .collect();
     // The per-realization predictions stream into their moments (in order).
     let mut m = Moments::default();
-    let count = spectrum_count(
-        recipe.spectrum_realizations,
-        sampler.realizations(n),
-        sampler.external(),
-    )?;
+    // A fixed set's realizations all have one periodogram: one is measured,
+    // exactly (no sampling error, variance_se stays None).
+    let fixed = sampler.deterministic_spectrum();
+    let count = if fixed {
+        1
+    } else {
+        spectrum_count(
+            recipe.spectrum_realizations,
+            sampler.realizations(n),
+            sampler.external(),
+        )?
+    };
     let grid = mean_periodogram_with(
         sampler,
         n,
@@ -786,7 +793,12 @@ fn predict_measured(
         |g| g.power.iter().zip(&weights).map(|(p, w)| p * w).sum(),
         |v| m.push(v / n as f64),
     )?;
-    let mut p = predict(&MeasuredSpectrum::new(grid), f, n, recipe.prediction)?;
+    let model = if fixed {
+        MeasuredSpectrum::of_fixed_set(grid)
+    } else {
+        MeasuredSpectrum::new(grid)
+    };
+    let mut p = predict(&model, f, n, recipe.prediction)?;
     if m.count >= 2 {
         p.variance_se = Some(m.mean_se());
     }

@@ -245,6 +245,9 @@ impl<S: TorusSampler> TorusSampler for Cached<S> {
     fn deterministic(&self) -> bool {
         self.inner.deterministic()
     }
+    fn deterministic_spectrum(&self) -> bool {
+        self.inner.deterministic_spectrum()
+    }
     fn homogeneous(&self) -> bool {
         self.inner.homogeneous()
     }

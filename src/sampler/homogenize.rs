@@ -45,6 +45,9 @@ impl<S: TorusSampler> TorusSampler for Shifted<S> {
     fn homogeneous(&self) -> bool {
         true
     }
+    fn deterministic_spectrum(&self) -> bool {
+        self.inner.deterministic_spectrum()
+    }
     fn profile(&self) -> Option<ProfileClass> {
         self.inner.profile()
     }
@@ -71,6 +74,9 @@ impl<S: TorusSampler> TorusSampler for Shifted<S> {
 impl TorusSampler for Box<dyn TorusSampler> {
     fn deterministic(&self) -> bool {
         (**self).deterministic()
+    }
+    fn deterministic_spectrum(&self) -> bool {
+        (**self).deterministic_spectrum()
     }
     fn name(&self) -> &'static str {
         (**self).name()

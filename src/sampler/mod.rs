@@ -44,6 +44,12 @@ pub trait TorusSampler: Send + Sync {
     fn deterministic(&self) -> bool {
         false
     }
+    /// True when every realization has the same periodogram: a fixed
+    /// pattern, or one shifted at random (a shift changes only the phases),
+    /// so that one realization measures the mean spectrum exactly.
+    fn deterministic_spectrum(&self) -> bool {
+        self.deterministic()
+    }
     /// True when the pattern's statistics are invariant under toroidal translation (§3.1).
     fn homogeneous(&self) -> bool;
     /// The spectral profile class of §7 that bounds the pattern's mean spectrum

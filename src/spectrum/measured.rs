@@ -12,6 +12,15 @@ use super::{Form, SpectrumGrid, SpectrumModel};
 /// (`bound_is_rigorous` is false). A sum truncated at k < K is bounded by
 /// the larger of that and the measured max |⟨P_S⟩ − p̄| over k < ‖ω‖∞ ≤ K, so
 /// a spectral peak inside the grid is never cut off unaccounted.
+///
+/// A fixed set ([`MeasuredSpectrum::of_fixed_set`]: a deterministic
+/// pattern, shifted or not) has one periodogram, measured from its one
+/// realization, exact on the grid; beyond it 0 ≤ P_S ≤ N (|Σe^{−2πiω·x}| ≤ N),
+/// so |P_S − p̄| ≤ max(p̄, N − p̄) is a proven term bound and the bound is
+/// rigorous. It is tiny for a smooth integrand (the Gaussian's tail past K
+/// is e^{−4π²σ²K²}) and useless for the disk, whose tail past K decays only
+/// as 1/K: there the real-space variance (src/variance/real_space.rs) is
+/// the check, and the gap it shows is what the study reports.
 #[derive(Debug, Clone)]
 pub struct MeasuredSpectrum {
     /// The measured mean periodogram.
@@ -20,6 +29,8 @@ pub struct MeasuredSpectrum {
     spread: f64,
     /// beyond[j] = max |⟨P_S(ω)⟩ − p̄| over j < ‖ω‖∞ ≤ K (beyond[K] = 0).
     beyond: Vec<f64>,
+    /// True for the periodogram of a fixed set (see the type's doc).
+    fixed_set: bool,
 }
 
 impl MeasuredSpectrum {
@@ -63,12 +74,30 @@ impl MeasuredSpectrum {
             plateau,
             spread,
             beyond,
+            fixed_set: false,
+        }
+    }
+
+    /// Wraps the periodogram of a fixed set (one realization of a pattern
+    /// whose realizations all have it), with the proven bound beyond the
+    /// grid of the type's doc.
+    pub fn of_fixed_set(grid: SpectrumGrid) -> Self {
+        MeasuredSpectrum {
+            fixed_set: true,
+            ..Self::new(grid)
         }
     }
 }
 
 impl SpectrumModel for MeasuredSpectrum {
     fn describe(&self) -> String {
+        if self.fixed_set {
+            return format!(
+                "periodogram of the one fixed set (every realization has it: the pattern is \
+                 deterministic, a shift changes only phases), 1 realization, K = {}",
+                self.grid.k
+            );
+        }
         format!(
             "measured mean periodogram, {} realizations, K = {}",
             self.grid.realizations, self.grid.k
@@ -87,6 +116,11 @@ impl SpectrumModel for MeasuredSpectrum {
         self.grid.get(omega).unwrap_or(self.plateau)
     }
     fn term_bound_beyond(&self, k: u64) -> f64 {
+        if self.fixed_set {
+            // 0 ≤ P_S ≤ N everywhere: exact on the grid, bounded beyond it.
+            let n = self.grid.n as f64;
+            return self.plateau.max(n - self.plateau);
+        }
         // Inside the grid the measured deviations are known; beyond it the
         // assumed flat spectrum is off by at most the outer half's spread.
         match self.beyond.get(k as usize) {
@@ -101,7 +135,7 @@ impl SpectrumModel for MeasuredSpectrum {
         Some(self.grid.k)
     }
     fn bound_is_rigorous(&self) -> bool {
-        false
+        self.fixed_set
     }
 }
 
