@@ -295,7 +295,7 @@ fn bad_input_is_an_error_naming_the_parameter() {
     }
 }
 
-/// The cost at N = 65536 (ignored: about a minute; run with
+/// The cost at N = 65536 (ignored: half a minute to three minutes; run with
 /// `cargo test --test real_space -- --ignored timing --nocapture`).
 #[test]
 #[ignore]
@@ -555,5 +555,62 @@ fn fixed_set_prediction_on_the_disk_converges_in_k() {
             }
             assert!(gaps[2].abs() < gaps[0].abs(), "{s} N = {n}: {gaps:?}");
         }
+    }
+}
+
+/// The lattice periodogram by the direct sum (spectrum::naive, one sin/cos
+/// per point and frequency, independent of the GEMM kernel the rank1 unit
+/// test uses): N on the dual lattice, 0 elsewhere, to rounding, at N = 89
+/// (Fibonacci) and 100 (spectral Korobov), ‖ω‖∞ ≤ 24.
+#[test]
+fn lattice_periodogram_by_the_direct_sum_is_n_on_the_dual_lattice() {
+    use mcvar::spectrum::naive::periodogram_naive;
+    for n in [89usize, 100] {
+        let s = torus_sampler("rank1", 2).unwrap();
+        let pts = s.sample(n, &mut mcvar::rng::stream(0, "x", 0, 0)).unwrap();
+        let grid = periodogram_naive(&pts, 24);
+        let model = s.spectrum_model(n).unwrap();
+        let mut omega = [0i64; 2];
+        let mut on = 0;
+        for idx in 0..grid.power.len() {
+            grid.omega(idx, &mut omega);
+            if omega == [0, 0] {
+                continue;
+            }
+            let want = model.mean_power(&omega);
+            on += usize::from(want > 0.0);
+            assert!((grid.power[idx] - want).abs() < 1e-9, "N = {n} {omega:?}");
+        }
+        assert!(on >= 2, "N = {n}");
+    }
+}
+
+/// A survey for the study (ignored; `--ignored survey --nocapture`): the
+/// real-space variance of each deterministic set on the default Gaussian
+/// (σ = 0.25) against its resolution, N = 16 … 4096.
+#[test]
+#[ignore]
+fn survey_gaussian_resolution() {
+    use mcvar::variance::real_space::resolution;
+    let f = torus_integrand("gaussian", 2).unwrap();
+    println!("resolution {:e}", resolution(f.as_ref()));
+    for s in [
+        "sobol:scramble=none",
+        "halton:scramble=none",
+        "hammersley",
+        "kronecker",
+        "rank1",
+    ] {
+        let sampler = torus_sampler(s, 2).unwrap();
+        let row: Vec<String> = [16usize, 64, 256, 1024, 4096]
+            .iter()
+            .map(|&n| {
+                let v = shift_variance_of(sampler.as_ref(), f.as_ref(), n, 0)
+                    .unwrap()
+                    .unwrap();
+                format!("{n}: {v:.3e}")
+            })
+            .collect();
+        println!("{s}: {}", row.join(", "));
     }
 }

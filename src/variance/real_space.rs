@@ -23,10 +23,18 @@
 //! bit for bit).
 //!
 //! Cost: N(N − 1)/2 evaluations of C. Measured on this project's 2-core
-//! machine (dev profile, which is opt-level 3; `cargo test --test
-//! real_space -- --ignored timing --nocapture`), at N = 65536 (2.1e9
-//! pairs): the disk in about 27 s, the Gaussian (σ = 0.25, a wrapped
-//! series per axis) in about 75 s. N above [`MAX_N`] is refused.
+//! machine while two other builds shared it (dev profile, which is
+//! opt-level 3, niced; `cargo test --test real_space -- --ignored timing
+//! --nocapture`), at N = 65536 (2.1e9 pairs), sobol:scramble=none: the disk
+//! in 28 s, the Gaussian (σ = 0.25: two exponentials per axis a pair) in
+//! 166 s. N above [`MAX_N`] is refused.
+//!
+//! Resolution: the result carries a rounding error of order ε·(∫F² + (∫F)²)
+//! ([`resolution`]), which a smooth integrand's variance can fall under:
+//! on the default Gaussian (σ = 0.25, resolution 3.4e-14) the rank-1
+//! lattices are there from N = 16 on (their true variance is below 1e-17),
+//! hammersley from N ≈ 1024 (4.3e-13 at 1024, 2.0e-15 at 4096), and
+//! sobol:scramble=none at 65536 (4.2e-16). Such a value says only "about 0".
 
 use crate::budget;
 use crate::error::{Error, Param, Result};
@@ -39,7 +47,8 @@ use rayon::prelude::*;
 pub const BLOCK: usize = 64;
 
 /// The largest N [`shift_variance`] takes: 65536, whose 2.1e9 pairs take
-/// about a minute (module doc); the cost grows as N².
+/// half a minute (disk) to three minutes (Gaussian) on 2 cores (module
+/// doc); the cost grows as N².
 pub const MAX_N: usize = 1 << 16;
 
 /// Neumaier-compensated sum.
@@ -95,7 +104,7 @@ pub fn check_n(n: usize) -> Result<()> {
             n,
             format!(
                 "the real-space shift variance sums all N(N - 1)/2 pairs: N from 1 to {MAX_N} \
-                 (about a minute at {MAX_N} on 2 cores)"
+                 (half a minute to three minutes at {MAX_N} on 2 cores)"
             ),
         ));
     }
