@@ -20,7 +20,24 @@ use super::{Form, SpectrumGrid, SpectrumModel};
 /// rigorous. It is tiny for a smooth integrand (the Gaussian's tail past K
 /// is e^{−4π²σ²K²}) and useless for the disk, whose tail past K decays only
 /// as 1/K: there the real-space variance (src/variance/real_space.rs) is
-/// the check, and the gap it shows is what the study reports.
+/// the check, and the gap it shows is what the study reports. Measured
+/// (tests/real_space.rs, `fixed_set_prediction_on_the_disk_converges_in_k`,
+/// disk r = 0.25, E–10 − exact over exact, K = 64 / 128 / 256):
+///
+/// | set                  | N    | K = 64   | K = 128  | K = 256  |
+/// |----------------------|------|----------|----------|----------|
+/// | sobol:scramble=none  | 1024 | +6.4e-4  | −1.5e-3  | +4.1e-4  |
+/// | sobol:scramble=none  | 4096 | −1.4e-2  | −1.1e-2  | −5.5e-4  |
+/// | halton:scramble=none | 1024 | −8.4e-3  | +4.3e-4  | +6.4e-6  |
+/// | halton:scramble=none | 4096 | −4.2e-2  | −2.1e-3  | −1.8e-4  |
+/// | hammersley           | 1024 | +4.7e-2  | +1.0e-2  | +3.3e-3  |
+/// | hammersley           | 4096 | +1.9e-1  | +2.0e-2  | +5.8e-3  |
+/// | kronecker            | 1024 | −2.1e-2  | −4.0e-3  | +1.5e-3  |
+/// | kronecker            | 4096 | −1.3e-1  | −1.0e-2  | +3.9e-4  |
+///
+/// The gap shrinks with K but not monotonically (sobol at N = 1024), and
+/// the stated bound (2.5e-3, 1.2e-3, 6.2e-4 absolute, against variances of
+/// 1e-6) says nothing at these K.
 #[derive(Debug, Clone)]
 pub struct MeasuredSpectrum {
     /// The measured mean periodogram.
