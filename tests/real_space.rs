@@ -614,3 +614,45 @@ fn survey_gaussian_resolution() {
         println!("{s}: {}", row.join(", "));
     }
 }
+
+/// Through the study (`run_study`, as `mcvar variance` and the recipes run
+/// it): a shifted deterministic set's E–10 comes from one periodogram
+/// (the model says "one fixed set", no sampling error), with a rigorous
+/// bound, and equals the real-space variance within it on the Gaussian.
+#[test]
+fn studies_predict_fixed_sets_from_their_one_periodogram() {
+    use mcvar::experiment::progress::Progress;
+    use mcvar::experiment::study::{PredictMode, Recipe, run_study};
+    use mcvar::variance::real_space::resolution;
+    let recipe = Recipe {
+        n: vec![256, 1024],
+        trials: 50,
+        predict: PredictMode::Auto,
+        ..Recipe::default()
+    };
+    let fs = "gaussian:sigma=0.05";
+    let f = torus_integrand(fs, 2).unwrap();
+    for s in ["hammersley", "halton:scramble=none"] {
+        let study = run_study(s, fs, &recipe, &Progress::new(false)).unwrap();
+        let inner = torus_sampler(s, 2).unwrap();
+        for row in &study.rows {
+            let n = row.measured.n;
+            let p = row.prediction.as_ref().unwrap();
+            assert!(
+                p.model.contains("one fixed set") && p.variance_se.is_none(),
+                "{p:?}"
+            );
+            assert!(
+                p.bound_rigorous && p.truncation_bound <= 1e-3 * p.variance,
+                "{p:?}"
+            );
+            let exact = shift_variance_of(inner.as_ref(), f.as_ref(), n, 0)
+                .unwrap()
+                .unwrap();
+            assert!(
+                (p.variance - exact).abs() <= p.truncation_bound + resolution(f.as_ref()),
+                "{s} N = {n}: {p:?} vs {exact:e}"
+            );
+        }
+    }
+}
