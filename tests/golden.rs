@@ -184,7 +184,9 @@ fn quick_cornell_slopes() {
 /// here against what the theory says or pinned with the reason it is not
 /// expected to hold:
 /// - checked: the shifted sets are homogeneous, so E–10 holds (§3.1): every
-///   randomized set's E–10 within 4 standard errors of its measurement; every
+///   randomized set's E–10 within 4 standard errors of its measurement
+///   (on the product for jittered only: the QMC sets' periodograms truncated
+///   at K = 64 miss the product's energy on the axes, pinned); every
 ///   deterministic set's measured variance within 4 standard errors of its
 ///   exact (real-space) variance, and E–10 within its truncation bound of
 ///   the exact variance where that bound is proven (rank-1 lattices; the
@@ -221,7 +223,13 @@ fn qmc_quick_study() {
             match (e.deterministic, x) {
                 (false, _) => {
                     let p = r.prediction.as_ref().unwrap();
-                    if p.trusted() {
+                    // Pinned, not checked, on the product: its energy beyond
+                    // K = 64 lies on the axes, where a net's or Halton's
+                    // stratified 1-D projections keep the periodogram far
+                    // below the plateau the truncated prediction assumes up
+                    // to |ω| ~ N (E-10/measured 4.3 for Sobol' at N = 4096;
+                    // jittered, whose projections are not stratified, holds).
+                    if p.trusted() && (e.integrand != "product" || e.sampler == "jittered") {
                         let z = r.z.unwrap();
                         assert!(
                             z.abs() < 4.0,

@@ -80,16 +80,30 @@ use std::path::{Path, PathBuf};
 /// runs that many (at least 4); the table and report say so, and where its
 /// points come from. A SPEC already in the run is an error.
 ///
+/// qmc (not part of all): the study of the samplers renderers use (issue
+/// 15; paper/qmc.md explains it): jittered, Sobol' (owen, xor, none),
+/// Halton (owen, permute, none), Hammersley, Kronecker, rank-1 and PMJ02
+/// (owen, none) on the disk, the Gaussian and the product Π 2x_i, shifted
+/// and not, N = 16..4096 with --quick (to 65536 without), 1000 trials:
+/// E–10 beside the measured and (deterministic sets) the exact real-space
+/// variance, §7's rate from each radial profile beside the slope, the
+/// shift's cost for scrambled nets, the bias of unshifted deterministic
+/// sets, N = 3·2^(m−1), and the Fibonacci against the Korobov lattice.
+/// It writes qmc-table.txt, qmc.json, qmc-report.md and the qmc-*.svg
+/// figures (each with its CSV) under out/reproduce-qmc-quick/ (or -full/);
+/// --only and --with choose its samplers.
+///
 /// Examples:
 ///
 ///     mcvar reproduce --quick                        # the main job
+///     mcvar reproduce qmc --quick                    # the renderers' samplers
 ///     mcvar reproduce fig4 --quick --only jittered,bnot
 ///     mcvar reproduce fig6 --quick --only jittered --with poisson-disk:rho=0.6
 ///     mcvar reproduce cornell-ao --quick --out-dir out/cornell
 #[derive(clap::Args)]
 #[command(verbatim_doc_comment)]
 pub struct Args {
-    /// Which figures to write besides the table (fig2, fig4, fig5, fig6, all).
+    /// Which figures to write besides the table (fig2, fig4, fig5, fig6, all), or the qmc study.
     #[arg(value_enum, default_value = "all")]
     which: Figure,
     /// The quick recipes (torus N = 16..4096, sphere N = 12..3072, 1000 trials);

@@ -41,6 +41,7 @@ use crate::rng::stream;
 use crate::sampler::torus::rank1::{Generator, Rank1, shortest_dual_2d};
 use crate::sampler::{Shifted, TorusSampler, torus_sampler};
 use crate::spectrum::mean::mean_periodogram;
+use crate::spectrum::SpectrumGrid;
 use crate::spectrum::radial::radial_mean;
 use crate::theory::IntegrandClass;
 use crate::theory::{ProfileClass, Rate, variance_rate};
@@ -140,12 +141,12 @@ impl QmcRecipe {
             trials: self.trials,
             shift,
             dim: 2,
-            // The unshifted sets are not homogeneous: their prediction is
-            // E–10 with their mean periodogram, on purpose (question 4).
+            // The unshifted sets are not homogeneous; their prediction is
+            // the shifted sets' (question 4, [`with_predictions_of`]).
             predict: if shift {
                 PredictMode::Auto
             } else {
-                PredictMode::Measured
+                PredictMode::None
             },
             spectrum_realizations: self.spectrum_realizations,
             spectrum_max_freq: self.spectrum_max_freq,
@@ -180,29 +181,34 @@ pub fn fit_profile(
     realizations: usize,
     seed: u64,
     k: u64,
-) -> Result<Option<ProfileFit>> {
+) -> Result<(Option<ProfileFit>, SpectrumGrid)> {
     let m = if sampler.deterministic() {
         1
     } else {
         realizations
     };
     let grid = mean_periodogram(sampler, n, m, seed, k)?;
-    let bins = radial_mean(&grid);
+    Ok((fit_radial(&grid, n), grid))
+}
+
+/// The fit of [`fit_profile`] to a measured grid of N points.
+pub fn fit_radial(grid: &SpectrumGrid, n: usize) -> Option<ProfileFit> {
+    let bins = radial_mean(grid);
     let Some(rise) = bins.iter().position(|b| b.power >= 0.5) else {
-        return Ok(None);
+        return None;
     };
     let below = &bins[..rise];
     if below.len() < 3 {
-        return Ok(None);
+        return None;
     }
     let rise_freq = bins[rise].frequency / (n as f64).sqrt();
     if below.iter().all(|b| b.power < 1e-9) {
-        return Ok(Some(ProfileFit {
+        return Some(ProfileFit {
             n,
             class: ProfileClass::Step { alpha: rise_freq },
             rise: rise_freq,
             bins: below.len(),
-        }));
+        });
     }
     let pts: Vec<(f64, f64)> = below
         .iter()
@@ -210,7 +216,7 @@ pub fn fit_profile(
         .map(|b| (b.frequency.ln(), b.power.ln()))
         .collect();
     if pts.len() < 3 {
-        return Ok(None);
+        return None;
     }
     let m = pts.len() as f64;
     let xbar = pts.iter().map(|p| p.0).sum::<f64>() / m;
@@ -218,12 +224,12 @@ pub fn fit_profile(
     let sxx: f64 = pts.iter().map(|p| (p.0 - xbar).powi(2)).sum();
     let sxy: f64 = pts.iter().map(|p| (p.0 - xbar) * (p.1 - ybar)).sum();
     let b = (sxy / sxx).max(0.0);
-    Ok(Some(ProfileFit {
+    Some(ProfileFit {
         n,
         class: ProfileClass::Polynomial { b },
         rise: rise_freq,
         bins: pts.len(),
-    }))
+    })
 }
 
 /// |I_N − ∫F| of a deterministic set without a shift, per N (question 4).
@@ -285,6 +291,10 @@ pub struct QmcStudy {
     pub entries: Vec<QmcEntry>,
     /// The rank-1 lattices at Fibonacci N.
     pub lattice: Vec<LatticeRow>,
+    /// Each sampler's mean periodogram at [`QmcRecipe::profile_n`] (the
+    /// one its profile is fitted to), for the pictures.
+    #[serde(skip)]
+    pub spectra: Vec<(String, SpectrumGrid)>,
 }
 
 /// The exact variance of a deterministic set under a uniform toroidal shift
@@ -300,6 +310,20 @@ fn exact_variance(
         return Ok(None);
     }
     crate::variance::real_space::shift_variance_of(sampler, f, n, recipe.seed)
+}
+
+/// `unshifted` with the predictions of `shifted` (the same sampler and N,
+/// with the shift): E–10 with the mean periodogram, which a shift leaves
+/// unchanged (|S(ω)|² is invariant under translation), so the prediction
+/// E–10 makes for the unshifted set is the shifted set's, and measuring it
+/// again would only redraw the same spectrum.
+fn with_predictions_of(mut unshifted: Study, shifted: &Study) -> Study {
+    for (u, s) in unshifted.rows.iter_mut().zip(&shifted.rows) {
+        let rare_hits = u.rare_hits;
+        *u = super::study::Row::new(u.measured, s.prediction.clone());
+        u.rare_hits = rare_hits;
+    }
+    unshifted
 }
 
 /// |I_N − ∫F| of the one set of a deterministic sampler at each N.
@@ -338,6 +362,7 @@ pub fn run_qmc_with(
     progress: &Progress,
 ) -> Result<QmcStudy> {
     let mut entries = Vec::new();
+    let mut spectra = Vec::new();
     let with_cells = |mut r: Recipe| {
         r.cells = cells.clone();
         r
@@ -348,13 +373,14 @@ pub fn run_qmc_with(
             inner: torus_sampler(spec, 2)?,
         };
         let deterministic = base.deterministic();
-        let profile = fit_profile(
+        let (profile, grid) = fit_profile(
             base.as_ref(),
             recipe.profile_n,
             recipe.spectrum_realizations,
             recipe.seed + 1,
             recipe.profile_max_freq,
         )?;
+        spectra.push((spec.clone(), grid));
         let between = BETWEEN_SAMPLERS.contains(&spec.as_str());
         for fspec in QMC_INTEGRANDS {
             let f = torus_integrand(fspec, 2)?;
@@ -381,7 +407,7 @@ pub fn run_qmc_with(
                     &with_cells(recipe.study(&recipe.n, false)),
                     progress,
                 )?;
-                (Some(s), Vec::new())
+                (Some(with_predictions_of(s, &shifted)), Vec::new())
             };
             let bias_slope = fit_slope(
                 &bias.iter().map(|b| b.n as f64).collect::<Vec<_>>(),
@@ -389,20 +415,22 @@ pub fn run_qmc_with(
                 &vec![0.0; bias.len()],
             );
             let between = if between && !deterministic {
-                Some((
-                    run_study_with(
-                        &shifted_sampler,
-                        f.as_ref(),
-                        &with_cells(recipe.study(&recipe.between, true)),
-                        progress,
-                    )?,
-                    run_study_with(
-                        base.as_ref(),
-                        f.as_ref(),
-                        &with_cells(recipe.study(&recipe.between, false)),
-                        progress,
-                    )?,
-                ))
+                let s = run_study_with(
+                    &shifted_sampler,
+                    f.as_ref(),
+                    &with_cells(recipe.study(&recipe.between, true)),
+                    progress,
+                )?;
+                let u = run_study_with(
+                    base.as_ref(),
+                    f.as_ref(),
+                    &with_cells(recipe.study(&recipe.between, false)),
+                    progress,
+                )?;
+                {
+                    let u = with_predictions_of(u, &s);
+                    Some((s, u))
+                }
             } else {
                 None
             };
@@ -426,6 +454,7 @@ pub fn run_qmc_with(
         recipe: recipe.clone(),
         entries,
         lattice,
+        spectra,
     })
 }
 

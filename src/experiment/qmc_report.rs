@@ -126,7 +126,7 @@ pub fn qmc_charts(study: &QmcStudy) -> Vec<(&'static str, Vec<Chart>, usize)> {
         ));
         let scrambled: Vec<&&QmcEntry> = es.iter().filter(|e| e.unshifted.is_some()).collect();
         noshift.push(chart(
-            format!("scrambled sets on the {f}, shifted"),
+            format!("randomized sets on the {f}, shifted"),
             "variance",
             scrambled
                 .iter()
@@ -134,7 +134,7 @@ pub fn qmc_charts(study: &QmcStudy) -> Vec<(&'static str, Vec<Chart>, usize)> {
                 .collect(),
         ));
         noshift.push(chart(
-            format!("scrambled sets on the {f}, no shift (as renderers use them)"),
+            format!("randomized sets on the {f}, no shift (as renderers use them)"),
             "variance",
             scrambled
                 .iter()
@@ -229,11 +229,29 @@ pub fn qmc_charts(study: &QmcStudy) -> Vec<(&'static str, Vec<Chart>, usize)> {
     ]
 }
 
-/// Writes every figure of [`qmc_charts`] (SVG and CSV) into `dir`.
+/// The file name of a sampler's spectrum picture: `qmc-spectrum-SPEC.png`,
+/// every character of SPEC but letters, digits, `-` and `.` as `_`.
+pub fn spectrum_picture_name(spec: &str) -> String {
+    let safe: String = spec
+        .chars()
+        .map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '.' { c } else { '_' })
+        .collect();
+    format!("qmc-spectrum-{safe}.png")
+}
+
+/// Writes every figure of [`qmc_charts`] (SVG and CSV) into `dir`, and each
+/// sampler's mean periodogram at the profile's N as a picture
+/// ([`crate::spectrum::image`]: log-scaled gray, DC at the centre, ω_y up).
 pub fn write_qmc_figures(dir: &Path, study: &QmcStudy) -> Result<()> {
     for (name, charts, cols) in qmc_charts(study) {
         if charts.iter().any(|c| !c.series.is_empty()) {
             write(dir, name, &charts, cols)?;
+        }
+    }
+    for (spec, grid) in &study.spectra {
+        if let Some(img) = crate::spectrum::image::periodogram_image(grid) {
+            let png = crate::scene::png::encode_gray8(&img.pixels, img.width, img.height)?;
+            crate::io::output::write_file(&dir.join(spectrum_picture_name(spec)), png)?;
         }
     }
     Ok(())
@@ -342,6 +360,14 @@ pub fn qmc_report(study: &QmcStudy) -> String {
                 s.se.unwrap_or(0.0)
             ))
         );
+    }
+    let _ = writeln!(
+        out,
+        "\nThe mean periodograms the profiles are fitted to (log-scaled gray, 1e-2 black, 1 mid gray, \
+         1e2 white; DC at the centre, ω_y up): the radial mean averages each ring of these pictures.\n"
+    );
+    for (spec, _) in &study.spectra {
+        let _ = writeln!(out, "- {spec}: ![{spec}]({})", spectrum_picture_name(spec));
     }
     // 3.
     let _ = writeln!(
