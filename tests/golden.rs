@@ -259,10 +259,17 @@ fn qmc_quick_study() {
                         );
                     }
                 }
-                (true, None) => panic!(
-                    "{} on {} at N = {n}: no exact variance",
-                    e.sampler, e.integrand
-                ),
+                // Pinned: an exact variance under the real-space sum's
+                // rounding (the lattices and Hammersley on the Gaussian,
+                // below 1e-14).
+                (true, None) => {
+                    assert!(
+                        e.integrand.starts_with("gaussian"),
+                        "{} on {} at N = {n}: no exact variance",
+                        e.sampler,
+                        e.integrand
+                    );
+                }
             }
         }
         let f = mcvar::integrand::torus_integrand(&e.integrand, 2).unwrap();

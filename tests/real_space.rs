@@ -144,6 +144,29 @@ fn box_autocorrelation_is_the_overlap_volume() {
     }
 }
 
+/// The product Π 2x_i (issue 15): its autocorrelation against quadrature
+/// (M = 2048). F jumps on the square's faces (by 2 per axis) and is linear
+/// between, so the midpoint rule's error is that of the cells the two
+/// jumps (at 0 and at 1 − δ_i) cut: at most about 2·(jump·max F)·h per axis,
+/// below 2e-3; a wrong closed form (the wrap's −∫x left out: 1/3 + t/2 per
+/// axis) is off by 0.3 and more.
+#[test]
+fn product_autocorrelation_matches_quadrature() {
+    let f = torus_integrand("product", 2).unwrap();
+    for delta in [
+        [0.0, 0.0],
+        [0.1, 0.2],
+        [0.5, -0.45],
+        [0.35, 0.9],
+        [0.999, 0.001],
+    ] {
+        let c = f.autocorrelation(&delta).unwrap();
+        let q = quadrature_2d(f.as_ref(), delta, 2048);
+        assert!((c - q).abs() < 2e-3, "δ {delta:?}: {c} vs quadrature {q}");
+    }
+    assert!((f.autocorrelation(&[0.0, 0.0]).unwrap() - f.l2_norm_sq()).abs() < 1e-15);
+}
+
 /// N = 1: the shift makes F(x_1 + u) uniform over T², so Var = ∫F² − (∫F)².
 #[test]
 fn one_point_has_the_integrand_variance() {

@@ -38,14 +38,14 @@ use super::{PredictMode, Progress};
 use crate::error::{Error, Result};
 use crate::integrand::{TorusIntegrand, torus_integrand};
 use crate::rng::stream;
-use crate::sampler::torus::rank1::{Generator, Rank1, shortest_dual_2d};
+use crate::sampler::torus::rank1::{Generator, Rank1, Rank1Spectrum, shortest_dual_2d};
 use crate::sampler::{Shifted, TorusSampler, torus_sampler};
-use crate::spectrum::mean::mean_periodogram;
 use crate::spectrum::SpectrumGrid;
+use crate::spectrum::mean::mean_periodogram;
 use crate::spectrum::radial::radial_mean;
 use crate::theory::IntegrandClass;
 use crate::theory::{ProfileClass, Rate, variance_rate};
-use crate::variance::{Slope, fit_slope};
+use crate::variance::{PredictionOptions, Slope, fit_slope, predict};
 use serde::Serialize;
 use std::fmt::Write as _;
 
@@ -75,6 +75,12 @@ pub const BETWEEN_SAMPLERS: &[&str] = &["sobol", "pmj02"];
 /// product Π 2x_i, what a renderer integrates: a toroidal shift puts its
 /// faces' jump inside the square, question 3).
 pub const QMC_INTEGRANDS: &[&str] = &["disk", "gaussian", "product"];
+
+/// The integrands of the lattice comparison: the disk, and a Gaussian
+/// narrow enough (σ = 0.05) that its variance under a lattice is not
+/// vanishingly small at these N (at the default σ = 0.25 it is below 1e-50
+/// from N = 55 on, for either generator).
+pub const LATTICE_INTEGRANDS: &[&str] = &["disk", "gaussian:sigma=0.05"];
 
 /// Everything the study's numbers depend on.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -278,7 +284,9 @@ pub struct LatticeRow {
     pub fibonacci: (u64, f64),
     /// The spectral Korobov generator's.
     pub spectral: (u64, f64),
-    /// Per integrand: (spec, exact shifted variance of the Fibonacci lattice, of the Korobov one).
+    /// Per integrand ([`LATTICE_INTEGRANDS`]): (spec, the shifted Fibonacci
+    /// lattice's variance, the Korobov one's), by E–10 summed over the dual
+    /// lattice with a proven bound, or where that misses 1e-3 of it, in real space.
     pub variance: Vec<(String, Option<f64>, Option<f64>)>,
 }
 
@@ -299,7 +307,10 @@ pub struct QmcStudy {
 
 /// The exact variance of a deterministic set under a uniform toroidal shift
 /// (real space, [`crate::variance::real_space`]); None when the integrand
-/// has no closed-form autocorrelation or N is above the recipe's limit.
+/// has no closed-form autocorrelation, N is above the recipe's limit, or
+/// the value is within the real-space sum's rounding
+/// ([`resolution`](crate::variance::real_space::resolution)), where it says
+/// only "about zero" (the lattices on the Gaussian: below 1e-17).
 fn exact_variance(
     sampler: &dyn TorusSampler,
     f: &dyn TorusIntegrand,
@@ -309,7 +320,8 @@ fn exact_variance(
     if n > recipe.exact_max_n || !sampler.deterministic() {
         return Ok(None);
     }
-    crate::variance::real_space::shift_variance_of(sampler, f, n, recipe.seed)
+    let v = crate::variance::real_space::shift_variance_of(sampler, f, n, recipe.seed)?;
+    Ok(v.filter(|v| *v > crate::variance::real_space::resolution(f)))
 }
 
 /// `unshifted` with the predictions of `shifted` (the same sampler and N,
@@ -463,7 +475,7 @@ pub fn run_qmc_with(
 fn lattice_rows(recipe: &QmcRecipe, progress: &Progress) -> Result<Vec<LatticeRow>> {
     let fib = Rank1::new(2, Generator::Auto);
     let spectral = Rank1::new(2, Generator::Spectral);
-    let fs: Vec<Box<dyn TorusIntegrand>> = QMC_INTEGRANDS
+    let fs: Vec<Box<dyn TorusIntegrand>> = LATTICE_INTEGRANDS
         .iter()
         .map(|s| torus_integrand(s, 2))
         .collect::<Result<_>>()?;
@@ -473,12 +485,30 @@ fn lattice_rows(recipe: &QmcRecipe, progress: &Progress) -> Result<Vec<LatticeRo
         let gf = fib.generator_at(n)?;
         let gs = spectral.generator_at(n)?;
         let len = |g: &[u64]| (shortest_dual_2d(n as u64, g[1]) as f64).sqrt();
+        // E–10 on the dual lattice: the shifted lattice's variance, with a
+        // proven truncation bound (of 1e-3 of it at most when met).
+        let var = |g: &[u64], f: &dyn TorusIntegrand| -> Result<Option<f64>> {
+            let model = Rank1Spectrum {
+                n: n as u64,
+                g: g.to_vec(),
+            };
+            let p = predict(&model, f, n, PredictionOptions::default())?;
+            Ok(p.target_met.then_some(p.variance))
+        };
+        // Where the dual-lattice sum misses its target within its term
+        // budget, the real-space variance (exact to rounding) stands in.
+        let either = |r: &Rank1, g: &[u64], f: &dyn TorusIntegrand| -> Result<Option<f64>> {
+            match var(g, f)? {
+                Some(v) => Ok(Some(v)),
+                None => exact_variance(r, f, n, recipe),
+            }
+        };
         let mut variance = Vec::new();
         for f in &fs {
             variance.push((
                 f.spec(),
-                exact_variance(&fib, f.as_ref(), n, recipe)?,
-                exact_variance(&spectral, f.as_ref(), n, recipe)?,
+                either(&fib, &gf, f.as_ref())?,
+                either(&spectral, &gs, f.as_ref())?,
             ));
         }
         rows.push(LatticeRow {
@@ -733,12 +763,12 @@ pub fn qmc_table(study: &QmcStudy) -> String {
     out.push('\n');
     let _ = writeln!(
         out,
-        "Rank-1 lattices at Fibonacci N: generator (1, g) and shortest dual vector; exact shifted variance"
+        "Rank-1 lattices at Fibonacci N: generator (1, g) and shortest dual vector; shifted variance (E-10 on the dual lattice, proven to 1e-3)"
     );
     let _ = writeln!(
         out,
         "{:>6} {:>18} {:>18} {:>22} {:>22}",
-        "N", "Fibonacci", "spectral Korobov", "disk fib / kor", "gaussian fib / kor"
+        "N", "Fibonacci", "spectral Korobov", "disk fib / kor", "gauss 0.05 fib / kor"
     );
     for r in &study.lattice {
         let v = |i: usize| {

@@ -234,7 +234,13 @@ pub fn qmc_charts(study: &QmcStudy) -> Vec<(&'static str, Vec<Chart>, usize)> {
 pub fn spectrum_picture_name(spec: &str) -> String {
     let safe: String = spec
         .chars()
-        .map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '.' { c } else { '_' })
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '.' {
+                c
+            } else {
+                '_'
+            }
+        })
         .collect();
     format!("qmc-spectrum-{safe}.png")
 }

@@ -119,6 +119,21 @@ impl TorusIntegrand for Product {
             share: 0.5,
         })
     }
+    /// C(δ) = Π_i c(t_i), t_i = δ_i mod 1 ∈ [0, 1): per axis
+    /// ∫_0^1 2x·2((x + t) mod 1) dx = 4[∫_0^1 x(x + t) dx − ∫_{1−t}^1 x dx]
+    /// = 4(1/3 − t/2 + t²/2) (the wrap subtracts 1 from x + t on
+    /// [1 − t, 1)); c(0) = 4/3 = ∫(2x)², and c(t) = c(1 − t).
+    fn autocorrelation(&self, delta: &[f64]) -> Option<f64> {
+        Some(
+            delta
+                .iter()
+                .map(|&d| {
+                    let t = d.rem_euclid(1.0);
+                    4.0 * (1.0 / 3.0 - 0.5 * t + 0.5 * t * t)
+                })
+                .product(),
+        )
+    }
     fn tabulated(&self) -> bool {
         false
     }
