@@ -189,9 +189,8 @@ fn quick_cornell_slopes() {
 ///   at K = 64 miss the product's energy on the axes, pinned); every
 ///   deterministic set's measured variance within 4 standard errors of its
 ///   exact (real-space) variance, and E–10 within its truncation bound of
-///   the exact variance where that bound is proven (rank-1 lattices; the
-///   others' E–10 rests on a periodogram truncated at K = 64, a bound that
-///   is an assumption: pinned);
+///   the exact variance where that bound is proven (within the bound plus
+///   the real-space sum's rounding, `real_space::resolution`);
 /// - checked: Owen-scrambled Sobol' and PMJ02 without the shift on the
 ///   product Π 2x_i (smooth in the square, not periodic) fall faster than
 ///   N^−2.5 (Owen's N^−3 log N), and the shift raises their variance from
@@ -215,6 +214,7 @@ fn qmc_quick_study() {
     let specs: Vec<String> = QMC_SAMPLERS.iter().map(|s| s.to_string()).collect();
     let study = run_qmc(&recipe, &specs, &Progress::new(false)).unwrap();
     for e in &study.entries {
+        let f = mcvar::integrand::torus_integrand(&e.integrand, 2).unwrap();
         for (r, x) in e.shifted.rows.iter().zip(&e.exact) {
             if r.measured.resolution_limited {
                 continue;
@@ -248,9 +248,19 @@ fn qmc_quick_study() {
                         e.integrand
                     );
                     let p = r.prediction.as_ref().unwrap();
+                    // Issue 15's check: the lattice's E-10 on the disk has a
+                    // proven bound of at most 1e-3 of it at every N.
+                    if e.sampler == "rank1" && f.name() == "disk" {
+                        assert!(
+                            p.bound_rigorous && p.target_met,
+                            "rank1 on the disk at N = {n}: {p:?}"
+                        );
+                    }
                     if p.bound_rigorous {
                         assert!(
-                            (p.variance - x).abs() <= p.truncation_bound + 1e-9 * x,
+                            (p.variance - x).abs()
+                                <= p.truncation_bound
+                                    + mcvar::variance::real_space::resolution(f.as_ref()),
                             "{} on {} at N = {n}: E-10 {} vs exact {x}, bound {}",
                             e.sampler,
                             e.integrand,
@@ -272,7 +282,6 @@ fn qmc_quick_study() {
                 }
             }
         }
-        let f = mcvar::integrand::torus_integrand(&e.integrand, 2).unwrap();
         if f.class() == IntegrandClass::WorstCase && f.name() == "disk" {
             let slope = e.shifted.slope.unwrap();
             let rate = e.implied_rate.and_then(|r| r.exponent()).unwrap();

@@ -108,6 +108,11 @@ pub struct QmcRecipe {
     /// The largest N at which the deterministic sets' exact shifted
     /// variance is computed (O(N²) pairs).
     pub exact_max_n: usize,
+    /// E–10's truncation: the default target (1e-3 of the prediction) with
+    /// 4 times the default term budget, which the rank-1 lattices' sums over
+    /// their dual lattices need on the disk at N = 1024 (bound 2e-3 of the
+    /// prediction after 1.6·10⁷ dual vectors, 1e-3 after 6.4·10⁷).
+    pub prediction: PredictionOptions,
 }
 
 /// The quick study: N = 16..4096 (powers of 4), 24..1536 between, Fibonacci
@@ -124,6 +129,10 @@ pub fn quick_qmc() -> QmcRecipe {
         profile_n: 1024,
         profile_max_freq: 96,
         exact_max_n: 4096,
+        prediction: PredictionOptions {
+            max_terms: 64_000_000,
+            ..PredictionOptions::default()
+        },
     }
 }
 
@@ -156,6 +165,7 @@ impl QmcRecipe {
             },
             spectrum_realizations: self.spectrum_realizations,
             spectrum_max_freq: self.spectrum_max_freq,
+            prediction: self.prediction,
             ..Recipe::default()
         }
     }
@@ -461,7 +471,15 @@ pub fn run_qmc_with(
             });
         }
     }
-    let lattice = lattice_rows(recipe, progress)?;
+    // The lattice comparison is rank-1's: run when the study has it.
+    let lattice = if samplers
+        .iter()
+        .any(|s| s.split(':').next() == Some("rank1"))
+    {
+        lattice_rows(recipe, progress)?
+    } else {
+        Vec::new()
+    };
     Ok(QmcStudy {
         recipe: recipe.clone(),
         entries,
