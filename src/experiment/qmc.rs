@@ -210,9 +210,7 @@ pub fn fit_profile(
 /// The fit of [`fit_profile`] to a measured grid of N points.
 pub fn fit_radial(grid: &SpectrumGrid, n: usize) -> Option<ProfileFit> {
     let bins = radial_mean(grid);
-    let Some(rise) = bins.iter().position(|b| b.power >= 0.5) else {
-        return None;
-    };
+    let rise = bins.iter().position(|b| b.power >= 0.5)?;
     let below = &bins[..rise];
     if below.len() < 3 {
         return None;

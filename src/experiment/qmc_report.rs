@@ -257,7 +257,7 @@ pub fn write_qmc_figures(dir: &Path, study: &QmcStudy) -> Result<()> {
     for (spec, grid) in &study.spectra {
         if let Some(img) = crate::spectrum::image::periodogram_image(grid) {
             let png = crate::scene::png::encode_gray8(&img.pixels, img.width, img.height)?;
-            crate::io::output::write_file(&dir.join(spectrum_picture_name(spec)), png)?;
+            crate::io::output::write_file(dir.join(spectrum_picture_name(spec)), png)?;
         }
     }
     Ok(())
