@@ -632,10 +632,7 @@ pub fn qmc_table(study: &QmcStudy) -> String {
         "1. Shifted sets: E-10 / measured variance (z), and for the deterministic sets E-10 / exact"
     );
     let _ = write!(out, "{:<16} {:<9}", "sampler", "integrand");
-    for n in &study.recipe.n {
-        let _ = write!(out, " {:>16}", format!("N={n}"));
-    }
-    out.push('\n');
+    n_columns(&mut out, &study.recipe.n, 16);
     for e in &study.entries {
         let _ = write!(out, "{:<16} {:<9}", short(&e.sampler), integ(&e.integrand));
         for (r, x) in e.shifted.rows.iter().zip(&e.exact) {
@@ -698,10 +695,7 @@ pub fn qmc_table(study: &QmcStudy) -> String {
         "3-4. Without the shift (scrambled sets): Var(shifted)/Var(unshifted), and E-10/Var(unshifted)"
     );
     let _ = write!(out, "{:<16} {:<9} {:>7}", "sampler", "integrand", "slope");
-    for n in &study.recipe.n {
-        let _ = write!(out, " {:>15}", format!("N={n}"));
-    }
-    out.push('\n');
+    n_columns(&mut out, &study.recipe.n, 15);
     for e in study.entries.iter().filter(|e| e.unshifted.is_some()) {
         let u = e.unshifted.as_ref().expect("filtered");
         let _ = write!(
@@ -727,10 +721,7 @@ pub fn qmc_table(study: &QmcStudy) -> String {
         "4. Without the shift (deterministic sets): |bias| = |I_N - I|, and its slope"
     );
     let _ = write!(out, "{:<16} {:<9} {:>7}", "sampler", "integrand", "slope");
-    for n in &study.recipe.n {
-        let _ = write!(out, " {:>10}", format!("N={n}"));
-    }
-    out.push('\n');
+    n_columns(&mut out, &study.recipe.n, 10);
     for e in study.entries.iter().filter(|e| e.deterministic) {
         let _ = write!(
             out,
@@ -807,6 +798,14 @@ pub fn qmc_table(study: &QmcStudy) -> String {
         );
     }
     out
+}
+
+/// A header's N columns, each right-aligned in `width`, and the line's end.
+fn n_columns(out: &mut String, ns: &[usize], width: usize) {
+    for n in ns {
+        let _ = write!(out, " {:>width$}", format!("N={n}"));
+    }
+    out.push('\n');
 }
 
 /// Four significant digits, in exponent form outside [0.01, 1000).

@@ -81,13 +81,14 @@ impl Prediction {
 
 /// Neumaier-compensated sum.
 #[derive(Default, Clone, Copy)]
-struct Sum {
+pub(crate) struct Sum {
     s: f64,
     c: f64,
 }
 
 impl Sum {
-    fn add(&mut self, x: f64) {
+    #[inline]
+    pub(crate) fn add(&mut self, x: f64) {
         let t = self.s + x;
         if self.s.abs() >= x.abs() {
             self.c += (self.s - t) + x;
@@ -96,8 +97,13 @@ impl Sum {
         }
         self.s = t;
     }
-    fn value(&self) -> f64 {
+    pub(crate) fn value(&self) -> f64 {
         self.s + self.c
+    }
+    /// Adds another sum's two parts, in order (its total and its carry).
+    pub(crate) fn merge(&mut self, other: &Sum) {
+        self.add(other.s);
+        self.add(other.c);
     }
 }
 

@@ -36,6 +36,7 @@
 //! hammersley from N ≈ 1024 (4.3e-13 at 1024, 2.0e-15 at 4096), and
 //! sobol:scramble=none at 65536 (4.2e-16). Such a value says only "about 0".
 
+use super::predict::Sum;
 use crate::budget;
 use crate::error::{Error, Param, Result};
 use crate::integrand::TorusIntegrand;
@@ -50,29 +51,6 @@ pub const BLOCK: usize = 64;
 /// half a minute (disk) to three minutes (Gaussian) on 2 cores (module
 /// doc); the cost grows as N².
 pub const MAX_N: usize = 1 << 16;
-
-/// Neumaier-compensated sum.
-#[derive(Default, Clone, Copy)]
-struct Sum {
-    s: f64,
-    c: f64,
-}
-
-impl Sum {
-    #[inline]
-    fn add(&mut self, x: f64) {
-        let t = self.s + x;
-        if self.s.abs() >= x.abs() {
-            self.c += (self.s - t) + x;
-        } else {
-            self.c += (x - t) + self.s;
-        }
-        self.s = t;
-    }
-    fn value(&self) -> f64 {
-        self.s + self.c
-    }
-}
 
 /// A bound on the rounding error of [`shift_variance`], 64ε·(C(0) + (∫F)²):
 /// by Cauchy–Schwarz |C(δ)| ≤ C(0) = ∫F², so every term C − (∫F)² is at most
@@ -160,8 +138,7 @@ pub fn shift_variance(points: &[f64], dim: usize, f: &dyn TorusIntegrand) -> Res
         .collect();
     let mut total = Sum::default();
     for s in &sums {
-        total.add(s.s);
-        total.add(s.c);
+        total.merge(s);
     }
     let nf = n as f64;
     let var = (2.0 * total.value() + nf * (c0 - i2)) / (nf * nf);
