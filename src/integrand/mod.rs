@@ -4,6 +4,7 @@ pub mod envelope;
 pub mod half_energy;
 pub mod sphere;
 pub mod torus;
+pub mod walsh;
 
 use crate::error::{Error, Param, Result};
 use crate::params::{Key, Spec, SpecKind, key_names};
@@ -123,6 +124,13 @@ pub trait TorusIntegrand: Send + Sync {
     /// variance of a fixed point set under a uniform random shift is a
     /// double sum of C over its pairs ([`crate::variance::real_space`]).
     fn autocorrelation(&self, _delta: &[f64]) -> Option<f64> {
+        None
+    }
+    /// ∫ F over the box Π_j [lo_j, hi_j) ⊆ [0,1)^d, exactly (up to
+    /// rounding), when it has a closed form (None otherwise). The base-b
+    /// Haar (Walsh) components of [`walsh::walsh_components`] are sums of
+    /// squares of these over the b-adic boxes.
+    fn box_integral(&self, _lo: &[f64], _hi: &[f64]) -> Option<f64> {
         None
     }
 }

@@ -123,6 +123,29 @@ impl TorusIntegrand for AxisBox {
     /// the 1-D periodic overlaps ℓ(t) = Σ_{n∈Z} max(0, L − |t + n|). With t
     /// reduced to [−½, ½] and L < 1, only n ∈ {−1, 0, 1} can contribute
     /// (|t + n| ≥ 3/2 > L otherwise).
+    /// The overlap volume of the box [lo, hi) with the periodic box: per
+    /// axis the length of [lo_j, hi_j) ∩ ⋃_n (c_j − s/2 + n, c_j + s/2 + n);
+    /// since [lo_j, hi_j) ⊆ [0, 1) and s < 1, the images n = −1, 0, 1 of the
+    /// centre reduced to [0, 1) are the only ones that can meet it, and they
+    /// are disjoint.
+    fn box_integral(&self, lo: &[f64], hi: &[f64]) -> Option<f64> {
+        let h = 0.5 * self.side;
+        Some(
+            lo.iter()
+                .zip(hi)
+                .zip(self.centre())
+                .map(|((&a, &b), &c)| {
+                    let c = c.rem_euclid(1.0);
+                    (-1..=1)
+                        .map(|n| {
+                            let (l, r) = (c - h + n as f64, c + h + n as f64);
+                            (b.min(r) - a.max(l)).max(0.0)
+                        })
+                        .sum::<f64>()
+                })
+                .product(),
+        )
+    }
     fn autocorrelation(&self, delta: &[f64]) -> Option<f64> {
         let l = self.side;
         Some(

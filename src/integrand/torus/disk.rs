@@ -120,6 +120,26 @@ impl TorusIntegrand for Disk {
     /// [−½, ½]², every n outside {−1, 0, 1}² has |δ + n| ≥ 3/2 > 2r, so the
     /// nine nearest images are all there are; for r ≤ ¼ only n = 0 can
     /// contribute (|δ + n| ≥ ½ ≥ 2r otherwise), and it alone is summed.
+    /// The area of [lo, hi) ∩ (the disk and its periodic images): the
+    /// images centred at c + n, c reduced to [0, 1)², n ∈ {−1, 0, 1}², are
+    /// the only ones that can meet a box in [0, 1)² (r ≤ ½), and they are
+    /// disjoint; each image's share is [`rect_disk_area`], skipped when the
+    /// box misses its bounding square.
+    fn box_integral(&self, lo: &[f64], hi: &[f64]) -> Option<f64> {
+        let r = self.r;
+        let (cx, cy) = (self.c[0].rem_euclid(1.0), self.c[1].rem_euclid(1.0));
+        let mut area = 0.0;
+        for nx in -1..=1 {
+            for ny in -1..=1 {
+                let (x, y) = (cx + nx as f64, cy + ny as f64);
+                if hi[0] <= x - r || lo[0] >= x + r || hi[1] <= y - r || lo[1] >= y + r {
+                    continue;
+                }
+                area += rect_disk_area(r, lo[0] - x, hi[0] - x, lo[1] - y, hi[1] - y);
+            }
+        }
+        Some(area)
+    }
     fn autocorrelation(&self, delta: &[f64]) -> Option<f64> {
         let dx = delta[0] - delta[0].round();
         let dy = delta[1] - delta[1].round();
@@ -150,6 +170,62 @@ pub fn lens_area(r: f64, t: f64) -> f64 {
 
 /// The default radius.
 pub const DEFAULT_R: f64 = 0.25;
+
+/// S(t) = ∫_0^t √(r² − s²) ds = ½(t√(r² − t²) + r² asin(t/r)), |t| ≤ r:
+/// the integral of the disk's half-chord.
+fn half_chord_integral(r: f64, t: f64) -> f64 {
+    0.5 * (t * (r * r - t * t).max(0.0).sqrt() + r * r * (t / r).clamp(-1.0, 1.0).asin())
+}
+
+/// G(x, y) = area of the disk of radius r centred at 0 ∩ [0, x] × [0, y]
+/// for x, y ≥ 0, extended oddly in each argument (G(−x, y) = −G(x, y)), so
+/// that the area of the disk ∩ [x0, x1] × [y0, y1] is
+/// G(x1, y1) − G(x0, y1) − G(x1, y0) + G(x0, y0). For x, y ∈ [0, r] (larger
+/// ones clamp to r) it is ∫_0^x min(y, √(r² − t²)) dt: xy when the corner
+/// (x, y) is inside the disk, else, with x* = √(r² − y²) where the chord
+/// meets height y, y·x* + S(x) − S(x*) ([`half_chord_integral`]).
+fn quadrant_area(r: f64, x: f64, y: f64) -> f64 {
+    let sign = x.signum() * y.signum();
+    let (x, y) = (x.abs().min(r), y.abs().min(r));
+    if x == 0.0 || y == 0.0 {
+        return 0.0;
+    }
+    let area = if x * x + y * y <= r * r {
+        x * y
+    } else {
+        let xs = (r * r - y * y).max(0.0).sqrt();
+        y * xs + half_chord_integral(r, x) - half_chord_integral(r, xs)
+    };
+    sign * area
+}
+
+/// The area of the rectangle [x0, x1] × [y0, y1] ∩ the disk of radius r
+/// centred at the origin, exactly: 0 when the rectangle is outside (its
+/// nearest point at distance ≥ r), its own area when its farthest corner is
+/// inside, else the inclusion–exclusion of [`quadrant_area`] (which loses
+/// about r²·ε absolutely: only boundary boxes pay it).
+pub fn rect_disk_area(r: f64, x0: f64, x1: f64, y0: f64, y1: f64) -> f64 {
+    let near = |a: f64, b: f64| {
+        if a > 0.0 {
+            a
+        } else if b < 0.0 {
+            -b
+        } else {
+            0.0
+        }
+    };
+    let (nx, ny) = (near(x0, x1), near(y0, y1));
+    if nx * nx + ny * ny >= r * r {
+        return 0.0;
+    }
+    let (fx, fy) = (x0.abs().max(x1.abs()), y0.abs().max(y1.abs()));
+    if fx * fx + fy * fy <= r * r {
+        return (x1 - x0) * (y1 - y0);
+    }
+    let a = quadrant_area(r, x1, y1) - quadrant_area(r, x0, y1) - quadrant_area(r, x1, y0)
+        + quadrant_area(r, x0, y0);
+    a.clamp(0.0, (x1 - x0) * (y1 - y0))
+}
 
 /// The registry entry: Fig. 6(b), the worst case of §6.
 pub const DESCRIPTOR: TorusIntegrandDescriptor = TorusIntegrandDescriptor {

@@ -188,6 +188,23 @@ impl Gaussian {
         })
     }
 
+    /// Σ_j ||∂_j F||² = Σ_ω 4π²|ω|² |F̂(ω)|² (Parseval) = d·S·θ(a)^{d−1},
+    /// a = 4π²σ², S = Σ_m 4π²m² e^{−am²}, summed to m with am² > 60 (the
+    /// omitted terms, under e^{−60}·(a few) of the largest, are negligible).
+    /// The input of [`crate::integrand::walsh::poincare_remainder_bound`].
+    pub fn gradient_norm_sq(&self) -> f64 {
+        let a = 4.0 * PI * PI * self.sigma * self.sigma;
+        let m_max = ((60.0 / a).sqrt().ceil() as i64).max(1) + 1;
+        let s: f64 = (1..=m_max)
+            .rev()
+            .map(|m| {
+                let m2 = (m * m) as f64;
+                2.0 * 4.0 * PI * PI * m2 * (-a * m2).exp()
+            })
+            .sum();
+        self.dim as f64 * s * theta(a).powi(self.dim as i32 - 1)
+    }
+
     /// The 1-D periodic unit-mass Gaussian at offset t.
     fn g1(&self, t: f64) -> f64 {
         wrapped(self.sigma, self.terms, self.real_space, t)
@@ -413,6 +430,17 @@ impl TorusIntegrand for Gaussian {
     /// until its terms fall below 1e-18 of the first ([`series_for`]): the
     /// omitted terms are a geometric-like tail below 1e-17 of the factor.
     /// Evaluated by [`Wrapped::at`] (two exponentials or one cosine a factor).
+    /// Π_j ∫_{lo_j}^{hi_j} g₁(x − c_j) dx: F is a product of 1-D wrapped
+    /// Gaussians, each integrated by [`wrapped_interval`].
+    fn box_integral(&self, lo: &[f64], hi: &[f64]) -> Option<f64> {
+        Some(
+            lo.iter()
+                .zip(hi)
+                .zip(self.centre())
+                .map(|((&a, &b), &c)| wrapped_interval(self.sigma, c, a, b))
+                .product(),
+        )
+    }
     fn autocorrelation(&self, delta: &[f64]) -> Option<f64> {
         let g = |t: f64| self.auto.at(t);
         Some(if self.dim == 2 {
@@ -420,6 +448,58 @@ impl TorusIntegrand for Gaussian {
         } else {
             delta[..self.dim].iter().map(|&t| g(t)).product()
         })
+    }
+}
+
+/// P(a < Z < b) for a standard normal Z, a ≤ b, without cancelling two
+/// values near 1: through erfc on the side of 0 the interval lies on, erf
+/// (a sum of two terms of one sign) when it straddles 0.
+fn normal_mass(a: f64, b: f64) -> f64 {
+    let s = std::f64::consts::FRAC_1_SQRT_2;
+    if a >= 0.0 {
+        0.5 * (libm::erfc(a * s) - libm::erfc(b * s))
+    } else if b <= 0.0 {
+        0.5 * (libm::erfc(-b * s) - libm::erfc(-a * s))
+    } else {
+        0.5 * (libm::erf(b * s) - libm::erf(a * s))
+    }
+}
+
+/// ∫_a^b g₁(x − c) dx, [a, b] ⊆ [0, 1], g₁ the wrapped unit-mass Gaussian
+/// of width σ, by the faster of its two series ([`series_for`]'s choice):
+///
+/// - images (σ² ≤ 1/2π): Σ_n P((a − c' − n)/σ < Z < (b − c' − n)/σ),
+///   c' = c mod 1, |n| ≤ N = 2 + ⌈39σ⌉. The offsets a − c', b − c' lie in
+///   (−1, 1], so an image with |n| > N sits at least 39σ + 1 away and the
+///   omitted ones sum below 2Σ_{k≥39} P(Z > k) < 1e-300: negligible.
+/// - Fourier (σ² > 1/2π): (b − a) + Σ_{m=1}^{M} e^{−2π²σ²m²}(sin 2πm(b − c)
+///   − sin 2πm(a − c))/(πm), M from [`terms_for`], so that the omitted
+///   terms, each at most 2e^{−2π²σ²m²}/(πm), sum below 1e-18.
+fn wrapped_interval(sigma: f64, c: f64, a: f64, b: f64) -> f64 {
+    let a_fourier = 2.0 * PI * PI * sigma * sigma;
+    if 1.0 / (2.0 * sigma * sigma) >= a_fourier {
+        let c = c.rem_euclid(1.0);
+        let n_max = 2 + (39.0 * sigma).ceil() as i64;
+        // Nearest images last: the small terms are added first.
+        let mut terms: Vec<(i64, f64)> = (-n_max..=n_max)
+            .map(|n| {
+                let shift = c + n as f64;
+                (n, normal_mass((a - shift) / sigma, (b - shift) / sigma))
+            })
+            .collect();
+        terms.sort_by(|x, y| x.1.total_cmp(&y.1));
+        terms.iter().map(|t| t.1).sum()
+    } else {
+        let m_max = terms_for(a_fourier);
+        let tail: f64 = (1..=m_max)
+            .rev()
+            .map(|m| {
+                let m = m as f64;
+                (-a_fourier * m * m).exp() * ((TAU * m * (b - c)).sin() - (TAU * m * (a - c)).sin())
+                    / (PI * m)
+            })
+            .sum();
+        (b - a) + tail
     }
 }
 

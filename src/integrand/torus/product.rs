@@ -123,6 +123,17 @@ impl TorusIntegrand for Product {
     /// ∫_0^1 2x·2((x + t) mod 1) dx = 4[∫_0^1 x(x + t) dx − ∫_{1−t}^1 x dx]
     /// = 4(1/3 − t/2 + t²/2) (the wrap subtracts 1 from x + t on
     /// [1 − t, 1)); c(0) = 4/3 = ∫(2x)², and c(t) = c(1 − t).
+    /// ∫_lo^hi 2x dx = hi² − lo² per axis, so the box integral is
+    /// Π_j (hi_j² − lo_j²) (exact in floating point for b-adic boxes of
+    /// base 2 at moderate depth: the squares of dyadic numbers are dyadic).
+    fn box_integral(&self, lo: &[f64], hi: &[f64]) -> Option<f64> {
+        Some(
+            lo.iter()
+                .zip(hi)
+                .map(|(&a, &b)| (b - a) * (b + a))
+                .product(),
+        )
+    }
     fn autocorrelation(&self, delta: &[f64]) -> Option<f64> {
         Some(
             delta

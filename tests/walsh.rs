@@ -1,0 +1,332 @@
+//! Base-b Haar (Walsh) variance components and the exact box integrals
+//! behind them (src/integrand/walsh.rs).
+
+use mcvar::integrand::walsh::{poincare_remainder_bound, walsh_components};
+use mcvar::integrand::{TorusIntegrand, torus_integrand};
+use mcvar::special::quadrature::gauss_legendre;
+use std::f64::consts::PI;
+
+fn build(spec: &str, d: usize) -> Box<dyn TorusIntegrand> {
+    torus_integrand(spec, d).unwrap()
+}
+
+/// The closed form for F = Π 2x_j (derived by hand, independent of the
+/// code): in 1-D the b-adic interval i of width h = b^{−k} has ∫2x = h²(2i+1),
+/// so T₁(k) = h³ Σ_{i<n}(2i+1)² = h³·n(4n² − 1)/3 = 4/3 − b^{−2k}/3 (n = 1/h),
+/// and σ²_k = T₁(k+1) − T₁(k) = (1 − b^{−2}) b^{−2k}/3. F is a product and
+/// T₁(0) = (∫2x)² = 1, so σ²_{u,κ} = Π_{j∈u} (1 − b^{−2}) b^{−2κ_j}/3.
+fn product_sigma2(b: u64, kappa: &[usize]) -> f64 {
+    let b = b as f64;
+    kappa
+        .iter()
+        .map(|&k| (1.0 - b.powi(-2)) * b.powi(-2 * k as i32) / 3.0)
+        .product()
+}
+
+#[test]
+fn product_components_match_their_closed_form() {
+    for (d, b, depth) in [(1, 2, 12), (2, 2, 8), (2, 3, 5), (3, 2, 5), (4, 2, 3)] {
+        let f = build("product", d);
+        let w = walsh_components(f.as_ref(), b, depth).unwrap();
+        // Σ_{m=1}^{d} C(d, m) D^m = (D + 1)^d − 1 components.
+        assert_eq!(w.components.len(), (depth + 1).pow(d as u32) - 1);
+        let by_subsets: usize = (1..=d).map(|m| binom(d, m) * depth.pow(m as u32)).sum();
+        assert_eq!(w.components.len(), by_subsets);
+        for c in &w.components {
+            let exact = product_sigma2(b, &c.kappa);
+            let err = (c.sigma2 - exact).abs();
+            // Relative 1e-12, or (for the smallest σ², an alternating sum
+            // of T's near (4/3)^d) 8ε of T; the reported rounding covers it.
+            let t_scale = (4.0f64 / 3.0).powi(d as i32);
+            assert!(
+                err <= (1e-12 * exact).max(8.0 * f64::EPSILON * t_scale),
+                "d={d} b={b} {c:?}: {exact}"
+            );
+            assert!(err <= c.rounding.max(1e-300), "d={d} b={b} {c:?}: {exact}");
+        }
+        // The remainder's closed form: (4/3)^d − (4/3 − b^{−2D}/3)^d.
+        let t1 = 4.0 / 3.0 - (b as f64).powi(-2 * depth as i32) / 3.0;
+        let rem = (4.0f64 / 3.0).powi(d as i32) - t1.powi(d as i32);
+        assert!(
+            (w.remainder - rem).abs() <= 1e-13 * (4.0f64 / 3.0).powi(d as i32),
+            "{d} {b}"
+        );
+        let total = w.sum + w.remainder;
+        assert!(
+            (total - w.variance).abs() <= 1e-12 * w.variance,
+            "d={d} b={b}"
+        );
+    }
+}
+
+fn binom(n: usize, k: usize) -> usize {
+    (0..k).fold(1, |acc, i| acc * (n - i) / (i + 1))
+}
+
+#[test]
+fn gaussian_parseval_holds_and_the_remainder_meets_the_poincare_bound() {
+    // σ = 0.1 sums images, σ = 0.5 the Fourier series (σ² > 1/2π).
+    for (spec, d, depth) in [
+        ("gaussian:sigma=0.1,cx=0.3,cy=0.55", 2, 8),
+        ("gaussian:sigma=0.5,cx=0.9,cy=0.1", 2, 6),
+        ("gaussian:sigma=0.15,cx=0.2", 1, 14),
+        ("gaussian:sigma=0.2", 3, 4),
+    ] {
+        let f = build(spec, d);
+        let w = walsh_components(f.as_ref(), 2, depth).unwrap();
+        let total = w.sum + w.remainder;
+        assert!(
+            (total - w.variance).abs() <= 1e-12 * w.variance,
+            "{spec}: {total} vs {}",
+            w.variance
+        );
+        // T(0) = (∫F)² from the whole-cube box integral: 1.
+        let g =
+            mcvar::integrand::torus::Gaussian::in_dim(spec_sigma(spec), &centre(spec, d)).unwrap();
+        let bound = poincare_remainder_bound(g.gradient_norm_sq(), 2, depth);
+        let tol = 1e-13 * f.l2_norm_sq();
+        assert!(w.remainder >= -tol, "{spec}: {}", w.remainder);
+        assert!(
+            w.remainder <= bound + tol,
+            "{spec}: {} > {bound}",
+            w.remainder
+        );
+        // Not vacuous: the bound is within a factor 10 of the remainder
+        // (the leading term of R is (h²/12)Σ||∂F||², the bound's (h/π)²).
+        assert!(
+            w.remainder >= 0.1 * bound,
+            "{spec}: {} vs {bound}",
+            w.remainder
+        );
+        for c in &w.components {
+            assert!(c.sigma2 >= -c.rounding, "{spec} {c:?}");
+        }
+    }
+}
+
+fn spec_sigma(spec: &str) -> f64 {
+    spec.split([':', ','])
+        .find_map(|kv| kv.strip_prefix("sigma="))
+        .unwrap()
+        .parse()
+        .unwrap()
+}
+
+fn centre(spec: &str, d: usize) -> Vec<f64> {
+    ["cx=", "cy=", "cz=", "cw="][..d]
+        .iter()
+        .map(|k| {
+            spec.split([':', ','])
+                .find_map(|kv| kv.strip_prefix(k))
+                .map_or(0.5, |v| v.parse().unwrap())
+        })
+        .collect()
+}
+
+#[test]
+fn indicator_components_are_nonnegative_and_sum_to_the_variance() {
+    for (spec, d, depth) in [
+        ("disk:r=0.3,cx=0.1,cy=0.45", 2, 7),
+        ("box:side=0.3,cx=0.95", 1, 12),
+        ("box:side=0.4,cx=0.3,cy=0.9", 2, 6),
+    ] {
+        let f = build(spec, d);
+        let w = walsh_components(f.as_ref(), 2, depth).unwrap();
+        for c in &w.components {
+            assert!(c.sigma2 >= -c.rounding, "{spec} {c:?}");
+        }
+        assert!(w.remainder >= -1e-12, "{spec}: {}", w.remainder);
+        let total = w.sum + w.remainder;
+        assert!((total - w.variance).abs() <= 1e-12 * w.variance, "{spec}");
+        // A discontinuous F: the remainder beyond depth D falls like b^{−D}
+        // (about the perimeter × h boxes cut by the edge, each ≤ its area):
+        // bounded by 4·(perimeter)·b^{−D} here, and positive.
+        let perimeter = if spec.starts_with("disk") {
+            2.0 * PI * 0.3
+        } else {
+            4.0
+        };
+        assert!(
+            w.remainder <= 4.0 * perimeter * 0.5f64.powi(depth as i32),
+            "{spec}"
+        );
+    }
+}
+
+/// ∫_lo^hi of a continuous function by adaptive Simpson (tolerance `tol`),
+/// the test's own quadrature, independent of the closed forms.
+fn simpson(f: &dyn Fn(f64) -> f64, a: f64, b: f64, tol: f64) -> f64 {
+    /// Simpson on [a, b] with the values (f(a), f(m), f(b)) known, `whole`
+    /// its one-panel estimate.
+    fn rec(
+        f: &dyn Fn(f64) -> f64,
+        (a, b): (f64, f64),
+        (fa, fm, fb): (f64, f64, f64),
+        whole: f64,
+        tol: f64,
+        depth: u32,
+    ) -> f64 {
+        let m = 0.5 * (a + b);
+        let (lm, rm) = (0.5 * (a + m), 0.5 * (m + b));
+        let (flm, frm) = (f(lm), f(rm));
+        let left = (m - a) / 6.0 * (fa + 4.0 * flm + fm);
+        let right = (b - m) / 6.0 * (fm + 4.0 * frm + fb);
+        if depth == 0 || (left + right - whole).abs() <= 15.0 * tol {
+            return left + right + (left + right - whole) / 15.0;
+        }
+        rec(f, (a, m), (fa, flm, fm), left, 0.5 * tol, depth - 1)
+            + rec(f, (m, b), (fm, frm, fb), right, 0.5 * tol, depth - 1)
+    }
+    let m = 0.5 * (a + b);
+    let (fa, fm, fb) = (f(a), f(m), f(b));
+    rec(
+        f,
+        (a, b),
+        (fa, fm, fb),
+        (b - a) / 6.0 * (fa + 4.0 * fm + fb),
+        tol,
+        40,
+    )
+}
+
+#[test]
+fn disk_box_integrals_match_adaptive_quadrature_of_the_chord() {
+    // The disk of radius r at (cx, cy) and its periodic images: the area in
+    // [x0, x1) × [y0, y1) is ∫ (length of the chords at x inside [y0, y1)) dx,
+    // the chord of an image at (cx + m, cy + n) being cy + n ± √(r² − (x − cx − m)²).
+    let (r, cx, cy) = (0.3, 0.1, 0.85);
+    let f = build(&format!("disk:r={r},cx={cx},cy={cy}"), 2);
+    let boxes: [[f64; 4]; 7] = [
+        [0.0, 1.0, 0.0, 1.0],
+        [0.0, 0.25, 0.75, 1.0],
+        [0.3, 0.45, 0.7, 0.9],
+        [0.8, 1.0, 0.0, 0.2],
+        [0.05, 0.15, 0.5, 0.6],
+        [0.375, 0.5, 0.25, 0.375],
+        [0.6, 0.7, 0.4, 0.5],
+    ];
+    for [x0, x1, y0, y1] in boxes {
+        let chord = |x: f64| {
+            let mut len = 0.0;
+            for m in -1..=1 {
+                for n in -1..=1 {
+                    let dx = x - cx - m as f64;
+                    let h2 = r * r - dx * dx;
+                    if h2 > 0.0 {
+                        let h = h2.sqrt();
+                        let c = cy + n as f64;
+                        len += (y1.min(c + h) - y0.max(c - h)).max(0.0);
+                    }
+                }
+            }
+            len
+        };
+        let quad = simpson(&chord, x0, x1, 1e-13);
+        let exact = f.box_integral(&[x0, y0], &[x1, y1]).unwrap();
+        assert!(
+            (exact - quad).abs() <= 1e-9,
+            "{x0} {x1} {y0} {y1}: {exact} vs {quad}"
+        );
+    }
+    // The whole torus holds the whole disk.
+    let whole = f.box_integral(&[0.0, 0.0], &[1.0, 1.0]).unwrap();
+    assert!((whole - PI * r * r).abs() <= 1e-15);
+    // A box inside the disk: its own area; a box far outside: 0.
+    assert_eq!(
+        f.box_integral(&[0.05, 0.85], &[0.15, 0.95]),
+        Some((0.15 - 0.05) * (0.95 - 0.85))
+    );
+    assert_eq!(f.box_integral(&[0.5, 0.3], &[0.6, 0.4]), Some(0.0));
+}
+
+#[test]
+fn gaussian_box_integrals_match_gauss_legendre_quadrature() {
+    // A 48-node tensor Gauss–Legendre rule on F.value over the box
+    // (F is entire, so the rule is exact to rounding at these widths).
+    let (x, w) = gauss_legendre(48);
+    for spec in [
+        "gaussian:sigma=0.1,cx=0.2,cy=0.95",
+        "gaussian:sigma=0.5,cx=0.7,cy=0.3",
+    ] {
+        let f = build(spec, 2);
+        for (lo, hi) in [
+            ([0.0, 0.0], [1.0, 1.0]),
+            ([0.125, 0.875], [0.25, 1.0]),
+            ([0.5, 0.0], [0.75, 0.125]),
+            ([0.0, 0.5], [0.0625, 0.5625]),
+        ] {
+            let mut q = 0.0;
+            for (xi, wi) in x.iter().zip(&w) {
+                for (xj, wj) in x.iter().zip(&w) {
+                    let p = [
+                        lo[0] + (hi[0] - lo[0]) * 0.5 * (xi + 1.0),
+                        lo[1] + (hi[1] - lo[1]) * 0.5 * (xj + 1.0),
+                    ];
+                    q += wi * wj * f.value(&p);
+                }
+            }
+            q *= 0.25 * (hi[0] - lo[0]) * (hi[1] - lo[1]);
+            let exact = f.box_integral(&lo, &hi).unwrap();
+            assert!(
+                (exact - q).abs() <= 1e-12 * q.abs().max(1e-3),
+                "{spec} {lo:?}: {exact} vs {q}"
+            );
+        }
+    }
+}
+
+#[test]
+fn box_integrals_of_the_axis_box_and_the_product_by_hand() {
+    // side 0.3 at cx = 0.95: the interval (0.8, 1.1) wraps to [0, 0.1) ∪ (0.8, 1).
+    let f = build("box:side=0.3,cx=0.95", 1);
+    let cases = [
+        (0.0, 1.0, 0.3),
+        (0.0, 0.05, 0.05),
+        (0.05, 0.5, 0.05),
+        (0.5, 0.9, 0.1),
+        (0.3, 0.7, 0.0),
+    ];
+    for (a, b, want) in cases {
+        let got = f.box_integral(&[a], &[b]).unwrap();
+        assert!((got - want).abs() <= 1e-15, "[{a}, {b}): {got} vs {want}");
+    }
+    // ∫ 2x·2y over [0.25, 0.5) × [0.5, 1) = (0.25 − 0.0625)(1 − 0.25).
+    let p = build("product", 2);
+    assert_eq!(
+        p.box_integral(&[0.25, 0.5], &[0.5, 1.0]),
+        Some(0.1875 * 0.75)
+    );
+}
+
+#[test]
+fn bad_input_is_refused_by_name() {
+    let f = build("product", 2);
+    let e = walsh_components(f.as_ref(), 1, 3).unwrap_err().to_string();
+    assert!(e.contains("walsh base"), "{e}");
+    let e = walsh_components(f.as_ref(), 2, 0).unwrap_err().to_string();
+    assert!(e.contains("walsh depth"), "{e}");
+    let e = walsh_components(f.as_ref(), 100, 6)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("walsh depth") && e.contains("cap"), "{e}");
+    let ball = build("ball:r=0.3", 2);
+    let e = walsh_components(ball.as_ref(), 2, 3)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("integrand") && e.contains("box integrals"),
+        "{e}"
+    );
+}
+
+#[test]
+fn results_do_not_depend_on_the_thread_count() {
+    let f = build("gaussian:sigma=0.1,cx=0.3,cy=0.55", 2);
+    let many = walsh_components(f.as_ref(), 2, 6).unwrap();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let one = pool.install(|| walsh_components(f.as_ref(), 2, 6).unwrap());
+    assert_eq!(many, one);
+}
