@@ -330,3 +330,65 @@ fn results_do_not_depend_on_the_thread_count() {
     let one = pool.install(|| walsh_components(f.as_ref(), 2, 6).unwrap());
     assert_eq!(many, one);
 }
+
+#[test]
+fn pixel_box_integrals_by_hand_and_a_dyadic_grid_has_no_remainder() {
+    use mcvar::integrand::torus::Pixels;
+    // Row j = 0 holds 1, 2; row 1 holds 3, 4 (pixels of side ½).
+    let p = Pixels::new(2, 2, vec![1.0, 2.0, 3.0, 4.0], "t").unwrap();
+    // [¼, ¾) × [0, ½): 1·¼·½ + 2·¼·½.
+    assert_eq!(p.box_integral(&[0.25, 0.0], &[0.75, 0.5]), Some(0.375));
+    // [0, 1) × [¼, ¾): (1 + 2)·½·¼ + (3 + 4)·½·¼.
+    assert_eq!(p.box_integral(&[0.0, 0.25], &[1.0, 0.75]), Some(1.25));
+    // An 8 × 8 grid is constant on the dyadic boxes of 3 digits, so
+    // P_{(3,3)} F = F and the remainder at depth 3 is 0 (to rounding), but
+    // not at depth 2.
+    let values: Vec<f64> = (0..64).map(|i| ((i * 37 % 11) as f64).sqrt()).collect();
+    let grid = Pixels::new(8, 8, values, "g").unwrap();
+    let w3 = walsh_components(&grid, 2, 3).unwrap();
+    assert!(
+        w3.remainder.abs() <= 1e-14 * grid.l2_norm_sq(),
+        "{}",
+        w3.remainder
+    );
+    assert!((w3.sum - w3.variance).abs() <= 1e-13 * w3.variance);
+    let w2 = walsh_components(&grid, 2, 2).unwrap();
+    assert!(w2.remainder > 1e-3 * w2.variance, "{}", w2.remainder);
+}
+
+#[test]
+fn disk_box_integrals_agree_with_monte_carlo() {
+    // A second, independent estimate: n = 10^6 seeded uniform points in the
+    // box, the fraction inside the (periodic) disk by F.value, times the
+    // box's area. Its standard error is area·√(p(1 − p)/n); a 5σ band has a
+    // false-alarm rate of 5.7e-7 per box (4 boxes).
+    use rand::{RngExt, SeedableRng};
+    let f = build("disk:r=0.35,cx=0.9,cy=0.2", 2);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(16);
+    let n = 1_000_000;
+    for (lo, hi) in [
+        ([0.0, 0.0], [0.5, 0.5]),
+        ([0.75, 0.0], [1.0, 0.25]),
+        ([0.5, 0.25], [1.0, 0.5]),
+        ([0.0, 0.75], [0.25, 1.0]),
+    ] {
+        let area = (hi[0] - lo[0]) * (hi[1] - lo[1]);
+        let inside = (0..n)
+            .filter(|_| {
+                let p = [
+                    lo[0] + (hi[0] - lo[0]) * rng.random::<f64>(),
+                    lo[1] + (hi[1] - lo[1]) * rng.random::<f64>(),
+                ];
+                f.value(&p) > 0.5
+            })
+            .count();
+        let p = inside as f64 / n as f64;
+        let se = area * (p * (1.0 - p) / n as f64).sqrt();
+        let exact = f.box_integral(&lo, &hi).unwrap();
+        assert!(
+            (exact - p * area).abs() <= 5.0 * se.max(1e-9),
+            "{lo:?}: {exact} vs {}",
+            p * area
+        );
+    }
+}

@@ -96,6 +96,9 @@ impl TorusIntegrand for Image {
     fn concentration(&self) -> Option<crate::integrand::Concentration> {
         self.pixels.concentration()
     }
+    fn box_integral(&self, lo: &[f64], hi: &[f64]) -> Option<f64> {
+        self.pixels.box_integral(lo, hi)
+    }
     fn tabulated(&self) -> bool {
         true
     }

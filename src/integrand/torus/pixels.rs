@@ -146,6 +146,30 @@ impl TorusIntegrand for Pixels {
         let m = 1.0 / self.values.len() as f64;
         Concentration::of_pieces(self.values.iter().map(|&v| (v, m)))
     }
+    /// Σ over the pixels meeting the box of value × overlap area: the
+    /// overlap of [lo, hi) with pixel (i, j) is the product of the lengths
+    /// [lo_x, hi_x) ∩ [i/W, (i+1)/W) and [lo_y, hi_y) ∩ [j/H, (j+1)/H).
+    fn box_integral(&self, lo: &[f64], hi: &[f64]) -> Option<f64> {
+        let overlaps = |a: f64, b: f64, n: usize| {
+            let nf = n as f64;
+            let first = ((a * nf).floor().max(0.0) as usize).min(n - 1);
+            let last = ((b * nf).ceil().max(1.0) as usize).min(n);
+            (first..last)
+                .map(move |i| {
+                    let len = b.min((i + 1) as f64 / nf) - a.max(i as f64 / nf);
+                    (i, len.max(0.0))
+                })
+                .filter(|&(_, len)| len > 0.0)
+        };
+        let xs: Vec<(usize, f64)> = overlaps(lo[0], hi[0], self.w).collect();
+        let mut sum = 0.0;
+        for (j, ly) in overlaps(lo[1], hi[1], self.h) {
+            let row = &self.values[j * self.w..(j + 1) * self.w];
+            let s: f64 = xs.iter().map(|&(i, lx)| row[i] * lx).sum();
+            sum += s * ly;
+        }
+        Some(sum)
+    }
     fn tabulated(&self) -> bool {
         true
     }
