@@ -6,6 +6,8 @@
 //! - [`nufft`]: the periodogram by a type-1 non-uniform FFT to a tolerance ε
 //!   (Barnett, Magland & af Klinteberg 2019), and [`estimator`]: the choice
 //!   between it and the exact kernel by a measured cost model;
+//! - [`gains`]: the gain coefficients Γ_{u,κ} of a set under nested uniform
+//!   scrambling (Owen 1997), by prefix counts and by the pair-count oracle;
 //! - [`mean`]: the mean periodogram of a sampler over M realizations;
 //! - [`radial`]: its radial mean; [`image`]: the 2-D grid as a log-scaled picture;
 //! - [`SpectrumModel`]: exact mean spectra ⟨P_S(ω)⟩ of samplers (white noise,
@@ -15,6 +17,7 @@ pub mod angular;
 pub mod angular_mean;
 pub mod angular_model;
 pub mod estimator;
+pub mod gains;
 pub mod grid;
 pub mod image;
 pub mod jittered;
