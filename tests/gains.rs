@@ -184,3 +184,132 @@ fn bad_input_is_an_error_naming_it() {
     assert!(e.contains("from 1 to 4"), "{e}");
     assert!(gains(&[], 2, 2, 4).is_err());
 }
+
+fn mcvar(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_mcvar"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+/// `mcvar gains` writes the gains of realization 0 of the sampler (the set
+/// `mcvar sample` writes first), and a `file:` set gives the same rows.
+#[test]
+fn cli_writes_the_gains_of_realization_zero() {
+    let dir = std::env::temp_dir().join(format!("mcvar-gains-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let pts = dir.join("set.txt");
+    let out = mcvar(&[
+        "sample",
+        "--sampler",
+        "jittered",
+        "--n",
+        "16",
+        "--seed",
+        "7",
+    ]);
+    assert!(out.status.success());
+    std::fs::write(&pts, &out.stdout).unwrap();
+    let coords: Vec<f64> = String::from_utf8(out.stdout)
+        .unwrap()
+        .split_whitespace()
+        .map(|x| x.parse().unwrap())
+        .collect();
+    let g = gains_by_pairs(&coords, 2, 2, 4).unwrap();
+    let mut want = String::from("u,kappa,gain,numerator,denominator\n");
+    for (s, u) in g.subsets.iter().enumerate() {
+        for kappa in g.kappas(u.len()) {
+            let num = g.numerator(s, &kappa);
+            let uu: Vec<String> = u.iter().map(|j| (j + 1).to_string()).collect();
+            let kk: Vec<String> = kappa.iter().map(|k| k.to_string()).collect();
+            want.push_str(&format!(
+                "\"{}\",\"{}\",{},{num},{}\n",
+                uu.join(","),
+                kk.join(","),
+                num as f64 / 16.0,
+                g.denominator(s)
+            ));
+        }
+    }
+    let got = mcvar(&[
+        "gains",
+        "--sampler",
+        "jittered",
+        "--n",
+        "16",
+        "--seed",
+        "7",
+        "--depth",
+        "4",
+    ]);
+    assert!(got.status.success());
+    assert_eq!(String::from_utf8(got.stdout).unwrap(), want);
+    let csv = dir.join("g.csv");
+    let spec = format!("file:path={}", pts.display());
+    let got = mcvar(&[
+        "gains",
+        "--sampler",
+        &spec,
+        "--n",
+        "16",
+        "--depth",
+        "4",
+        "--out",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(
+        got.status.success(),
+        "{}",
+        String::from_utf8_lossy(&got.stderr)
+    );
+    assert_eq!(std::fs::read_to_string(&csv).unwrap(), want);
+    let json = mcvar(&[
+        "gains",
+        "--sampler",
+        "jittered",
+        "--n",
+        "16",
+        "--seed",
+        "7",
+        "--depth",
+        "4",
+        "--format",
+        "json",
+    ]);
+    let v: serde_json::Value = serde_json::from_slice(&json.stdout).unwrap();
+    assert_eq!(v["rows"].as_array().unwrap().len(), 4 + 4 + 16);
+    assert_eq!(v["rows"][8]["u"], "1,2");
+    assert_eq!(v["rows"][9]["kappa"], "0,1");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn cli_errors_name_the_flag_and_exit_2() {
+    for (args, text) in [
+        (&["--depth", "0"][..], "invalid --depth = 0: from 1 to 32"),
+        (
+            &["--depth", "21", "--base", "3"],
+            "invalid --depth = 21: from 1 to 20",
+        ),
+        (&["--base", "1"], "invalid --base = 1"),
+        (&["--dim", "5"], "invalid --dim = 5"),
+        (&["--format", "xml"], "--format"),
+    ] {
+        let mut all = vec!["gains", "--sampler", "white", "--n", "16"];
+        all.extend_from_slice(args);
+        let out = mcvar(&all);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(text), "{args:?}: {err}");
+    }
+    let out = mcvar(&[
+        "gains",
+        "--sampler",
+        "white",
+        "--n",
+        "16",
+        "--out",
+        "/proc/x/g.csv",
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+}

@@ -1,6 +1,7 @@
 //! Argument parsing (clap) and dispatch, one file per subcommand.
 
 mod chart;
+mod gains;
 mod list;
 mod output;
 mod pointio;
@@ -60,6 +61,7 @@ enum Command {
     Sample(sample::Args),
     Spectrum(spectrum::Args),
     Variance(variance::Args),
+    Gains(gains::Args),
     Reproduce(reproduce::Args),
     Render(render::Args),
     Chart(chart::Args),
@@ -112,6 +114,7 @@ pub fn run() -> i32 {
             Command::Sample(a) => sample::run(a),
             Command::Spectrum(a) => spectrum::run(a),
             Command::Variance(a) => variance::run(a),
+            Command::Gains(a) => gains::run(a),
             Command::Reproduce(a) => reproduce::run(a),
             Command::Chart(a) => chart::run(a),
             Command::Render(a) => render::run(a),
