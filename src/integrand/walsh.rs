@@ -50,6 +50,7 @@
 use crate::budget;
 use crate::error::{Error, Param, Result};
 use crate::integrand::TorusIntegrand;
+use crate::special::sum::Sum;
 use rayon::prelude::*;
 
 /// The largest dimension handled.
@@ -101,28 +102,6 @@ impl WalshComponents {
     }
 }
 
-/// A Neumaier-compensated sum.
-#[derive(Debug, Clone, Copy, Default)]
-struct Neumaier {
-    sum: f64,
-    c: f64,
-}
-
-impl Neumaier {
-    fn add(&mut self, x: f64) {
-        let t = self.sum + x;
-        if self.sum.abs() >= x.abs() {
-            self.c += (self.sum - t) + x;
-        } else {
-            self.c += (x - t) + self.sum;
-        }
-        self.sum = t;
-    }
-    fn value(&self) -> f64 {
-        self.sum + self.c
-    }
-}
-
 /// R ≤ (b^{−D}/π)² Σ_j ||∂_j F||² (module doc), given `gradient_norm_sq`
 /// = Σ_j ||∂_j F||².
 pub fn poincare_remainder_bound(gradient_norm_sq: f64, base: u64, depth: usize) -> f64 {
@@ -138,7 +117,7 @@ fn t_of(f: &dyn TorusIntegrand, base: u64, l: &[usize]) -> Option<f64> {
     let count: f64 = n.iter().map(|&x| x as f64).product();
     let mut idx = vec![0u64; d];
     let (mut lo, mut hi) = (vec![0.0; d], vec![0.0; d]);
-    let mut sum = Neumaier::default();
+    let mut sum = Sum::default();
     loop {
         for j in 0..d {
             let nj = n[j] as f64;
@@ -238,7 +217,7 @@ pub fn walsh_components(
     let index = |l: &[usize]| l.iter().fold(0, |acc, &k| acc * side + k);
 
     let mut components = Vec::new();
-    let mut total = Neumaier::default();
+    let mut total = Sum::default();
     for mask in 1usize..(1 << d) {
         let u: Vec<usize> = (0..d).filter(|j| mask >> j & 1 == 1).collect();
         let m = u.len();
@@ -249,7 +228,7 @@ pub fn walsh_components(
                 *k = r % depth;
                 r /= depth;
             }
-            let (mut s, mut err) = (Neumaier::default(), 0.0);
+            let (mut s, mut err) = (Sum::default(), 0.0);
             for c in 0usize..(1 << m) {
                 let mut l = vec![0; d];
                 for (i, &j) in u.iter().enumerate() {

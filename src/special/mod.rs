@@ -6,3 +6,4 @@ pub mod legendre;
 pub mod quadrature;
 pub mod sinc;
 pub mod sph_harm;
+pub mod sum;

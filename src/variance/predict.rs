@@ -21,6 +21,7 @@ use crate::error::{Error, Param, Result};
 use crate::integrand::Envelope;
 use crate::integrand::TorusIntegrand;
 use crate::integrand::envelope::tail_rho_min_in;
+use crate::special::sum::Sum;
 use crate::spectrum::{DualLattice2d, Form, SpectrumModel};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -79,34 +80,6 @@ impl Prediction {
     }
 }
 
-/// Neumaier-compensated sum.
-#[derive(Default, Clone, Copy)]
-pub(crate) struct Sum {
-    s: f64,
-    c: f64,
-}
-
-impl Sum {
-    #[inline]
-    pub(crate) fn add(&mut self, x: f64) {
-        let t = self.s + x;
-        if self.s.abs() >= x.abs() {
-            self.c += (self.s - t) + x;
-        } else {
-            self.c += (x - t) + self.s;
-        }
-        self.s = t;
-    }
-    pub(crate) fn value(&self) -> f64 {
-        self.s + self.c
-    }
-    /// Adds another sum's two parts, in order (its total and its carry).
-    pub(crate) fn merge(&mut self, other: &Sum) {
-        self.add(other.s);
-        self.add(other.c);
-    }
-}
-
 /// Σ term(s·m)·|F̂(s·m)|² over m ∈ Z^d with m_prev < ‖m‖∞ ≤ m_max, in
 /// dimension d = `model.dim()`: in d = 2 [`shell_sum_2d`]; otherwise slabs
 /// of the first coordinate in parallel, each summing the other d − 1
@@ -157,10 +130,8 @@ fn shell_sum(
         .collect();
     let (mut total, mut total_plain) = (Sum::default(), Sum::default());
     for (r, q) in &rows {
-        total.add(r.s);
-        total.add(r.c);
-        total_plain.add(q.s);
-        total_plain.add(q.c);
+        total.merge(r);
+        total_plain.merge(q);
     }
     (total, total_plain)
 }
@@ -199,10 +170,8 @@ fn shell_sum_2d(
         .collect();
     let (mut total, mut total_plain) = (Sum::default(), Sum::default());
     for (r, q) in &rows {
-        total.add(r.s);
-        total.add(r.c);
-        total_plain.add(q.s);
-        total_plain.add(q.c);
+        total.merge(r);
+        total_plain.merge(q);
     }
     (total, total_plain)
 }
@@ -312,8 +281,7 @@ fn lattice_shell_2d(
         .collect();
     let (mut total, mut count) = (Sum::default(), 0u64);
     for (s, c) in &rows {
-        total.add(2.0 * s.s);
-        total.add(2.0 * s.c);
+        total.merge_scaled(s, 2.0);
         count += 2 * c;
     }
     (total, count)
@@ -344,8 +312,7 @@ fn predict_on_lattice(
     let mut count = 0u64;
     loop {
         let (shell, c) = lattice_shell_2d(lat, f, r2_prev, r2);
-        sum.add(shell.s);
-        sum.add(shell.c);
+        sum.merge(&shell);
         count += c;
         let r = (r2 as f64).sqrt();
         let env = f.envelope(r);
@@ -441,10 +408,8 @@ pub fn predict(
     loop {
         let m_max = (k / s) as i64;
         let (shell, shell_plain) = shell_sum(model, f, s as i64, m_prev, m_max, track_plain);
-        sum.add(shell.s);
-        sum.add(shell.c);
-        plain.add(shell_plain.s);
-        plain.add(shell_plain.c);
+        sum.merge(&shell);
+        plain.merge(&shell_plain);
         m_prev = m_max;
         // Beyond the summed frequencies ⟨P_S⟩ is taken at the plateau p̄: the
         // rest of Σ G|F̂|² is (1 − p̄)·(Σ_{ω≠0}|F̂|² − Σ_summed |F̂|²).

@@ -36,12 +36,12 @@
 //! hammersley from N ≈ 1024 (4.3e-13 at 1024, 2.0e-15 at 4096), and
 //! sobol:scramble=none at 65536 (4.2e-16). Such a value says only "about 0".
 
-use super::predict::Sum;
 use crate::budget;
 use crate::error::{Error, Param, Result};
 use crate::integrand::TorusIntegrand;
 use crate::rng::stream;
 use crate::sampler::TorusSampler;
+use crate::special::sum::Sum;
 use rayon::prelude::*;
 
 /// Rows per parallel block.
