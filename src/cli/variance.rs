@@ -12,6 +12,13 @@ use mcvar::{Error, Param, Result};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
+/// A randomization applied on top of the sampler.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ScrambleArg {
+    /// Nested uniform scrambling in base 2 (Owen 1995) of each trial's set.
+    Owen,
+}
+
 #[derive(Clone, Copy, Debug, ValueEnum)]
 pub enum Format {
     Json,
@@ -127,6 +134,11 @@ pub struct Args {
     /// Do not homogenize on the torus: run the sampler without the random toroidal shift.
     #[arg(long)]
     no_shift: bool,
+    /// Scramble each trial's set on the torus (owen: nested uniform scrambling in base 2), before the
+    /// shift; what --predict walsh predicts. A file's R realizations are reused cyclically, each trial
+    /// scrambled afresh.
+    #[arg(long, value_enum)]
+    scramble: Option<ScrambleArg>,
     /// Do not homogenize on the sphere or hemisphere: run the sampler without the random rotation.
     #[arg(long)]
     no_rotate: bool,
@@ -178,7 +190,14 @@ fn table(s: &Study) -> String {
         "# {} on {} (exact integral {})",
         s.sampler, s.integrand, s.exact_integral
     );
-    if !s.homogeneous {
+    let walsh = s.rows.iter().any(|r| {
+        r.prediction
+            .as_ref()
+            .is_some_and(|p| p.model.starts_with("walsh"))
+    });
+    if walsh {
+        out.push_str("# nested uniform scrambling: predicted by the Walsh prediction (Owen 1997), the unscrambled set's gains times the integrand's Walsh components\n");
+    } else if !s.homogeneous {
         out.push_str("# not homogeneous: the spectral prediction does not apply (drop --no-shift / --no-rotate)\n");
     }
     let _ = writeln!(
@@ -253,6 +272,13 @@ pub fn run(a: Args) -> Result<()> {
             "--dim is for --domain torus (the sphere and hemisphere are 2-D)",
         ));
     }
+    if a.domain != Domain::Torus && a.scramble.is_some() {
+        return Err(Error::param(
+            own("--scramble"),
+            "owen",
+            "--scramble is for --domain torus",
+        ));
+    }
     if a.domain != Domain::Torus && a.no_shift {
         return Err(Error::param(
             own("--no-shift"),
@@ -299,6 +325,18 @@ pub fn run(a: Args) -> Result<()> {
     };
     let progress = Progress::new(!a.quiet);
     let study = match a.domain.spherical() {
+        None if a.scramble.is_some() => {
+            let f = mcvar::integrand::torus_integrand(&a.integrand, recipe.dim)?;
+            let s = mcvar::sampler::Scrambled::new(mcvar::sampler::torus_sampler(
+                &a.sampler, recipe.dim,
+            )?);
+            let s: Box<dyn mcvar::sampler::TorusSampler> = if recipe.shift {
+                Box::new(mcvar::sampler::Shifted { inner: s })
+            } else {
+                Box::new(s)
+            };
+            mcvar::experiment::study::run_study_with(s.as_ref(), f.as_ref(), &recipe, &progress)?
+        }
         None => run_study(&a.sampler, &a.integrand, &recipe, &progress)?,
         Some(d) => run_sphere_study(&a.sampler, &a.integrand, d, &recipe, &progress)?,
     };

@@ -281,6 +281,91 @@ pub struct QmcEntry {
     pub implied_rate: Option<Rate>,
     /// At N = 3·2^(m−1), shifted and unshifted (question 5).
     pub between: Option<(Study, Study)>,
+    /// The nested-uniform-scrambled samplers without the shift: Owen's
+    /// scrambled-net prediction from the gains (`--predict walsh`) beside
+    /// `unshifted`'s measurement, where E–10 fails.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub walsh: Option<WalshColumn>,
+}
+
+/// The Walsh prediction of an unshifted scrambled sampler, per N.
+#[derive(Debug, Clone, Serialize)]
+pub struct WalshColumn {
+    /// Per row of `unshifted` (N at powers of four).
+    pub rows: Vec<WalshRow>,
+    /// The slope of the predicted variance against N: the rate the gains imply.
+    pub slope: Option<Slope>,
+    /// Per row of the unshifted `between` study (N = 3·2^(m−1)), when run.
+    pub between: Vec<WalshRow>,
+    /// The slope there.
+    pub between_slope: Option<Slope>,
+}
+
+/// One N of a [`WalshColumn`].
+#[derive(Debug, Clone, Serialize)]
+pub struct WalshRow {
+    /// N.
+    pub n: usize,
+    /// The prediction, with its truncation bound.
+    pub prediction: crate::variance::Prediction,
+    /// predicted / measured.
+    pub ratio: f64,
+    /// (measured − predicted)/se.
+    pub z: f64,
+}
+
+/// The Walsh column of `sampler` (unshifted) on `f` beside the measured
+/// studies `unshifted` and `between`; None for samplers that are not
+/// nested-uniform-scrambled.
+fn walsh_column(
+    sampler: &dyn TorusSampler,
+    f: &dyn TorusIntegrand,
+    recipe: &QmcRecipe,
+    unshifted: &Study,
+    between: Option<&Study>,
+) -> Result<Option<WalshColumn>> {
+    if sampler.nested_scramble().is_err() {
+        return Ok(None);
+    }
+    let rows = |s: &Study, ns: &[usize]| -> Result<(Vec<WalshRow>, Option<Slope>)> {
+        let preds = super::study::walsh_predictions(sampler, f, &recipe.study(ns, false))?;
+        let rows: Vec<WalshRow> = s
+            .rows
+            .iter()
+            .zip(preds)
+            .map(|(r, p)| {
+                let m = &r.measured;
+                let se = (m.variance_se.powi(2) + p.variance_se.unwrap_or(0.0).powi(2)).sqrt();
+                WalshRow {
+                    n: m.n,
+                    ratio: p.variance / m.variance,
+                    z: (m.variance - p.variance) / se,
+                    prediction: p,
+                }
+            })
+            .collect();
+        let trusted: Vec<&WalshRow> = rows.iter().filter(|r| r.prediction.trusted()).collect();
+        let slope = fit_slope(
+            &trusted.iter().map(|r| r.n as f64).collect::<Vec<_>>(),
+            &trusted
+                .iter()
+                .map(|r| r.prediction.variance)
+                .collect::<Vec<_>>(),
+            &vec![0.0; trusted.len()],
+        );
+        Ok((rows, slope))
+    };
+    let (main, slope) = rows(unshifted, &recipe.n)?;
+    let (between, between_slope) = match between {
+        Some(b) => rows(b, &recipe.between)?,
+        None => (Vec::new(), None),
+    };
+    Ok(Some(WalshColumn {
+        rows: main,
+        slope,
+        between,
+        between_slope,
+    }))
 }
 
 /// The lattice comparison at one Fibonacci N.
@@ -454,7 +539,18 @@ pub fn run_qmc_with(
             } else {
                 None
             };
+            let walsh = match &unshifted {
+                Some(u) => walsh_column(
+                    base.as_ref(),
+                    f.as_ref(),
+                    recipe,
+                    u,
+                    between.as_ref().map(|b| &b.1),
+                )?,
+                None => None,
+            };
             entries.push(QmcEntry {
+                walsh,
                 sampler: spec.clone(),
                 deterministic,
                 integrand: f.spec(),
@@ -718,6 +814,42 @@ pub fn qmc_table(study: &QmcStudy) -> String {
     out.push('\n');
     let _ = writeln!(
         out,
+        "3-4w. Without the shift (nested uniform scrambling): the Walsh prediction from the gains / measured (z); slopes implied and measured"
+    );
+    let _ = write!(
+        out,
+        "{:<16} {:<9} {:>7} {:>7}",
+        "sampler", "integrand", "gains", "slope"
+    );
+    n_columns(&mut out, &study.recipe.n, 15);
+    for e in &study.entries {
+        let (Some(w), Some(u)) = (&e.walsh, &e.unshifted) else {
+            continue;
+        };
+        let _ = write!(
+            out,
+            "{:<16} {:<9} {:>7} {:>7}",
+            short(&e.sampler),
+            integ(&e.integrand),
+            fmt_opt(w.slope.map(|s| s.value), 3),
+            fmt_opt(u.slope.map(|s| s.value), 3)
+        );
+        for r in &w.rows {
+            let mark = if r.prediction.trusted() { "" } else { "*" };
+            let _ = write!(
+                out,
+                " {:>15}",
+                format!("{}{mark} ({:+.1})", sig(r.ratio), r.z)
+            );
+        }
+        out.push('\n');
+    }
+    let _ = writeln!(
+        out,
+        "   (Owen 1997: Var = (1/N) sum Gamma sigma^2 over the Walsh bands; * = truncation bound above 10% of the prediction)\n"
+    );
+    let _ = writeln!(
+        out,
         "4. Without the shift (deterministic sets): |bias| = |I_N - I|, and its slope"
     );
     let _ = write!(out, "{:<16} {:<9} {:>7}", "sampler", "integrand", "slope");
@@ -897,6 +1029,17 @@ pub fn qmc_golden_summary(study: &QmcStudy) -> String {
                 r3(u.slope.map(|s| s.value)),
                 ratios(u),
                 q.join(" ")
+            );
+        }
+        // The Walsh prediction is exact under nested uniform scrambling:
+        // pinned as walsh/measured to 3 decimals, with its implied slope.
+        if let Some(w) = &e.walsh {
+            let r: Vec<String> = w.rows.iter().map(|r| format!("{:.3}", r.ratio)).collect();
+            let _ = writeln!(
+                out,
+                "  walsh: gains slope {} walsh/measured {}",
+                r3(w.slope.map(|s| s.value)),
+                r.join(" ")
             );
         }
         if !e.bias.is_empty() {

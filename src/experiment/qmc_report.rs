@@ -143,6 +143,19 @@ pub fn qmc_charts(study: &QmcStudy) -> Vec<(&'static str, Vec<Chart>, usize)> {
                         .as_ref()
                         .map(|u| variance_series(e.sampler.clone(), u, Style::LineMarkers))
                 })
+                // Beside the measurement, the Walsh prediction from the gains.
+                .chain(scrambled.iter().filter_map(|e| {
+                    e.walsh.as_ref().map(|w| Series {
+                        name: format!("{} Walsh prediction", e.sampler),
+                        points: w
+                            .rows
+                            .iter()
+                            .map(|r| (r.n as f64, r.prediction.variance))
+                            .collect(),
+                        style: Style::Dashed,
+                        accent: None,
+                    })
+                }))
                 .collect(),
         ));
         bias.push(chart(
@@ -420,6 +433,43 @@ pub fn qmc_report(study: &QmcStudy) -> String {
             integrand_name(e),
             list.join(", ")
         );
+    }
+    let walsh: Vec<&QmcEntry> = study.entries.iter().filter(|e| e.walsh.is_some()).collect();
+    if !walsh.is_empty() {
+        let _ = writeln!(
+            out,
+            "\nWhere E–10 fails, the Walsh domain holds. Under nested uniform scrambling (Owen 1997), \
+             Var(I_N) = (1/N) Σ_{{u,κ}} Γ_{{u,κ}} σ²_{{u,κ}}: the unscrambled set's gain coefficients times the \
+             integrand's variance in each base-2 Haar band (`--predict walsh`; derivation in paper/walsh.md). \
+             Walsh prediction / measured, with z, per N, and the slope the gains imply beside the measured one:\n"
+        );
+        for e in walsh {
+            let w = e.walsh.as_ref().expect("filtered");
+            let list: Vec<String> = w
+                .rows
+                .iter()
+                .map(|r| {
+                    let mark = if r.prediction.trusted() {
+                        ""
+                    } else {
+                        " (bound > 10%)"
+                    };
+                    format!("{}: {:.3} ({:+.1}){mark}", r.n, r.ratio, r.z)
+                })
+                .collect();
+            let _ = writeln!(
+                out,
+                "- {} on the {}: {}; slope {} from the gains, {} measured.",
+                e.sampler,
+                integrand_name(e),
+                list.join(", "),
+                w.slope.map_or("-".into(), |s| format!("{:.2}", s.value)),
+                e.unshifted
+                    .as_ref()
+                    .and_then(|u| u.slope)
+                    .map_or("-".into(), |s| format!("{:.2}", s.value))
+            );
+        }
     }
     let _ = writeln!(
         out,

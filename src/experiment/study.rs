@@ -5,9 +5,10 @@ use super::Progress;
 use crate::domain::Domain;
 use crate::error::{Error, Param, Result};
 use crate::integrand::sphere::{SphereIntegrand, sphere_integrand};
+use crate::integrand::walsh::WalshComponents;
 use crate::integrand::{TorusIntegrand, torus_integrand};
 use crate::sampler::sphere::{SphereDomain, SphereSampler, sphere_sampler};
-use crate::sampler::{Shifted, TorusSampler, torus_sampler};
+use crate::sampler::{NestedScramble, Shifted, TorusSampler, torus_sampler};
 use crate::spectrum::angular::AngularEstimator;
 use crate::spectrum::angular_mean::{MAX_LMAX, check_angular_budget, mean_angular_spectrum};
 use crate::spectrum::angular_model::{MeasuredAngular, WhiteAngular};
@@ -27,12 +28,14 @@ use serde::Serialize;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, clap::ValueEnum)]
 #[serde(rename_all = "kebab-case")]
 pub enum PredictMode {
-    /// The closed form where there is one (torus samplers, white noise on the sphere), measured otherwise.
+    /// The closed form where there is one (torus samplers, white noise on the sphere), measured otherwise; walsh for a nested-uniform-scrambled set without a shift.
     Auto,
     /// The sampler's closed-form mean spectrum.
     ClosedForm,
     /// A mean periodogram measured from the sampler.
     Measured,
+    /// Owen's scrambled-net variance: the unscrambled set's gains times the integrand's Walsh components (nested uniform scrambling, no shift).
+    Walsh,
     /// No prediction.
     None,
 }
@@ -384,6 +387,8 @@ pub fn run_study_with(
     let label = format!("{} on {}", sampler.spec(), f.spec());
     let recipe = &recipe_for(recipe, sampler.fixed_n(), |n| sampler.realizations(n))?;
     let trials = |n| recipe.held.trials(recipe.trials, sampler.realizations(n));
+    let scramble = walsh_scramble(sampler, f, recipe.predict)?;
+    let mut walsh: Option<(WalshComponents, usize)> = None;
     let rows = rows_over(
         recipe,
         &label,
@@ -398,8 +403,8 @@ pub fn run_study_with(
             check_trial_memory(n, sampler.dim())?;
             let measured = match recipe.predict {
                 PredictMode::Measured => true,
-                PredictMode::Auto => sampler.spectrum_model(n).is_none(),
-                PredictMode::ClosedForm | PredictMode::None => false,
+                PredictMode::Auto => scramble.is_none() && sampler.spectrum_model(n).is_none(),
+                PredictMode::ClosedForm | PredictMode::Walsh | PredictMode::None => false,
             };
             if measured {
                 check_grid(sampler.dim(), recipe.spectrum_max_freq)?;
@@ -416,9 +421,17 @@ pub fn run_study_with(
         },
         |n| {
             let measured = measure(sampler, f, n, trials(n), recipe.seed)?;
+            if let Some(nested) = &scramble {
+                if walsh.is_none() {
+                    walsh = Some(crate::variance::walsh::components_for(f, nested.base)?);
+                }
+                let (comps, gain_depth) = walsh.as_ref().expect("computed above");
+                let p = predict_scrambled(nested, comps, *gain_depth, n, trials(n), recipe)?;
+                return Ok(Row::new(measured, Some(p)));
+            }
             let closed = match recipe.predict {
                 PredictMode::ClosedForm | PredictMode::Auto => sampler.spectrum_model(n),
-                PredictMode::Measured | PredictMode::None => None,
+                PredictMode::Measured | PredictMode::Walsh | PredictMode::None => None,
             };
             let prediction = match (recipe.predict, closed) {
                 (PredictMode::None, _) => None,
@@ -686,6 +699,63 @@ fn finish_study(
 }
 
 /// The error for `--predict closed-form` on a sampler without a closed-form spectrum.
+/// The nested scramble a study predicts with the Walsh prediction: under
+/// `walsh`, the sampler's (an error saying why it has none); under `auto`,
+/// that of an unshifted nested-uniform-scrambled sampler on an integrand
+/// with box integrals; None otherwise.
+fn walsh_scramble(
+    sampler: &dyn TorusSampler,
+    f: &dyn TorusIntegrand,
+    mode: PredictMode,
+) -> Result<Option<NestedScramble>> {
+    match mode {
+        PredictMode::Walsh => sampler
+            .nested_scramble()
+            .map(Some)
+            .map_err(|why| Error::param(Param::Predict, "walsh", why)),
+        PredictMode::Auto => {
+            let d = f.dim();
+            Ok(sampler
+                .nested_scramble()
+                .ok()
+                .filter(|_| f.box_integral(&vec![0.0; d], &vec![1.0; d]).is_some()))
+        }
+        _ => Ok(None),
+    }
+}
+
+/// The Walsh prediction at N ([`crate::variance::walsh`]) from the
+/// unscrambled sets of the trials: realization 0 when the unscrambled
+/// pattern is fixed, else realizations 0..M with M the fewest of the
+/// spectrum realizations, the trials and the realizations it holds.
+fn predict_scrambled(
+    nested: &NestedScramble,
+    comps: &WalshComponents,
+    gain_depth: usize,
+    n: usize,
+    trials: usize,
+    recipe: &Recipe,
+) -> Result<Prediction> {
+    use crate::spectrum::mean::TorusPoints;
+    let plain = nested.unscrambled.as_ref();
+    let count = if plain.deterministic() {
+        1
+    } else {
+        let held = plain.realizations(n).unwrap_or(usize::MAX);
+        recipe.spectrum_realizations.min(trials).min(held).max(1)
+    };
+    plain.prepare(n, recipe.seed, count)?;
+    let sets = (0..count as u64)
+        .map(|r| plain.realization(n, recipe.seed, r))
+        .collect::<Result<Vec<_>>>()?;
+    crate::variance::walsh::predict_walsh(
+        &sets,
+        comps,
+        gain_depth,
+        recipe.prediction.target_fraction,
+    )
+}
+
 fn no_closed_form(sampler: &str) -> Error {
     Error::NoClosedForm {
         sampler: sampler.to_string(),
@@ -803,4 +873,27 @@ fn predict_measured(
         p.variance_se = Some(m.mean_se());
     }
     Ok(p)
+}
+
+/// The Walsh prediction ([`crate::variance::walsh`]) of `sampler` as it is
+/// run, without a shift, on `f` at each N of `recipe`: what
+/// `--predict walsh` puts beside a measurement, for a study that has
+/// measured already (the QMC study's unshifted sets). Err when the sampler
+/// is not randomized by nested uniform scrambling or `f` has no box
+/// integrals.
+pub fn walsh_predictions(
+    sampler: &dyn TorusSampler,
+    f: &dyn TorusIntegrand,
+    recipe: &Recipe,
+) -> Result<Vec<Prediction>> {
+    let nested = walsh_scramble(sampler, f, PredictMode::Walsh)?.expect("walsh mode");
+    let (comps, gain_depth) = crate::variance::walsh::components_for(f, nested.base)?;
+    recipe
+        .n
+        .iter()
+        .map(|&n| {
+            let trials = recipe.held.trials(recipe.trials, sampler.realizations(n));
+            predict_scrambled(&nested, &comps, gain_depth, n, trials, recipe)
+        })
+        .collect()
 }

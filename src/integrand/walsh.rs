@@ -267,3 +267,10 @@ pub fn walsh_components(
         t_full,
     })
 }
+
+/// The box integrals [`walsh_components`] evaluates at `depth`:
+/// (Σ_{k≤D} b^k)^d.
+pub fn walsh_work(f: &dyn TorusIntegrand, base: u64, depth: usize) -> f64 {
+    let per_axis: f64 = (0..=depth).map(|k| (base as f64).powi(k as i32)).sum();
+    per_axis.powi(f.dim() as i32)
+}

@@ -69,6 +69,16 @@ impl<S: TorusSampler> TorusSampler for Shifted<S> {
     fn fixed_n(&self) -> Option<usize> {
         self.inner.fixed_n()
     }
+    fn nested_scramble(&self) -> std::result::Result<super::NestedScramble, String> {
+        Err(match self.inner.nested_scramble() {
+            Ok(_) => format!(
+                "{} is shifted at random after its nested scramble, which the gains do not \
+                 describe (drop the shift: --no-shift)",
+                self.inner.spec()
+            ),
+            Err(why) => why,
+        })
+    }
 }
 
 impl TorusSampler for Box<dyn TorusSampler> {
@@ -119,5 +129,8 @@ impl TorusSampler for Box<dyn TorusSampler> {
     }
     fn fixed_n(&self) -> Option<usize> {
         (**self).fixed_n()
+    }
+    fn nested_scramble(&self) -> std::result::Result<super::NestedScramble, String> {
+        (**self).nested_scramble()
     }
 }

@@ -9,6 +9,7 @@ pub mod cache;
 pub mod descriptor;
 pub mod external;
 pub mod homogenize;
+pub mod scramble;
 pub mod sphere;
 pub mod torus;
 
@@ -21,6 +22,7 @@ use crate::theory::ProfileClass;
 use descriptor::Dims;
 
 pub use homogenize::Shifted;
+pub use scramble::{NestedScramble, Scrambled};
 
 /// A sampling pattern on the torus T^d.
 pub trait TorusSampler: Send + Sync {
@@ -95,6 +97,18 @@ pub trait TorusSampler: Send + Sync {
     /// of one size), so that a study may leave N out; None for the others.
     fn fixed_n(&self) -> Option<usize> {
         None
+    }
+    /// How the pattern is randomized by nested uniform scrambling (Owen
+    /// 1995), for the Walsh prediction of [`crate::variance::walsh`]: the
+    /// base and the unscrambled pattern whose realization r is the set that
+    /// realization r scrambles. Err says why it is not (an unscrambled
+    /// pattern, a digital shift only, a shift on top, several bases).
+    fn nested_scramble(&self) -> std::result::Result<NestedScramble, String> {
+        Err(format!(
+            "{} is not randomized by nested uniform scrambling (sobol and pmj02 with \
+             scramble=owen are, and any sampler under --scramble owen)",
+            self.spec()
+        ))
     }
 }
 

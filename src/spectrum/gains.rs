@@ -400,6 +400,31 @@ pub fn gains_by_pairs(points: &[f64], dim: usize, b: u64, depth: usize) -> Resul
     })
 }
 
+/// Per coordinate j, Σ n² over the b-adic intervals of `depth` digits on
+/// coordinate j, n the points in each: the ordered pairs (i, i′), i = i′
+/// included, whose j-th coordinates share their first `depth` digits. It
+/// is N exactly when those prefixes are distinct. The Walsh prediction
+/// bounds the gains beyond the depth computed by it
+/// ([`crate::variance::walsh`]): a pair contributes to Γ_{u,κ} only if it
+/// shares κ_j digits on every j ∈ u, so |Γ_{u,κ}| ≤ S_j/N when κ_j ≥ depth.
+pub fn coincidences(points: &[f64], dim: usize, b: u64, depth: usize) -> Result<Vec<u64>> {
+    let n = check(points, dim, b, depth)?;
+    let p = b.pow(depth as u32);
+    let mut prefixes = vec![0u64; n];
+    Ok((0..dim)
+        .map(|j| {
+            for (i, slot) in prefixes.iter_mut().enumerate() {
+                *slot = floor_times(points[i * dim + j], p);
+            }
+            prefixes.sort_unstable();
+            prefixes
+                .chunk_by(|a, c| a == c)
+                .map(|run| (run.len() as u64).pow(2))
+                .sum()
+        })
+        .collect())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

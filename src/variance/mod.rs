@@ -7,6 +7,7 @@ pub mod predict_sphere;
 pub mod real_space;
 pub mod slope;
 pub mod under_profile;
+pub mod walsh;
 
 pub use estimate::{Measurement, measure, measure_sphere};
 pub use moments::Moments;
@@ -15,3 +16,4 @@ pub use predict_sphere::predict_sphere;
 pub use real_space::{shift_variance, shift_variance_of};
 pub use slope::{Slope, fit_slope};
 pub use under_profile::{variance_under, variance_under_sphere_integrand};
+pub use walsh::predict_walsh;

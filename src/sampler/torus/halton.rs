@@ -261,6 +261,16 @@ impl TorusSampler for Halton {
     fn homogeneous(&self) -> bool {
         false
     }
+    fn nested_scramble(&self) -> std::result::Result<crate::sampler::NestedScramble, String> {
+        Err(match self.scramble {
+            Scramble::Owen => format!(
+                "{} scrambles coordinate j in the j-th prime base (2, 3, ...); the Walsh \
+                 prediction here takes base 2 for every coordinate",
+                self.spec()
+            ),
+            _ => format!("{} is not a nested uniform scramble", self.spec()),
+        })
+    }
 }
 
 /// The shared slope check of the QMC samplers until issue 15's study.

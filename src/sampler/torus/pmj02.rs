@@ -184,6 +184,24 @@ impl TorusSampler for Pmj02 {
     fn homogeneous(&self) -> bool {
         false
     }
+    fn nested_scramble(&self) -> std::result::Result<crate::sampler::NestedScramble, String> {
+        if !self.owen {
+            return Err(format!(
+                "{} is not scrambled (use scramble=owen, or --scramble owen to scramble it)",
+                self.spec()
+            ));
+        }
+        // The construction draws first from the stream, the scramble's keys
+        // after it: under the owen spec's tag, realization r of the
+        // unscrambled sampler is the set realization r scrambles.
+        Ok(crate::sampler::NestedScramble {
+            base: 2,
+            unscrambled: std::sync::Arc::new(crate::sampler::scramble::Tagged {
+                inner: Pmj02 { owen: false },
+                tag: self.stream_tag(),
+            }),
+        })
+    }
 }
 
 /// The key `scramble`.

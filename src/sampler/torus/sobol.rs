@@ -375,6 +375,27 @@ impl TorusSampler for Sobol {
         // translation: the scrambled sets keep the net's strata.
         false
     }
+    fn nested_scramble(&self) -> std::result::Result<crate::sampler::NestedScramble, String> {
+        match self.scramble {
+            // The 32 scrambled digits and the hashed tail below them are a
+            // nested scramble of the net's words (whose digits below 2^-32
+            // are 0) to 53 digits.
+            Scramble::Owen => Ok(crate::sampler::NestedScramble {
+                base: 2,
+                unscrambled: std::sync::Arc::new(
+                    Sobol::new(self.dim, Scramble::None).map_err(|e| e.to_string())?,
+                ),
+            }),
+            Scramble::Xor => Err(format!(
+                "{} is a random digital shift, not a nested uniform scramble (use scramble=owen)",
+                self.spec()
+            )),
+            Scramble::None => Err(format!(
+                "{} is not scrambled (use scramble=owen, or --scramble owen to scramble it)",
+                self.spec()
+            )),
+        }
+    }
 }
 
 /// The registry entry.
