@@ -522,6 +522,7 @@ fn command_line() -> impl Strategy<Value = Vec<String>> {
                 "--max-freq",
                 "--target-fraction",
                 "--no-shift",
+                "--scramble",
                 "--format",
             ],
         ),
@@ -541,6 +542,19 @@ fn command_line() -> impl Strategy<Value = Vec<String>> {
             ],
         ),
         ("chart", vec!["--out-dir", "--quick"]),
+        (
+            "gains",
+            vec![
+                "--sampler",
+                "--n",
+                "--dim",
+                "--depth",
+                "--base",
+                "--seed",
+                "--format",
+                "--out",
+            ],
+        ),
         ("bogus", vec!["--n"]),
     ];
     let values: Vec<String> = [
@@ -580,6 +594,9 @@ fn command_line() -> impl Strategy<Value = Vec<String>> {
         "nufft",
         "measured",
         "closed-form",
+        "walsh",
+        "owen",
+        "sobol",
         "/dev/zero",
         "/dev/full",
         "/nonexistent/dir/f",
@@ -621,6 +638,7 @@ fn command_line() -> impl Strategy<Value = Vec<String>> {
                     ("--out", "/dev/null"),
                 ],
                 "chart" => vec![("--out-dir", "/dev/null")],
+                "gains" => vec![("--sampler", "white"), ("--n", "16")],
                 _ => vec![],
             }
             .into_iter()
