@@ -3,9 +3,11 @@
 use super::output::{emit, json};
 use super::own;
 use clap::ValueEnum;
+use mcvar::experiment::gain_figure::{GainEntry, gain_figure_svg, sampler_spectrum};
 use mcvar::experiment::study::build_sampler;
 use mcvar::rng::stream;
 use mcvar::spectrum::gains::{MAX_BASE, MAX_DIM, gains, max_depth};
+use mcvar::spectrum::mean::check_grid;
 use mcvar::{Error, Param, Result};
 use std::path::PathBuf;
 
@@ -32,6 +34,18 @@ pub enum Format {
 /// numerator, denominator. json: sampler, n, dim, base, depth, seed and rows,
 /// a list of objects with those five keys. Rows are ordered by u (by size,
 /// then lexicographically), then κ (row-major).
+///
+/// --image FILE.svg (d = 2) also draws them beside the sampler's mean
+/// periodogram (--spectrum-realizations realizations from the same stream,
+/// ‖ω‖∞ ≤ --max-freq, the exact kernel): left, the heat map
+/// Γ_{{1,2},(κ1,κ2)} (κ1 right, κ2 up) with Γ_{{1},κ1} above and Γ_{{2},κ2}
+/// to the right, each cell's value written in it up to depth 16; right, the
+/// periodogram, DC at the centre, ω_y up. One colour scale for both: log10
+/// from −2 to 2 through ColorBrewer's RdBu, dark blue ≤ 1e-2, near white 1
+/// (white noise), dark red ≥ 1e2; exactly 0 black. The gains drawn are the
+/// ones written (realization 0; an Owen-scrambled net's are the unscrambled
+/// net's, since nested scrambling keeps every pair's shared digits)
+/// (src/experiment/gain_figure.rs).
 ///
 /// Example:
 ///
@@ -70,6 +84,16 @@ pub struct Args {
     /// Output file (default: stdout).
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Also draw the gains (d = 2) beside the mean periodogram as an SVG.
+    #[arg(long, value_name = "FILE.svg")]
+    image: Option<PathBuf>,
+    /// The periodogram's largest frequency K in the --image: ‖ω‖∞ ≤ K.
+    #[arg(long, default_value_t = 64, requires = "image")]
+    max_freq: u64,
+    /// Realizations of the mean periodogram in the --image (from the
+    /// gains' stream: realization 0 is the set whose gains are written).
+    #[arg(long, default_value_t = 16, requires = "image")]
+    spectrum_realizations: usize,
 }
 
 #[derive(serde::Serialize)]
@@ -121,6 +145,28 @@ pub fn run(a: Args) -> Result<()> {
             format!("from 1 to {MAX_DIM} for gain coefficients"),
         ));
     }
+    if let Some(path) = &a.image
+        && a.dim != 2
+    {
+        return Err(Error::param(
+            own("--image"),
+            path.display(),
+            format!(
+                "a picture of 2-D gains, and this set is --dim {} (use --dim 2)",
+                a.dim
+            ),
+        ));
+    }
+    if a.image.is_some() {
+        check_grid(2, a.max_freq)?;
+        if a.spectrum_realizations == 0 {
+            return Err(Error::param(
+                Param::SpectrumRealizations,
+                0,
+                "at least 1 realization for the --image's periodogram",
+            ));
+        }
+    }
     let sampler = build_sampler(&a.sampler, a.dim, false)?;
     sampler.check_n(a.n)?;
     mcvar::budget::check_memory(
@@ -140,6 +186,22 @@ pub fn run(a: Args) -> Result<()> {
     let tag = sampler.stream_tag();
     let set = sampler.sample(a.n, &mut stream(a.seed, &tag, a.n as u64, 0))?;
     let g = gains(&set.coords, a.dim, a.base, a.depth)?;
+    // The picture first: a failed write (exit 1) leaves stdout empty.
+    if let Some(path) = &a.image {
+        let spectrum = sampler_spectrum(
+            sampler.as_ref(),
+            a.n,
+            a.seed,
+            a.spectrum_realizations,
+            a.max_freq,
+        )?;
+        let entry = GainEntry {
+            label: sampler.spec(),
+            gains: vec![g.clone()],
+            spectrum: Some(spectrum),
+        };
+        mcvar::io::output::write_file(path, gain_figure_svg(&[entry])?)?;
+    }
     let mut out = Vec::new();
     for (s, u) in g.subsets.iter().enumerate() {
         let den = g.denominator(s);

@@ -6,6 +6,7 @@ pub mod cornell;
 pub mod efficiency;
 pub mod estimators;
 pub mod figures;
+pub mod gain_figure;
 pub mod paper_figures;
 pub mod progress;
 pub mod qmc;
