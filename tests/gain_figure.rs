@@ -192,23 +192,28 @@ fn oracle(sets: &[Vec<f64>], depth: usize) -> Vec<Gains> {
 fn the_svg_shows_every_gain_and_frequency_in_place() {
     let (n, depth, seed, k) = (64, 8, 9, 8);
     // Sobol unscrambled: deterministic, so one set and one realization;
-    // jittered: the mean of 3 sets, no spectrum.
+    // jittered: the mean of 3 sets, one realization's periodogram (no
+    // symmetry under ω_x ↔ ω_y or ω_y → −ω_y, unlike the net's); white:
+    // no spectrum.
     let sobol = gain_entry("sobol:scramble=none", n, depth, seed, 5, 4, k).unwrap();
-    let jit = gain_entry("jittered", n, depth, seed, 3, 0, k).unwrap();
+    let jit = gain_entry("jittered", n, depth, seed, 3, 1, k).unwrap();
+    let white = gain_entry("white", n, depth, seed, 1, 0, k).unwrap();
     assert_eq!(sobol.gains.len(), 1);
     assert_eq!(sobol.spectrum.as_ref().unwrap().realizations, 1);
     assert_eq!(jit.gains.len(), 3);
-    let svg = gain_figure_svg(&[sobol.clone(), jit.clone()]).unwrap();
+    assert!(white.spectrum.is_none());
+    let svg = gain_figure_svg(&[sobol.clone(), jit.clone(), white]).unwrap();
     let text = well_formed(&svg);
     assert!(text.contains("sobol:dim=2,scramble=none, N = 64"), "{text}");
     assert!(text.contains("jittered:dim=2, N = 64"));
     assert!(text.contains("mean periodogram P(ω), 1 realization, K = 8"));
-    assert!(text.contains("mean of 3 sets"));
+    assert!(text.contains("Mean of 3 sets: gains Γ"));
     assert!(text.contains("no spectrum"));
     let pics = pictures(&svg);
-    // Sobol's gain panel and spectrum, jittered's gain panel, the colour bar.
-    assert_eq!(pics.len(), 4);
-    assert_eq!(svg.matches("<image ").count(), 4);
+    // Sobol's and jittered's gain panels and spectra, white's gain panel,
+    // the colour bar.
+    assert_eq!(pics.len(), 6);
+    assert_eq!(svg.matches("<image ").count(), 6);
 
     // The gain panels: cell side 384/8 = 48, gap 8; top strip Γ_{1}(κ1),
     // the map (κ2 up), the right strip Γ_{2}(κ2).
@@ -245,26 +250,29 @@ fn the_svg_shows_every_gain_and_frequency_in_place() {
 
     // The spectrum: 2K+1 = 17 frequencies, 23 pixels each (17·23 = 391 ≥
     // 384); ω = (c − K, K − r) at column c, row r; against the direct sum.
-    let sp = &pics[1];
-    assert_eq!((sp.width(), sp.height()), (391, 391));
-    let pts = set("sobol:scramble=none", n, seed, 0);
-    for wx in -8..=8i64 {
-        for wy in -8..=8i64 {
-            let (col, row) = ((wx + 8) as u32, (8 - wy) as u32);
-            let p = periodogram(&pts, [wx, wy]);
-            // Exact zeros of the net come out of either sum as rounding
-            // noise; compare colours only where P is clearly non-zero.
-            if p > 1e-9 {
-                assert_eq!(
-                    sp.get_pixel(col * 23 + 11, row * 23 + 11).0,
-                    colour(p),
-                    "ω = ({wx}, {wy}), P = {p}"
-                );
+    for (sp, pts) in [
+        (&pics[1], set("sobol:scramble=none", n, seed, 0)),
+        (&pics[3], set("jittered", n, seed, 0)),
+    ] {
+        assert_eq!((sp.width(), sp.height()), (391, 391));
+        for wx in -8..=8i64 {
+            for wy in -8..=8i64 {
+                let (col, row) = ((wx + 8) as u32, (8 - wy) as u32);
+                let p = periodogram(&pts, [wx, wy]);
+                // Exact zeros of the net come out of either sum as rounding
+                // noise; compare colours only where P is clearly non-zero.
+                if p > 1e-9 {
+                    assert_eq!(
+                        sp.get_pixel(col * 23 + 11, row * 23 + 11).0,
+                        colour(p),
+                        "ω = ({wx}, {wy}), P = {p}"
+                    );
+                }
             }
         }
     }
     // The colour bar runs from dark blue through near white to dark red.
-    let bar = &pics[3];
+    let bar = &pics[5];
     let near = |a: [u8; 3], b: [u8; 3], tol: i32| {
         a.iter()
             .zip(&b)
@@ -444,7 +452,7 @@ fn cli_image_draws_the_gains_written_and_leaves_the_csv_as_it_was() {
     let text = std::fs::read_to_string(&svg).unwrap();
     let body = well_formed(&text);
     assert!(body.contains("jittered:dim=2, N = 64"));
-    assert!(body.contains("one set"));
+    assert!(body.contains("One set: gains Γ"));
     assert!(body.contains("3 realizations, K = 4"));
     let pics = pictures(&text);
     assert_eq!(pics.len(), 3);

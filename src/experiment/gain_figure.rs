@@ -433,9 +433,9 @@ fn draw_row(out: &mut String, e: &GainEntry, y0: f64) -> Result<()> {
         &esc(&format!("{}, N = {}", e.label, g.n)),
     );
     let sets = if m == 1 {
-        "one set".to_string()
+        "One set".to_string()
     } else {
-        format!("mean of {m} sets")
+        format!("Mean of {m} sets")
     };
     text(
         out,
@@ -445,7 +445,7 @@ fn draw_row(out: &mut String, e: &GainEntry, y0: f64) -> Result<()> {
         "middle",
         "",
         &rich(&format!(
-            "gains Γ_{{1,2}}(κ_{{1}}, κ_{{2}}), margins Γ_{{1}}, Γ_{{2}} ({sets}{base})"
+            "{sets}{base}: gains Γ_{{1,2}}(κ_{{1}}, κ_{{2}}), margins Γ_{{1}}, Γ_{{2}}"
         )),
     );
     // The gain panel.
