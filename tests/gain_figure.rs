@@ -465,6 +465,37 @@ fn cli_image_draws_the_gains_written_and_leaves_the_csv_as_it_was() {
         pics[0].get_pixel((3 * c + c / 2) as u32, (c / 2) as u32).0,
         colour(g[0].gain(0, &[3]))
     );
+    // A file of 2 sets: the periodogram averages the 2 it holds, not 16.
+    let pts = dir.join("two.txt");
+    let two = mcvar(&[
+        "sample",
+        "--sampler",
+        "jittered",
+        "--n",
+        "64",
+        "--realizations",
+        "2",
+    ]);
+    std::fs::write(&pts, &two.stdout).unwrap();
+    let spec = format!("file:path={}", pts.display());
+    let out = mcvar(&[
+        "gains",
+        "--sampler",
+        &spec,
+        "--n",
+        "64",
+        "--depth",
+        "6",
+        "--image",
+        svg.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let body = well_formed(&std::fs::read_to_string(&svg).unwrap());
+    assert!(body.contains("P(ω), 2 realizations, K = 64"), "{body}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

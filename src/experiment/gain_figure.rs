@@ -734,6 +734,14 @@ pub fn sampler_spectrum(
     }
     .max(1);
     check_mean_budget(None, sampler.dim(), n, m, k, Param::SpectrumRealizations)?;
+    // Its picture, refused now rather than after the periodograms.
+    let px = spectrum_side(k);
+    crate::budget::check_memory(
+        Param::MaxFreq,
+        k,
+        8.0 * px * px,
+        &format!("the {px:.0}x{px:.0} picture of the spectrum"),
+    )?;
     sampler.prepare(n, seed, m)?;
     mean_periodogram(sampler, n, m, seed, k)
 }
