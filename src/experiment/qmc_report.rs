@@ -6,11 +6,15 @@
 //! - `qmc-ratio`: E–10 / measured variance of the shifted sets, and of the
 //!   unshifted scrambled sets (questions 1 and 4);
 //! - `qmc-noshift`: the scrambled sets' variance with and without the shift
-//!   (question 3);
+//!   (question 3), the Walsh prediction from the gains dashed beside the
+//!   unshifted measurement;
 //! - `qmc-bias`: |I_N − I| of the deterministic sets without a shift (question 4);
 //! - `qmc-between`: Sobol' and PMJ02 at N = 4^k and N = 3·2^(m−1) (question 5);
 //! - `qmc-lattice`: the Fibonacci and the spectral Korobov lattices' exact
-//!   variance at Fibonacci N.
+//!   variance at Fibonacci N;
+//! - `qmc-gains`: the gain spectrum Γ over (κ1, κ2) beside the Fourier
+//!   spectrum, for Sobol', PMJ02, jittered and white at N = 1024
+//!   ([`super::gain_figure`]).
 
 use super::qmc::{QmcEntry, QmcStudy, shift_ratios};
 use super::study::Study;
@@ -273,6 +277,14 @@ pub fn write_qmc_figures(dir: &Path, study: &QmcStudy) -> Result<()> {
             crate::io::output::write_file(dir.join(spectrum_picture_name(spec)), png)?;
         }
     }
+    // The gain spectrum beside the Fourier spectrum (Sobol', PMJ02,
+    // jittered, white at N = 1024): where the Walsh prediction's Γ comes from.
+    super::gain_figure::write_qmc_gain_figure(
+        dir,
+        study.recipe.seed,
+        study.recipe.spectrum_realizations,
+        study.recipe.spectrum_max_freq,
+    )?;
     Ok(())
 }
 
@@ -442,6 +454,10 @@ pub fn qmc_report(study: &QmcStudy) -> String {
              Var(I_N) = (1/N) Σ_{{u,κ}} Γ_{{u,κ}} σ²_{{u,κ}}: the unscrambled set's gain coefficients times the \
              integrand's variance in each base-2 Haar band (`--predict walsh`; derivation in paper/walsh.md). \
              Walsh prediction / measured, with z, per N, and the slope the gains imply beside the measured one:\n"
+        );
+        let _ = writeln!(
+            out,
+            "![the gain spectrum Γ over (κ1, κ2) beside the Fourier spectrum](qmc-gains.svg)\n"
         );
         for e in walsh {
             let w = e.walsh.as_ref().expect("filtered");
