@@ -1,10 +1,13 @@
 //! Base-b Haar (Walsh) variance components and the exact box integrals
 //! behind them (src/integrand/walsh.rs).
 
-use mcvar::integrand::walsh::{poincare_remainder_bound, walsh_components};
+use mcvar::integrand::walsh::{
+    BOUNDARY_WORK, poincare_remainder_bound, projection_norm_sq, projection_norm_sq_by_boxes,
+    walsh_components, walsh_components_by_boxes,
+};
 use mcvar::integrand::{TorusIntegrand, torus_integrand};
 use mcvar::special::quadrature::gauss_legendre;
-use std::f64::consts::PI;
+use std::f64::consts::{PI, TAU};
 
 fn build(spec: &str, d: usize) -> Box<dyn TorusIntegrand> {
     torus_integrand(spec, d).unwrap()
@@ -305,7 +308,21 @@ fn bad_input_is_refused_by_name() {
     assert!(e.contains("walsh base"), "{e}");
     let e = walsh_components(f.as_ref(), 2, 0).unwrap_err().to_string();
     assert!(e.contains("walsh depth"), "{e}");
-    let e = walsh_components(f.as_ref(), 100, 6)
+    // The work counted is the method's: the product is separable, so base
+    // 100 at depth 6 (2·Σ_{k≤6} 100^k ≈ 2e12 axis integrals) is under the
+    // cap of 1e16, and depth 9 (2e18) is over it.
+    let e = walsh_components(f.as_ref(), 100, 9)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("walsh depth") && e.contains("cap"), "{e}");
+    // Per box, base 100 at depth 6 is (1.01e12)²·2 ≈ 2e24 box integrals.
+    let e = walsh_components_by_boxes(f.as_ref(), 100, 6)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("walsh depth") && e.contains("cap"), "{e}");
+    // The disk's boundary boxes: 16·2·7·Σ_{k≤6} 1000^k ≈ 2e20.
+    let disk = build("disk", 2);
+    let e = walsh_components(disk.as_ref(), 1000, 6)
         .unwrap_err()
         .to_string();
     assert!(e.contains("walsh depth") && e.contains("cap"), "{e}");
@@ -390,5 +407,172 @@ fn disk_box_integrals_agree_with_monte_carlo() {
             "{lo:?}: {exact} vs {}",
             p * area
         );
+    }
+}
+
+/// The integrands of the fast paths and the depths at which the per-box
+/// loop (their oracle) is cheap: (spec, d, base, depth).
+const FAST_CASES: &[(&str, usize, u64, usize)] = &[
+    // Separable (axis_integral): images (σ = 0.1) and Fourier (σ = 0.5).
+    ("gaussian:sigma=0.1,cx=0.3", 1, 2, 12),
+    ("gaussian:sigma=0.5,cx=0.9,cy=0.1", 2, 2, 7),
+    ("gaussian:sigma=0.1,cx=0.3,cy=0.55", 2, 3, 4),
+    ("gaussian:sigma=0.2,cx=0.05,cy=0.5,cz=0.7", 3, 2, 4),
+    ("gaussian:sigma=0.3,cx=0.2,cy=0.4,cz=0.6,cw=0.8", 4, 2, 3),
+    ("product", 2, 2, 7),
+    ("product", 3, 3, 3),
+    ("box:side=0.4,cx=0.3,cy=0.9", 2, 2, 7),
+    ("box:side=0.3,cx=0.95,cy=0.5,cz=0.1", 3, 2, 4),
+    // The disk (box_square_sum): centred, off-centre, wrapping across one
+    // edge and across both, touching its images (r = ½), tiny and centred
+    // on grid lines, and base 3.
+    ("disk:r=0.25,cx=0.5,cy=0.5", 2, 2, 8),
+    ("disk:r=0.2,cx=0.37,cy=0.61", 2, 2, 8),
+    ("disk:r=0.3,cx=0.1,cy=0.45", 2, 2, 8),
+    ("disk:r=0.35,cx=0.9,cy=0.2", 2, 2, 8),
+    ("disk:r=0.5,cx=0.3,cy=0.7", 2, 2, 7),
+    ("disk:r=0.5,cx=0.5,cy=0", 2, 2, 7),
+    ("disk:r=0.01,cx=0.5,cy=0.25", 2, 2, 8),
+    ("disk:r=0.3,cx=0.05,cy=0.98", 2, 3, 5),
+];
+
+#[test]
+fn fast_projections_equal_the_per_box_loop() {
+    // Oracle: T(l) = Σ_boxes (∫_box F)²/vol by every box's box_integral
+    // (the sums the fast paths avoid), at every l ∈ {0..D}^d. The fast paths
+    // reorder the same sums (products of per-axis sums, counts of full
+    // boxes), so they agree to rounding: 1e-13 relative, about 500ε.
+    for &(spec, d, b, depth) in FAST_CASES {
+        let f = build(spec, d);
+        let side = depth + 1;
+        for i in 0..side.pow(d as u32) {
+            let mut l = vec![0; d];
+            let mut r = i;
+            for k in l.iter_mut().rev() {
+                *k = r % side;
+                r /= side;
+            }
+            let fast = projection_norm_sq(f.as_ref(), b, &l).unwrap();
+            let slow = projection_norm_sq_by_boxes(f.as_ref(), b, &l).unwrap();
+            assert!(
+                (fast - slow).abs() <= 1e-13 * slow.abs(),
+                "{spec} b={b} l={l:?}: {fast} vs {slow}"
+            );
+        }
+        // And the components: each σ² is an alternating sum of T's, so its
+        // error is absolute, 1e-13 of the largest T (T(D, …, D)).
+        let fast = walsh_components(f.as_ref(), b, depth).unwrap();
+        let slow = walsh_components_by_boxes(f.as_ref(), b, depth).unwrap();
+        assert_eq!(fast.components.len(), slow.components.len());
+        let tol = 1e-13 * slow.t_full;
+        for (x, y) in fast.components.iter().zip(&slow.components) {
+            assert_eq!((&x.u, &x.kappa), (&y.u, &y.kappa));
+            assert!((x.sigma2 - y.sigma2).abs() <= tol, "{spec} {x:?} vs {y:?}");
+        }
+        assert!((fast.remainder - slow.remainder).abs() <= tol, "{spec}");
+    }
+}
+
+#[test]
+fn the_disk_integrates_only_boundary_boxes() {
+    // The count of boxes box_square_sum integrates stays within the
+    // BOUNDARY_WORK·(n1 + n2) that walsh_components budgets, at grids far
+    // finer than the per-box loop could check, and the sum it returns is
+    // bracketed by the disk's own geometry: Σ_box (∫F)² ≤ Σ_box vol·∫F =
+    // vol·πr² (each box holds at most vol of the disk), and ≥ vol²·(boxes
+    // inside) — here checked against (∫F)²/(n1n2) ≤ Σ by Cauchy–Schwarz.
+    use mcvar::integrand::torus::Disk;
+    for (r, c) in [
+        (0.25, [0.5, 0.5]),
+        (0.3, [0.1, 0.45]),
+        (0.35, [0.9, 0.2]),
+        (0.5, [0.3, 0.7]),
+        (0.49, [0.0, 0.0]),
+        (0.001, [0.123, 0.456]),
+    ] {
+        let disk = Disk::new(r, c).unwrap();
+        for (n1, n2) in [
+            (1u64, 1u64),
+            (1, 4096),
+            (4096, 1),
+            (64, 4096),
+            (4096, 4096),
+            (3u64.pow(7), 3u64.pow(7)),
+        ] {
+            let (sum, exact) = disk.box_square_sum_counted(n1, n2);
+            assert!(
+                exact as f64 <= BOUNDARY_WORK * (n1 + n2) as f64,
+                "r={r} {c:?} {n1}x{n2}: {exact} boxes"
+            );
+            let vol = 1.0 / (n1 as f64 * n2 as f64);
+            let area = PI * r * r;
+            assert!(sum <= vol * area * (1.0 + 1e-12), "r={r} {n1}x{n2}");
+            assert!(sum >= area * area * vol * (1.0 - 1e-12), "r={r} {n1}x{n2}");
+        }
+        // The finest grid: T = n1n2·Σ → ∫F² = πr² (the remainder of an
+        // indicator falls like the perimeter over n), within 2·2πr/4096 ·
+        // (its boxes are cut along a curve of length 2πr).
+        let (sum, _) = disk.box_square_sum_counted(4096, 4096);
+        let t = sum * 4096.0 * 4096.0;
+        let area = PI * r * r;
+        assert!(
+            t <= area * (1.0 + 1e-12) && area - t <= 2.0 * TAU * r / 4096.0,
+            "r={r}: {t}"
+        );
+    }
+}
+
+#[test]
+fn gaussian_parseval_at_depth_16_and_the_disk_at_depth_12() {
+    // Depths the variance prediction needs (b^D = N up to 65536): the
+    // components plus the remainder are ∫F² − (∫F)² (Parseval; ∫F² from
+    // θ, independent of the box integrals) to 1e-12 relative, and the
+    // Gaussian's remainder sits between a tenth of its Poincaré bound and the
+    // bound (the module doc; the leading term of R is (h²/12)Σ||∂F||²):
+    // at h = 2^−16 that needs T(16, 16) right to about 1e-10 of ∫F².
+    let spec = "gaussian:sigma=0.25,cx=0.3,cy=0.55";
+    let f = build(spec, 2);
+    let w = walsh_components(f.as_ref(), 2, 16).unwrap();
+    assert_eq!(w.components.len(), 17 * 17 - 1);
+    let total = w.sum + w.remainder;
+    assert!(
+        (total - w.variance).abs() <= 1e-12 * w.variance,
+        "{total} vs {}",
+        w.variance
+    );
+    let g = mcvar::integrand::torus::Gaussian::in_dim(0.25, &[0.3, 0.55]).unwrap();
+    let bound = poincare_remainder_bound(g.gradient_norm_sq(), 2, 16);
+    assert!(
+        w.remainder >= 0.1 * bound && w.remainder <= bound,
+        "{} vs {bound}",
+        w.remainder
+    );
+    // The disk at depth 12 (4096 × 4096 boxes at the finest level).
+    let disk = build("disk:r=0.25,cx=0.5,cy=0.5", 2);
+    let w = walsh_components(disk.as_ref(), 2, 12).unwrap();
+    let total = w.sum + w.remainder;
+    assert!((total - w.variance).abs() <= 1e-12 * w.variance);
+    for c in &w.components {
+        assert!(c.sigma2 >= -c.rounding, "{c:?}");
+    }
+    assert!(w.remainder > 0.0 && w.remainder <= 4.0 * TAU * 0.25 * 0.5f64.powi(12));
+}
+
+#[test]
+fn fast_paths_do_not_depend_on_the_thread_count() {
+    // Depth 10: the per-axis sums over 1024 intervals are cut in chunks
+    // summed in parallel; the disk's levels run in parallel.
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    for (spec, d) in [
+        ("gaussian:sigma=0.1,cx=0.3,cy=0.55", 2),
+        ("disk:r=0.3,cx=0.1,cy=0.45", 2),
+    ] {
+        let f = build(spec, d);
+        let many = walsh_components(f.as_ref(), 2, 10).unwrap();
+        let one = pool.install(|| walsh_components(f.as_ref(), 2, 10).unwrap());
+        assert_eq!(many, one, "{spec}");
     }
 }

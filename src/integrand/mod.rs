@@ -133,6 +133,25 @@ pub trait TorusIntegrand: Send + Sync {
     fn box_integral(&self, _lo: &[f64], _hi: &[f64]) -> Option<f64> {
         None
     }
+    /// ∫_lo^hi g_axis(t) dt, [lo, hi) ⊆ [0, 1), when F is a product
+    /// F(x) = Π_j g_j(x_j) (None otherwise, and for axis ≥ d). Then
+    /// [`TorusIntegrand::box_integral`] over Π_j [lo_j, hi_j) must be
+    /// Π_j axis_integral(j, lo_j, hi_j), and the Walsh components take
+    /// O(d·Σ_k b^k) of these instead of (Σ_k b^k)^d box integrals
+    /// ([`walsh::projection_norm_sq`]).
+    fn axis_integral(&self, _axis: usize, _lo: f64, _hi: f64) -> Option<f64> {
+        None
+    }
+    /// Σ (∫_box F)² over the b^{l_1}·…·b^{l_d} b-adic boxes with l_j
+    /// digits on coordinate j (`levels`, one per coordinate; b = `base`),
+    /// when the integrand can skip the boxes on which F is constant (None
+    /// otherwise). It must equal the sum of squares of
+    /// [`TorusIntegrand::box_integral`] over those boxes up to rounding, and
+    /// take at most [`walsh::BOUNDARY_WORK`]·Σ_j b^{l_j} box integrals (the
+    /// budget of [`walsh::walsh_components`] counts on it). The disk has it.
+    fn box_square_sum(&self, _base: u64, _levels: &[usize]) -> Option<f64> {
+        None
+    }
 }
 
 /// What an integrand is, written once in its own file: name, summary,

@@ -109,6 +109,110 @@ pub fn poincare_remainder_bound(gradient_norm_sq: f64, base: u64, depth: usize) 
     (h / std::f64::consts::PI).powi(2) * gradient_norm_sq
 }
 
+/// The work one [`TorusIntegrand::box_square_sum`] may take, in box
+/// integrals per Σ_j b^{l_j}: the disk's boundary boxes, widened by a row
+/// on each side of each chord against rounding, stay below it (its unit
+/// test counts them).
+pub const BOUNDARY_WORK: f64 = 16.0;
+
+/// How T(l) is computed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Method {
+    /// F = Π_j g_j: T(l) = Π_j b^{l_j} Σ_i (∫_{I_i} g_j)² from
+    /// [`TorusIntegrand::axis_integral`].
+    Separable,
+    /// [`TorusIntegrand::box_square_sum`].
+    BoxSquares,
+    /// Every box's [`TorusIntegrand::box_integral`].
+    Boxes,
+}
+
+/// The fastest method `f` supports, or None without box integrals.
+fn method_of(f: &dyn TorusIntegrand, base: u64) -> Option<Method> {
+    let d = f.dim();
+    if (0..d).all(|j| f.axis_integral(j, 0.0, 1.0).is_some()) {
+        Some(Method::Separable)
+    } else if f.box_square_sum(base, &vec![0; d]).is_some() {
+        Some(Method::BoxSquares)
+    } else if f.box_integral(&vec![0.0; d], &vec![1.0; d]).is_some() {
+        Some(Method::Boxes)
+    } else {
+        None
+    }
+}
+
+/// The fixed number of pieces a long per-axis sum is cut into for the
+/// threads (a constant, so the result does not depend on the thread count).
+const CHUNKS: u64 = 64;
+
+/// b^k Σ_{i<b^k} (∫_{i b^{−k}}^{(i+1) b^{−k}} g_axis)², compensated: the
+/// factor of T on one axis of a separable F. The intervals' ends are
+/// i/n as the per-box loop computes them, so each integral is the one that
+/// loop's box integrals multiply. Cut into [`CHUNKS`] pieces summed in
+/// parallel and merged in order. None when F is not separable.
+fn axis_energy(f: &dyn TorusIntegrand, axis: usize, base: u64, k: usize) -> Option<f64> {
+    let n = base.pow(k as u32);
+    let nf = n as f64;
+    let piece = |from: u64, to: u64| -> Option<Sum> {
+        let mut s = Sum::default();
+        for i in from..to {
+            let v = f.axis_integral(axis, i as f64 / nf, (i + 1) as f64 / nf)?;
+            s.add(v * v);
+        }
+        Some(s)
+    };
+    let total = if n < 4 * CHUNKS {
+        piece(0, n)?
+    } else {
+        // Chunk c covers [c·n/C, (c+1)·n/C), in u128 against overflow.
+        let bound = |c: u64| (c as u128 * n as u128 / CHUNKS as u128) as u64;
+        let parts: Option<Vec<Sum>> = (0..CHUNKS)
+            .into_par_iter()
+            .map(|c| piece(bound(c), bound(c + 1)))
+            .collect();
+        let mut total = Sum::default();
+        for p in parts? {
+            total.merge(&p);
+        }
+        total
+    };
+    Some(total.value() * nf)
+}
+
+/// T(l) = Σ_boxes (∫_box F)² / vol(box) = ||P_l F||² over the b-adic boxes
+/// with l_j digits on coordinate j, by the fastest method `f` supports:
+/// Π_j of [`axis_energy`] for a separable F (O(Σ_j b^{l_j}) integrals),
+/// [`TorusIntegrand::box_square_sum`] (the disk: O(Σ_j b^{l_j})), or every
+/// box (Π_j b^{l_j}). None when F has no box integrals. Agrees with
+/// [`projection_norm_sq_by_boxes`] up to rounding (tests/walsh.rs).
+pub fn projection_norm_sq(f: &dyn TorusIntegrand, base: u64, l: &[usize]) -> Option<f64> {
+    t_with(f, method_of(f, base)?, base, l)
+}
+
+/// T(l) by the per-box loop over every b-adic box: the oracle of the fast
+/// paths of [`projection_norm_sq`].
+pub fn projection_norm_sq_by_boxes(f: &dyn TorusIntegrand, base: u64, l: &[usize]) -> Option<f64> {
+    t_of(f, base, l)
+}
+
+/// T(l) by `method`.
+fn t_with(f: &dyn TorusIntegrand, method: Method, base: u64, l: &[usize]) -> Option<f64> {
+    match method {
+        Method::Separable => {
+            let mut t = 1.0;
+            for (j, &k) in l.iter().enumerate() {
+                t *= axis_energy(f, j, base, k)?;
+            }
+            Some(t)
+        }
+        Method::BoxSquares => {
+            let count: f64 = l.iter().map(|&k| (base as f64).powi(k as i32)).product();
+            Some(f.box_square_sum(base, l)? * count)
+        }
+        Method::Boxes => t_of(f, base, l),
+    }
+}
+
 /// T(l) = Σ_boxes (∫_box F)² / vol(box) over the b-adic boxes with l_j
 /// digits on coordinate j; None when F has no box integrals.
 fn t_of(f: &dyn TorusIntegrand, base: u64, l: &[usize]) -> Option<f64> {
@@ -144,14 +248,37 @@ fn t_of(f: &dyn TorusIntegrand, base: u64, l: &[usize]) -> Option<f64> {
 
 /// σ²_{u,κ} of `f` in base `base` (≥ 2) for every u ⊆ {1..d}, u ≠ ∅, and
 /// every κ_j < `depth` (≥ 1), d ≤ 4, from T(l) for l ∈ {0..D}^d ([module
-/// doc](self)). The work, (Σ_{k≤D} b^k)^d box integrals, is refused above
-/// [`budget::check_work`]'s cap; an integrand without
-/// [`TorusIntegrand::box_integral`] is refused by name. Deterministic:
+/// doc](self)), each by the fastest method of [`projection_norm_sq`]. The
+/// work is refused above [`budget::check_work`]'s cap, counted as the
+/// method does it: d·Σ_{k≤D} b^k axis integrals for a separable F,
+/// [`BOUNDARY_WORK`]·d(D+1)^{d−1}·Σ_{k≤D} b^k box integrals for
+/// [`TorusIntegrand::box_square_sum`], d·(Σ_{k≤D} b^k)^d otherwise. An
+/// integrand without box integrals is refused by name. Deterministic:
 /// each T is summed in a fixed order, whatever the thread count.
 pub fn walsh_components(
     f: &dyn TorusIntegrand,
     base: u64,
     depth: usize,
+) -> Result<WalshComponents> {
+    components(f, base, depth, false)
+}
+
+/// [`walsh_components`] with every T(l) by the per-box loop
+/// ([`projection_norm_sq_by_boxes`]), whatever the integrand supports: the
+/// oracle of the fast paths, (Σ_{k≤D} b^k)^d box integrals.
+pub fn walsh_components_by_boxes(
+    f: &dyn TorusIntegrand,
+    base: u64,
+    depth: usize,
+) -> Result<WalshComponents> {
+    components(f, base, depth, true)
+}
+
+fn components(
+    f: &dyn TorusIntegrand,
+    base: u64,
+    depth: usize,
+    by_boxes: bool,
 ) -> Result<WalshComponents> {
     let d = f.dim();
     if !(1..=MAX_DIM).contains(&d) {
@@ -175,23 +302,28 @@ pub fn walsh_components(
             "a depth D >= 1 with b^D below 2^64",
         ));
     }
-    let per_axis: f64 = (0..=depth).map(|k| (base as f64).powi(k as i32)).sum();
-    budget::check_work(
-        Param::Other("walsh depth".into()),
-        depth,
-        per_axis.powi(d as i32) * d as f64,
-        "the Walsh components' box integrals",
-    )?;
-    let whole = f.box_integral(&vec![0.0; d], &vec![1.0; d]);
-    if whole.is_none() {
+    let Some(fastest) = method_of(f, base) else {
         return Err(Error::param(
             Param::Integrand,
             crate::error::excerpt(&f.spec()),
             "an integrand with exact box integrals (gaussian, disk, box, product)",
         ));
-    }
+    };
+    let method = if by_boxes { Method::Boxes } else { fastest };
+    let per_axis: f64 = (0..=depth).map(|k| (base as f64).powi(k as i32)).sum();
+    let (df, side) = (d as f64, depth + 1);
+    let work = match method {
+        Method::Separable => df * per_axis,
+        Method::BoxSquares => BOUNDARY_WORK * df * (side as f64).powi(d as i32 - 1) * per_axis,
+        Method::Boxes => per_axis.powi(d as i32) * df,
+    };
+    budget::check_work(
+        Param::Other("walsh depth".into()),
+        depth,
+        work,
+        "the Walsh components' box integrals",
+    )?;
     // T(l) for every l ∈ {0..D}^d, index Σ_j l_j (D+1)^{d−1−j}.
-    let side = depth + 1;
     let levels: Vec<Vec<usize>> = (0..side.pow(d as u32))
         .map(|mut i| {
             let mut l = vec![0; d];
@@ -202,10 +334,26 @@ pub fn walsh_components(
             l
         })
         .collect();
-    let t: Vec<f64> = levels
-        .par_iter()
-        .map(|l| t_of(f, base, l).unwrap_or(f64::NAN))
-        .collect();
+    let t: Vec<f64> = if method == Method::Separable {
+        // The d(D + 1) per-axis factors once, then T(l) = Π_j A_j(l_j).
+        let axes: Vec<f64> = (0..d * side)
+            .into_par_iter()
+            .map(|i| axis_energy(f, i / side, base, i % side).unwrap_or(f64::NAN))
+            .collect();
+        levels
+            .iter()
+            .map(|l| {
+                l.iter()
+                    .enumerate()
+                    .fold(1.0, |t, (j, &k)| t * axes[j * side + k])
+            })
+            .collect()
+    } else {
+        levels
+            .par_iter()
+            .map(|l| t_with(f, method, base, l).unwrap_or(f64::NAN))
+            .collect()
+    };
     let t_err: Vec<f64> = levels
         .iter()
         .zip(&t)

@@ -52,6 +52,20 @@ impl AxisBox {
         &self.c[..self.dim]
     }
 
+    /// The length of [a, b) ∩ ⋃_n (c − L/2 + n, c + L/2 + n), [a, b) ⊆
+    /// [0, 1): the images n = −1, 0, 1 of c reduced to [0, 1) (see
+    /// [`TorusIntegrand::box_integral`]).
+    fn overlap(&self, c: f64, a: f64, b: f64) -> f64 {
+        let h = 0.5 * self.side;
+        let c = c.rem_euclid(1.0);
+        (-1..=1)
+            .map(|n| {
+                let (l, r) = (c - h + n as f64, c + h + n as f64);
+                (b.min(r) - a.max(l)).max(0.0)
+            })
+            .sum::<f64>()
+    }
+
     /// sin(πwL)/(πw), L at w = 0.
     fn factor(&self, w: i64) -> f64 {
         if w == 0 {
@@ -129,22 +143,18 @@ impl TorusIntegrand for AxisBox {
     /// centre reduced to [0, 1) are the only ones that can meet it, and they
     /// are disjoint.
     fn box_integral(&self, lo: &[f64], hi: &[f64]) -> Option<f64> {
-        let h = 0.5 * self.side;
         Some(
             lo.iter()
                 .zip(hi)
                 .zip(self.centre())
-                .map(|((&a, &b), &c)| {
-                    let c = c.rem_euclid(1.0);
-                    (-1..=1)
-                        .map(|n| {
-                            let (l, r) = (c - h + n as f64, c + h + n as f64);
-                            (b.min(r) - a.max(l)).max(0.0)
-                        })
-                        .sum::<f64>()
-                })
+                .map(|((&a, &b), &c)| self.overlap(c, a, b))
                 .product(),
         )
+    }
+    /// The length of [lo, hi) ∩ the periodic interval of axis `axis`: the
+    /// factors of [`TorusIntegrand::box_integral`], bit for bit.
+    fn axis_integral(&self, axis: usize, lo: f64, hi: f64) -> Option<f64> {
+        (axis < self.dim).then(|| self.overlap(self.c[axis], lo, hi))
     }
     fn autocorrelation(&self, delta: &[f64]) -> Option<f64> {
         let l = self.side;

@@ -6,6 +6,7 @@ use crate::integrand::TorusIntegrandDescriptor;
 use crate::integrand::{Concentration, Envelope, TorusIntegrand};
 use crate::params::Key;
 use crate::special::bessel::{j1, j1_squared_envelope};
+use crate::special::sum::Sum;
 use crate::theory::IntegrandClass;
 use rustfft::num_complex::Complex64;
 use std::f64::consts::{PI, TAU};
@@ -140,6 +141,17 @@ impl TorusIntegrand for Disk {
         }
         Some(area)
     }
+    /// Σ (∫_box F)² over the b^{l₁} × b^{l₂} b-adic boxes by
+    /// [`Disk::box_square_sum_counted`]: only the boxes the circle may cut
+    /// are integrated.
+    fn box_square_sum(&self, base: u64, levels: &[usize]) -> Option<f64> {
+        let [l1, l2] = levels else {
+            return None;
+        };
+        let n1 = base.checked_pow(u32::try_from(*l1).ok()?)?;
+        let n2 = base.checked_pow(u32::try_from(*l2).ok()?)?;
+        Some(self.box_square_sum_counted(n1, n2).0)
+    }
     fn autocorrelation(&self, delta: &[f64]) -> Option<f64> {
         let dx = delta[0] - delta[0].round();
         let dy = delta[1] - delta[1].round();
@@ -154,6 +166,170 @@ impl TorusIntegrand for Disk {
             }
         }
         Some(sum)
+    }
+}
+
+/// Half-open row ranges [start, end) of a column, as i128 (no overflow
+/// for any n < 2^64).
+type Rows = (i128, i128);
+
+/// Sorts and merges row ranges into disjoint ones, dropping empty ones.
+fn merge_rows(mut v: Vec<Rows>) -> Vec<Rows> {
+    v.retain(|r| r.0 < r.1);
+    v.sort_unstable();
+    let mut out: Vec<Rows> = Vec::with_capacity(v.len());
+    for r in v {
+        match out.last_mut() {
+            Some(last) if r.0 <= last.1 => last.1 = last.1.max(r.1),
+            _ => out.push(r),
+        }
+    }
+    out
+}
+
+/// The number of rows in the (disjoint, merged) ranges `a` that are in
+/// none of the (disjoint, merged) ranges `b`.
+fn rows_outside(a: &[Rows], b: &[Rows]) -> i128 {
+    a.iter()
+        .map(|&(s, e)| {
+            let covered: i128 = b
+                .iter()
+                .map(|&(bs, be)| (e.min(be) - s.max(bs)).max(0))
+                .sum();
+            e - s - covered
+        })
+        .sum()
+}
+
+/// Rows (of n) in a y-margin that covers every rounding in the chord's
+/// bounds: 10^{−14} (the bounds are computed to a few ulps of 1), at least
+/// one row.
+fn margin_rows(n: u64) -> i128 {
+    1 + (n as f64 * 1e-14) as i128
+}
+
+/// ⌊t·n⌋ clamped to [−2, n + 2] (no overflow of the cast).
+fn row_floor(t: f64, n: u64) -> i128 {
+    (t * n as f64).floor().clamp(-2.0, n as f64 + 2.0) as i128
+}
+
+/// ⌈t·n⌉ clamped to [−2, n + 2].
+fn row_ceil(t: f64, n: u64) -> i128 {
+    (t * n as f64).ceil().clamp(-2.0, n as f64 + 2.0) as i128
+}
+
+impl Disk {
+    /// Σ (∫_box F)² over the n1 × n2 boxes [i/n1, (i+1)/n1) × [j/n2, (j+1)/n2)
+    /// of the unit torus, and how many boxes it integrated exactly.
+    ///
+    /// A box wholly inside the (periodic) disk contributes vol², one wholly
+    /// outside 0: only the boxes the circle may cut are integrated, by
+    /// [`TorusIntegrand::box_integral`] (the values the per-box loop takes,
+    /// bit for bit). Per column [x0, x1) that meets the x-extent
+    /// (c_x + m − r, c_x + m + r) of exactly one image column m ∈ {−1, 0, 1}
+    /// (c reduced to [0, 1)²), with the column's nearest and farthest
+    /// |x − c_x − m| giving the chord's largest and smallest half-heights
+    /// h_max, h_min: for each image row k ∈ {−1, 0, 1}, with e = c_y + k,
+    /// a box [y0, y1) misses the image when it misses (e − h_max, e + h_max)
+    /// and is inside it when [y0, y1] ⊆ [e − h_min, e + h_min] (its farthest
+    /// corner is inside). Rows in neither set, widened by
+    /// [`margin_rows`] against rounding, are integrated; the others are
+    /// counted (images are disjoint, r ≤ ½, so a box inside one misses the
+    /// rest). A column meeting two image columns (coarse columns over the
+    /// gap 1 − 2r between images, or the touching point when r = ½: at
+    /// most two per level) is integrated box by box. Work: about
+    /// 2·(b^{l1} + Σ_columns (h_max − h_min)·n2·…) = O(n1 + n2) box integrals
+    /// (the unit test checks ≤ [`crate::integrand::walsh::BOUNDARY_WORK`]·(n1 + n2)).
+    pub fn box_square_sum_counted(&self, n1: u64, n2: u64) -> (f64, u64) {
+        let r = self.r;
+        let (cx, cy) = (self.c[0].rem_euclid(1.0), self.c[1].rem_euclid(1.0));
+        let (f1, f2) = (n1 as f64, n2 as f64);
+        let vol = (1.0 / f1) * (1.0 / f2);
+        let margin = margin_rows(n2);
+        // The columns that may meet an image, in increasing order.
+        let columns = merge_rows(
+            (-1..=1)
+                .map(|m| {
+                    let e = cx + m as f64;
+                    (
+                        (row_floor(e - r, n1) - 1).max(0),
+                        (row_ceil(e + r, n1) + 1).min(n1 as i128),
+                    )
+                })
+                .collect(),
+        );
+        let mut sum = Sum::default();
+        let (mut full, mut exact) = (0i128, 0u64);
+        let mut boxed = |i: u64, j: u64, sum: &mut Sum| {
+            let (x0, x1) = (i as f64 / f1, (i + 1) as f64 / f1);
+            let (y0, y1) = (j as f64 / f2, (j + 1) as f64 / f2);
+            let v = self.box_integral(&[x0, y0], &[x1, y1]).unwrap_or(0.0);
+            sum.add(v * v);
+            exact += 1;
+        };
+        for (start, end) in columns {
+            for i in start as u64..end as u64 {
+                let (x0, x1) = (i as f64 / f1, (i + 1) as f64 / f1);
+                let hits: Vec<f64> = (-1..=1)
+                    .map(|m| cx + m as f64)
+                    .filter(|&e| x1 > e - r && x0 < e + r)
+                    .collect();
+                let e = match hits[..] {
+                    [] => continue,
+                    [e] => e,
+                    _ => {
+                        for j in 0..n2 {
+                            boxed(i, j, &mut sum);
+                        }
+                        continue;
+                    }
+                };
+                let (a, b) = (x0 - e, x1 - e);
+                let near = if a > 0.0 {
+                    a
+                } else if b < 0.0 {
+                    -b
+                } else {
+                    0.0
+                };
+                let far = a.abs().max(b.abs());
+                let h_max = (r * r - near * near).max(0.0).sqrt();
+                let h_min = if far < r {
+                    (r * r - far * far).sqrt()
+                } else {
+                    0.0
+                };
+                let (mut cut, mut inside) = (Vec::new(), Vec::new());
+                for k in -1..=1 {
+                    let ey = cy + k as f64;
+                    let lo = (row_floor(ey - h_max, n2) - margin).max(0);
+                    let hi = (row_ceil(ey + h_max, n2) + margin).min(n2 as i128);
+                    if lo >= hi {
+                        continue;
+                    }
+                    // Rows j with [j/n2, (j+1)/n2] ⊆ [ey − h_min, ey + h_min],
+                    // shrunk by the margin.
+                    let fl = (row_ceil(ey - h_min, n2) + margin).max(lo);
+                    let fh = (row_floor(ey + h_min, n2) - margin).min(hi);
+                    if h_min > 0.0 && fl < fh {
+                        cut.push((lo, fl));
+                        cut.push((fh, hi));
+                        inside.push((fl, fh));
+                    } else {
+                        cut.push((lo, hi));
+                    }
+                }
+                let (cut, inside) = (merge_rows(cut), merge_rows(inside));
+                full += rows_outside(&inside, &cut);
+                for (s, t) in cut {
+                    for j in s as u64..t as u64 {
+                        boxed(i, j, &mut sum);
+                    }
+                }
+            }
+        }
+        sum.add(full as f64 * (vol * vol));
+        (sum.value(), exact)
     }
 }
 

@@ -441,6 +441,11 @@ impl TorusIntegrand for Gaussian {
                 .product(),
         )
     }
+    /// ∫_lo^hi g₁(x − c_axis) dx by [`wrapped_interval`]: the factors of
+    /// [`TorusIntegrand::box_integral`], bit for bit.
+    fn axis_integral(&self, axis: usize, lo: f64, hi: f64) -> Option<f64> {
+        (axis < self.dim).then(|| wrapped_interval(self.sigma, self.c[axis], lo, hi))
+    }
     fn autocorrelation(&self, delta: &[f64]) -> Option<f64> {
         let g = |t: f64| self.auto.at(t);
         Some(if self.dim == 2 {

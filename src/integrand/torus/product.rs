@@ -134,6 +134,11 @@ impl TorusIntegrand for Product {
                 .product(),
         )
     }
+    /// ∫_lo^hi 2x dx = (hi − lo)(hi + lo): the factors of
+    /// [`TorusIntegrand::box_integral`], bit for bit.
+    fn axis_integral(&self, axis: usize, lo: f64, hi: f64) -> Option<f64> {
+        (axis < self.dim).then_some((hi - lo) * (hi + lo))
+    }
     fn autocorrelation(&self, delta: &[f64]) -> Option<f64> {
         Some(
             delta
