@@ -38,6 +38,22 @@
 //! Gaussian gives ||∂_j F||² in closed form
 //! ([`crate::integrand::torus::Gaussian::gradient_norm_sq`]).
 //!
+//! **Cost** ([`projection_norm_sq`]). Summing every box, T at all
+//! l ∈ {0..D}^d takes (Σ_{k≤D} b^k)^d box integrals (the Gaussian on T⁴
+//! at depth 5: about 100 s). Two exact shortcuts:
+//! - a separable F = Π_j g_j ([`TorusIntegrand::axis_integral`]: gaussian,
+//!   product, box) has ∫_box F = Π_j ∫_{I_j} g_j, so the sum over boxes
+//!   factors: T(l) = Π_j b^{l_j} Σ_{i<b^{l_j}} (∫_{I_i} g_j)², d(D + 1)
+//!   per-axis sums of d·Σ_{k≤D} b^k interval integrals in all (2-D,
+//!   depth 16: 2.6e5);
+//! - the disk ([`TorusIntegrand::box_square_sum`]) integrates only the
+//!   boxes its circle may cut, O(b^{l_1} + b^{l_2}) a level; a box inside
+//!   contributes vol², one outside 0.
+//!
+//! Both reorder the per-box sum, so they agree with it to rounding, not
+//! bit for bit; [`walsh_components_by_boxes`] keeps the per-box loop as
+//! their oracle (tests/walsh.rs compares them at every l to 1e-13).
+//!
 //! **Accuracy.** Each T(l) is a Neumaier-compensated sum of squares, but
 //! σ²_{u,κ} is an alternating sum of 2^{|u|} nearly equal T's, so its
 //! absolute error is that of the T's, not a fraction of σ². The box

@@ -237,9 +237,12 @@ impl Disk {
     /// counted (images are disjoint, r ≤ ½, so a box inside one misses the
     /// rest). A column meeting two image columns (coarse columns over the
     /// gap 1 − 2r between images, or the touching point when r = ½: at
-    /// most two per level) is integrated box by box. Work: about
-    /// 2·(b^{l1} + Σ_columns (h_max − h_min)·n2·…) = O(n1 + n2) box integrals
-    /// (the unit test checks ≤ [`crate::integrand::walsh::BOUNDARY_WORK`]·(n1 + n2)).
+    /// most two per level) is integrated box by box. Work: per column the
+    /// rows between the chord's bounds, Σ_columns (h_max − h_min)·n2 ≤
+    /// 2·2r·n2 (h rises then falls once per image), plus a few rows of
+    /// margin per column: O(n1 + n2) box integrals, at most 4.4·(n1 + n2)
+    /// for the disks of tests/walsh.rs (which checks
+    /// ≤ [`crate::integrand::walsh::BOUNDARY_WORK`]·(n1 + n2)).
     pub fn box_square_sum_counted(&self, n1: u64, n2: u64) -> (f64, u64) {
         let r = self.r;
         let (cx, cy) = (self.c[0].rem_euclid(1.0), self.c[1].rem_euclid(1.0));

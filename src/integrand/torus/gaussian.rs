@@ -484,16 +484,18 @@ fn wrapped_interval(sigma: f64, c: f64, a: f64, b: f64) -> f64 {
     let a_fourier = 2.0 * PI * PI * sigma * sigma;
     if 1.0 / (2.0 * sigma * sigma) >= a_fourier {
         let c = c.rem_euclid(1.0);
+        // σ² ≤ 1/2π here, so n_max ≤ 2 + ⌈39·0.399⌉ = 18: 37 terms.
         let n_max = 2 + (39.0 * sigma).ceil() as i64;
-        // Nearest images last: the small terms are added first.
-        let mut terms: Vec<(i64, f64)> = (-n_max..=n_max)
-            .map(|n| {
-                let shift = c + n as f64;
-                (n, normal_mass((a - shift) / sigma, (b - shift) / sigma))
-            })
-            .collect();
-        terms.sort_by(|x, y| x.1.total_cmp(&y.1));
-        terms.iter().map(|t| t.1).sum()
+        let mut terms = [0.0f64; 37];
+        let terms = &mut terms[..(2 * n_max + 1) as usize];
+        for (t, n) in terms.iter_mut().zip(-n_max..=n_max) {
+            let shift = c + n as f64;
+            *t = normal_mass((a - shift) / sigma, (b - shift) / sigma);
+        }
+        // Nearest images last: the small terms are added first (equal
+        // values are equal bits, so an unstable sort adds the same sequence).
+        terms.sort_unstable_by(|x, y| x.total_cmp(y));
+        terms.iter().sum()
     } else {
         let m_max = terms_for(a_fourier);
         let tail: f64 = (1..=m_max)
