@@ -576,3 +576,22 @@ fn fast_paths_do_not_depend_on_the_thread_count() {
         assert_eq!(many, one, "{spec}");
     }
 }
+
+#[test]
+fn deep_separable_depths_are_refused_by_the_memory_budget() {
+    // The work of a separable F is small (4·Σ_{k≤20} 2^k ≈ 8e6 axis
+    // integrals on T⁴ at depth 20), but its 21⁴ ≈ 1.9e5 levels and
+    // components take about 50 MB: over a budget of 8 MiB, refused before
+    // any allocation. (The budget is process-wide; the other tests here
+    // need under 1 MiB.)
+    use mcvar::budget::{Budget, Source, set};
+    set(Budget {
+        bytes: 8 << 20,
+        source: Source::Flag,
+    });
+    let f = build("gaussian:sigma=0.25", 4);
+    let e = walsh_components(f.as_ref(), 2, 20).unwrap_err().to_string();
+    assert!(e.contains("walsh depth") && e.contains("memory"), "{e}");
+    // Depth 6 (7⁴ levels, about 0.6 MB) still runs under it.
+    assert!(walsh_components(f.as_ref(), 2, 6).is_ok());
+}

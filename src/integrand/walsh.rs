@@ -268,7 +268,8 @@ fn t_of(f: &dyn TorusIntegrand, base: u64, l: &[usize]) -> Option<f64> {
 /// work is refused above [`budget::check_work`]'s cap, counted as the
 /// method does it: d·Σ_{k≤D} b^k axis integrals for a separable F,
 /// [`BOUNDARY_WORK`]·d(D+1)^{d−1}·Σ_{k≤D} b^k box integrals for
-/// [`TorusIntegrand::box_square_sum`], d·(Σ_{k≤D} b^k)^d otherwise. An
+/// [`TorusIntegrand::box_square_sum`], d·(Σ_{k≤D} b^k)^d otherwise; the
+/// (D + 1)^d levels and components must fit [`budget::check_memory`]. An
 /// integrand without box integrals is refused by name. Deterministic:
 /// each T is summed in a fixed order, whatever the thread count.
 pub fn walsh_components(
@@ -338,6 +339,19 @@ fn components(
         depth,
         work,
         "the Walsh components' box integrals",
+    )?;
+    // Memory: per l ∈ {0..D}^d its level vector (a Vec of d usizes), T and
+    // its error, and one component (side^d − 1 of them) with its u and κ
+    // (d usizes each at most); 16 bytes of allocator overhead per Vec.
+    let count = (side as f64).powi(d as i32);
+    let vec_bytes = std::mem::size_of::<Vec<usize>>() as f64 + 16.0 + 8.0 * df;
+    let per_level =
+        vec_bytes + 16.0 + std::mem::size_of::<WalshComponent>() as f64 + 2.0 * (16.0 + 8.0 * df);
+    budget::check_memory(
+        Param::Other("walsh depth".into()),
+        depth,
+        count * per_level,
+        "the Walsh components",
     )?;
     // T(l) for every l ∈ {0..D}^d, index Σ_j l_j (D+1)^{d−1−j}.
     let levels: Vec<Vec<usize>> = (0..side.pow(d as u32))
