@@ -106,6 +106,11 @@ pub struct WalshComponents {
     pub remainder: f64,
     /// T(D, …, D) = ||P_D F||².
     pub t_full: f64,
+    /// T(k, …, k) for k = 0..=D: the remainder at a shallower depth k is
+    /// ∫F² − T(k, …, k) (the Walsh prediction picks its depth by them).
+    pub t_diag: Vec<f64>,
+    /// ∫F², exact ([`TorusIntegrand::l2_norm_sq`]).
+    pub l2_norm_sq: f64,
 }
 
 impl WalshComponents {
@@ -327,13 +332,8 @@ fn components(
         ));
     };
     let method = if by_boxes { Method::Boxes } else { fastest };
-    let per_axis: f64 = (0..=depth).map(|k| (base as f64).powi(k as i32)).sum();
     let (df, side) = (d as f64, depth + 1);
-    let work = match method {
-        Method::Separable => df * per_axis,
-        Method::BoxSquares => BOUNDARY_WORK * df * (side as f64).powi(d as i32 - 1) * per_axis,
-        Method::Boxes => per_axis.powi(d as i32) * df,
-    };
+    let work = method_work(method, d, base, depth);
     budget::check_work(
         Param::Other("walsh depth".into()),
         depth,
@@ -443,12 +443,26 @@ fn components(
         variance: l2 - mean * mean,
         remainder: l2 - t_full,
         t_full,
+        t_diag: (0..=depth).map(|k| t[index(&vec![k; d])]).collect(),
+        l2_norm_sq: l2,
     })
 }
 
-/// The box integrals [`walsh_components`] evaluates at `depth`:
-/// (Σ_{k≤D} b^k)^d.
-pub fn walsh_work(f: &dyn TorusIntegrand, base: u64, depth: usize) -> f64 {
+/// The interval or box integrals of `method` at `depth` in d dimensions.
+fn method_work(method: Method, d: usize, base: u64, depth: usize) -> f64 {
     let per_axis: f64 = (0..=depth).map(|k| (base as f64).powi(k as i32)).sum();
-    per_axis.powi(f.dim() as i32)
+    let df = d as f64;
+    match method {
+        Method::Separable => df * per_axis,
+        Method::BoxSquares => {
+            BOUNDARY_WORK * df * ((depth + 1) as f64).powi(d as i32 - 1) * per_axis
+        }
+        Method::Boxes => per_axis.powi(d as i32) * df,
+    }
+}
+
+/// The work [`walsh_components`] does for `f` at `depth` by its fastest
+/// method (the count its budget check uses); None without box integrals.
+pub fn walsh_work(f: &dyn TorusIntegrand, base: u64, depth: usize) -> Option<f64> {
+    method_of(f, base).map(|m| method_work(m, f.dim(), base, depth))
 }

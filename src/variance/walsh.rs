@@ -64,18 +64,18 @@ fn binomial(n: usize, k: usize) -> usize {
     (0..k).fold(1, |acc, i| acc * (n - i) / (i + 1))
 }
 
-/// One unscrambled set's share of the prediction: N·Var = `sum` + the
-/// remainder's contribution, which lies in [`lo`·R, `hi`·R].
+/// One unscrambled set's prediction of N·Var, truncated at the depth
+/// D′ ≤ D whose interval is narrowest (module doc): every D′ gives an
+/// interval holding the truth, and the shallower ones carry less rounding.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SetTerms {
-    /// Σ Γ_{u,κ} σ²_{u,κ} over κ_j < D.
-    pub sum: f64,
-    /// The least gain beyond D.
-    pub lo: f64,
-    /// The largest gain (or bound on one) beyond D.
-    pub hi: f64,
-    /// Σ Γ × σ²'s rounding estimate over κ_j < D.
-    pub rounding: f64,
+    /// The depth D′ summed to (σ² for κ_j < D′).
+    pub depth: usize,
+    /// N·Var predicted: Σ_{κ<D′} Γσ² + the middle of [Γ_lo·R, Γ_hi·R].
+    pub value: f64,
+    /// The interval's half-width plus the rounding (Γ times σ²'s rounding
+    /// estimate, and Γ_hi times R's).
+    pub half_width: f64,
 }
 
 /// The terms of one set of N = points.len()/dim points (module doc), the
@@ -102,59 +102,78 @@ pub fn set_terms(
         ));
     }
     let g = gains(points, dim, b, gain_depth)?;
+    // Beyond the gains' depth: Γ = 1 when every coordinate separates the
+    // points at D_g, else 0 ≤ Γ ≤ max_j S_j / N.
+    let n = points.len() / dim;
+    let worst = coincidences(points, dim, b, gain_depth)?
+        .into_iter()
+        .max()
+        .unwrap_or(n as u64);
+    let (deep_lo, deep_hi): (f64, f64) = if worst == n as u64 {
+        (1.0, 1.0)
+    } else {
+        (0.0, worst as f64 / n as f64)
+    };
     // The components of subset mask m start at offset[m]: masks in
     // increasing order, depth^{|u|} each.
     let mut offset = vec![0usize; 1 << dim];
-    for m in 1..(1usize << dim) {
-        offset[m] = if m == 1 {
-            0
-        } else {
-            offset[m - 1] + depth.pow((m - 1).count_ones())
-        };
+    for m in 2..(1usize << dim) {
+        offset[m] = offset[m - 1] + depth.pow((m - 1).count_ones());
     }
-    let mut sum = crate::special::sum::Sum::default();
-    let (mut lo, mut hi, mut rounding) = (f64::INFINITY, 0.0f64, 0.0);
+    // Per depth D′ = 1..=D: Σ Γσ² and Σ Γ·rounding over κ < D′, and the
+    // extreme gains beyond D′.
+    let mut sums = vec![crate::special::sum::Sum::default(); depth + 1];
+    let mut rounding = vec![0.0; depth + 1];
+    let mut lo = vec![deep_lo; depth + 1];
+    let mut hi = vec![deep_hi; depth + 1];
     for (si, u) in g.subsets.iter().enumerate() {
         let mask: usize = u.iter().map(|&j| 1 << j).sum();
         let den = g.denominator(si) as f64;
         for (ki, kappa) in g.kappas(u.len()).iter().enumerate() {
-            let gain = g.numerators[si][ki] as f64 / den;
-            if kappa.iter().all(|&k| k < depth) {
+            let gain = (g.numerators[si][ki] as f64 / den).max(0.0);
+            let top = kappa.iter().copied().max().unwrap_or(0);
+            // κ lies beyond every D′ ≤ top, within every D′ > top.
+            for dp in 1..=depth.min(top) {
+                lo[dp] = lo[dp].min(gain);
+                hi[dp] = hi[dp].max(gain);
+            }
+            if top < depth {
                 let at = offset[mask] + kappa.iter().fold(0, |acc, &k| acc * depth + k);
                 let c = &comps.components[at];
                 debug_assert!(c.u == *u && c.kappa == *kappa);
-                sum.add(gain * c.sigma2);
-                rounding += gain * c.rounding;
-            } else {
-                lo = lo.min(gain);
-                hi = hi.max(gain);
+                for dp in top + 1..=depth {
+                    sums[dp].add(gain * c.sigma2);
+                    rounding[dp] += gain * c.rounding;
+                }
             }
         }
     }
-    // Beyond the gains' depth: Γ = 1 when every coordinate separates the
-    // points at D_g, else 0 ≤ Γ ≤ max_j S_j / N.
-    let n = points.len() / dim;
-    let s = coincidences(points, dim, b, gain_depth)?;
-    let worst = s.iter().copied().max().unwrap_or(n as u64);
-    if worst == n as u64 {
-        lo = lo.min(1.0);
-        hi = hi.max(1.0);
-    } else {
-        lo = 0.0;
-        hi = hi.max(worst as f64 / n as f64);
+    let mut best: Option<SetTerms> = None;
+    for dp in 1..=depth {
+        let t = comps.t_diag[dp];
+        let r = comps.l2_norm_sq - t;
+        // R's rounding: that of T(D′, …, D′) over d·b^{D′} intervals
+        // (module doc of integrand::walsh), and any negative part.
+        let r_err = 16.0 * f64::EPSILON * dim as f64 * (b as f64).powi(dp as i32) * t.abs()
+            + r.min(0.0).abs();
+        let r = r.max(0.0);
+        let terms = SetTerms {
+            depth: dp,
+            value: sums[dp].value() + 0.5 * (lo[dp] + hi[dp]) * r,
+            half_width: 0.5 * (hi[dp] - lo[dp]) * r + rounding[dp] + hi[dp] * r_err,
+        };
+        if best.is_none_or(|b| terms.half_width < b.half_width) {
+            best = Some(terms);
+        }
     }
-    Ok(SetTerms {
-        sum: sum.value(),
-        lo: lo.max(0.0),
-        hi,
-        rounding,
-    })
+    Ok(best.expect("depth >= 1"))
 }
 
 /// The Walsh prediction at N from the unscrambled sets `sets` (one when
 /// the unscrambled pattern is fixed): the mean of their predictions, the
 /// mean of their truncation bounds, and the standard error of the mean when
-/// there are several. `target_fraction` sets [`Prediction::target_met`].
+/// there are several. `target_fraction` sets [`Prediction::target_met`];
+/// `max_freq` is the deepest depth a set was summed to.
 pub fn predict_walsh(
     sets: &[PointSet],
     comps: &WalshComponents,
@@ -165,33 +184,24 @@ pub fn predict_walsh(
         .first()
         .ok_or_else(|| Error::param(Param::SpectrumRealizations, 0, "at least one set"))?;
     let (n, dim) = (first.len(), first.dim);
-    let r = comps.remainder.max(0.0);
-    // The remainder's own rounding: that of T(D, …, D) (module doc of
-    // integrand::walsh), over d·b^D intervals.
-    let r_err = 16.0
-        * f64::EPSILON
-        * dim as f64
-        * (comps.base as f64).powi(comps.depth as i32)
-        * comps.t_full.abs()
-        + comps.remainder.min(0.0).abs();
     let mut values = Moments::default();
-    let mut bound = 0.0;
+    let (mut bound, mut deepest) = (0.0, 0);
     for p in sets {
         let t = set_terms(&p.coords, dim, comps, gain_depth)?;
-        let mid = 0.5 * (t.lo + t.hi);
-        values.push((t.sum + mid * r) / n as f64);
-        bound += (0.5 * (t.hi - t.lo) * r + t.rounding + t.hi * r_err) / n as f64;
+        values.push(t.value / n as f64);
+        bound += t.half_width / n as f64;
+        deepest = deepest.max(t.depth);
     }
     let variance = values.mean;
     let truncation_bound = bound / sets.len() as f64;
     Ok(Prediction {
         variance,
-        max_freq: comps.depth as u64,
+        max_freq: deepest as u64,
         truncation_bound,
         bound_rigorous: true,
         target_met: truncation_bound <= target_fraction * variance.abs(),
         model: format!(
-            "walsh: nested uniform scrambling in base {}, σ² to depth {}, gains to depth {gain_depth}, {} unscrambled set{}",
+            "walsh: nested uniform scrambling in base {}, σ² to depth {deepest} of {}, gains to depth {gain_depth}, {} unscrambled set{}",
             comps.base,
             comps.depth,
             sets.len(),
@@ -201,25 +211,30 @@ pub fn predict_walsh(
     })
 }
 
-/// The most box integrals [`components_for`] lets the Walsh components take.
-const WALSH_WORK: f64 = 4e6;
+/// The most interval or box integrals [`components_for`] lets the Walsh
+/// components take ([`crate::integrand::walsh::walsh_work`]): the disk to
+/// depth 16 (well under a second), pixel images by the per-box loop to 10.
+const WALSH_WORK: f64 = 8e7;
+
+/// The deepest Walsh depth [`components_for`] takes: 2^−16, past where a
+/// set of N ≤ 65536 points separates in a coordinate.
+const WALSH_DEPTH: usize = 16;
 
 /// The Walsh components of `f` in base `base` for the prediction, and the
-/// gains' depth D_g: σ² to the deepest D ≤ D_g whose box integrals
-/// ([`crate::integrand::walsh::walsh_work`]) fit [`WALSH_WORK`].
+/// gains' depth D_g: σ² to the deepest D ≤ min(D_g, [`WALSH_DEPTH`]) whose
+/// work fits [`WALSH_WORK`]. An integrand without box integrals is refused
+/// by [`crate::integrand::walsh::walsh_components`], naming it.
 pub fn components_for(
     f: &dyn crate::integrand::TorusIntegrand,
     base: u64,
 ) -> Result<(WalshComponents, usize)> {
+    use crate::integrand::walsh::{walsh_components, walsh_work};
     let gain_depth = gain_depth(f.dim(), base);
     let mut depth = 1;
-    while depth < gain_depth
-        && crate::integrand::walsh::walsh_work(f, base, depth + 1) <= WALSH_WORK
+    while depth < gain_depth.min(WALSH_DEPTH)
+        && walsh_work(f, base, depth + 1).is_some_and(|w| w <= WALSH_WORK)
     {
         depth += 1;
     }
-    Ok((
-        crate::integrand::walsh::walsh_components(f, base, depth)?,
-        gain_depth,
-    ))
+    Ok((walsh_components(f, base, depth)?, gain_depth))
 }
