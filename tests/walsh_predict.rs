@@ -332,7 +332,8 @@ fn walsh_is_auto_for_scrambled_sets_and_refused_where_it_does_not_apply() {
 fn coincidences_count_the_pairs_sharing_a_prefix() {
     let white = torus_sampler("white", 2).unwrap();
     let mut coords = white.realization(300, 5, 0).unwrap().coords;
-    coords.extend_from_slice(&coords[..40].to_vec());
+    let duplicates = coords[..40].to_vec();
+    coords.extend_from_slice(&duplicates);
     let n = coords.len() / 2;
     for depth in [1, 4, 9, 20, 32] {
         let got = mcvar::spectrum::gains::coincidences(&coords, 2, 2, depth).unwrap();
