@@ -319,6 +319,28 @@ fn qmc_quick_study() {
             );
         }
     }
+    // Issue 16's check: where E-10 fails (the unshifted scrambled sets),
+    // the Walsh prediction from the gains (Owen 1997, Theorem 2) holds: a
+    // bound within 10% of it and the measurement within 4 standard errors
+    // at every N, at powers of 4 and at 3*2^(m-1), for Sobol' and PMJ02 on
+    // all three integrands (6 x 9 rows, each a 6e-5 false alarm).
+    let mut walsh_rows = 0;
+    for e in &study.entries {
+        let Some(w) = &e.walsh else { continue };
+        for r in w.rows.iter().chain(&w.between) {
+            assert!(
+                r.prediction.trusted() && r.z.abs() < 4.0,
+                "{} on {} at N = {}: Walsh {:?}, z = {}",
+                e.sampler,
+                e.integrand,
+                r.n,
+                r.prediction,
+                r.z
+            );
+            walsh_rows += 1;
+        }
+    }
+    assert_eq!(walsh_rows, 2 * 3 * 9, "Sobol' and PMJ02, 3 integrands, 9 N");
     for r in &study.lattice {
         assert!(
             r.spectral.1 >= r.fibonacci.1 - 1e-12,

@@ -898,6 +898,20 @@ pub fn qmc_table(study: &QmcStudy) -> String {
             fmt_opt(bu.slope.map(|s| s.value), 3),
             ratios.join(", ")
         );
+        if let Some(w) = e.walsh.as_ref().filter(|w| !w.between.is_empty()) {
+            let cells: Vec<String> = w
+                .between
+                .iter()
+                .map(|r| format!("N={}: {} ({:+.1})", r.n, sig(r.ratio), r.z))
+                .collect();
+            let _ = writeln!(
+                out,
+                "{:<26}   Walsh/measured unshifted at 3*2^(m-1), gains slope {}: {}",
+                "",
+                fmt_opt(w.between_slope.map(|s| s.value), 3),
+                cells.join(", ")
+            );
+        }
     }
     out.push('\n');
     let _ = writeln!(
