@@ -34,14 +34,19 @@ pub fn encode_png(img: &AoImage) -> Result<Vec<u8>> {
 /// the bytes of a PNG file (color type 0, bit depth 8; no gamma chunk: the
 /// levels are written as given).
 pub fn encode_gray8(levels: &[u8], width: usize, height: usize) -> Result<Vec<u8>> {
+    encode(levels, width, height, image::ExtendedColorType::L8)
+}
+
+/// `bytes` as a PNG of `width` × `height` pixels of `color`.
+fn encode(
+    bytes: &[u8],
+    width: usize,
+    height: usize,
+    color: image::ExtendedColorType,
+) -> Result<Vec<u8>> {
     let mut png = Vec::new();
     PngEncoder::new(&mut png)
-        .write_image(
-            levels,
-            width as u32,
-            height as u32,
-            image::ExtendedColorType::L8,
-        )
+        .write_image(bytes, width as u32, height as u32, color)
         .map_err(|e| Error::InvalidParameter {
             param: crate::Param::ImageSize,
             value: format!("{width}x{height}"),
@@ -53,20 +58,7 @@ pub fn encode_gray8(levels: &[u8], width: usize, height: usize) -> Result<Vec<u8
 /// 8-bit RGB triples, `width` × `height` row-major from the top-left, as
 /// the bytes of a PNG file (color type 2, bit depth 8; no gamma chunk).
 pub fn encode_rgb8(rgb: &[u8], width: usize, height: usize) -> Result<Vec<u8>> {
-    let mut png = Vec::new();
-    PngEncoder::new(&mut png)
-        .write_image(
-            rgb,
-            width as u32,
-            height as u32,
-            image::ExtendedColorType::Rgb8,
-        )
-        .map_err(|e| Error::InvalidParameter {
-            param: crate::Param::ImageSize,
-            value: format!("{width}x{height}"),
-            allowed: format!("an image PNG can encode ({e})"),
-        })?;
-    Ok(png)
+    encode(rgb, width, height, image::ExtendedColorType::Rgb8)
 }
 
 /// The standard base64 alphabet of RFC 4648, section 4.
