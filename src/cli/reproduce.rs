@@ -125,6 +125,98 @@ pub struct Args {
     /// Add this sampler (any sampler spec; torus:SPEC, sphere:SPEC or hemisphere:SPEC narrow its domains) to every study and figure; repeatable.
     #[arg(long = "with", value_name = "SPEC")]
     with: Vec<String>,
+    /// Compute only shard K of M (K/M, 0 <= K < M): its samplers' cells, into DIR/cells, and no figures;
+    /// a later run without --shard merges (src/experiment/shard.rs has the assignment).
+    #[arg(long, value_name = "K/M")]
+    shard: Option<String>,
+    /// What a merge does when some shards did not finish: refuse (say which), or compute their cells here.
+    #[arg(long, value_enum, default_value = "refuse")]
+    missing: Missing,
+}
+
+/// What a merge does about unfinished shards.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Missing {
+    /// Refuse, naming the shards that did not finish.
+    Refuse,
+    /// Compute their cells in this run.
+    Compute,
+}
+
+/// Every study of the recipes for the samplers `keep` takes and the added
+/// `plans`: T² (registered, then added), then S² and H².
+fn run_all_studies(
+    keep: &dyn Fn(&str) -> bool,
+    plans: &[mcvar::experiment::with::WithPlan],
+    recipe: &mcvar::experiment::Recipe,
+    sphere_recipe: &mcvar::experiment::Recipe,
+    progress: &Progress,
+) -> Result<Vec<mcvar::experiment::Study>> {
+    let mut studies = run_torus_of(keep, recipe, progress, |_| Ok(()))?;
+    studies.extend(run_torus_added(plans, progress, |_| Ok(()))?);
+    let mut spherical = run_spherical_of(keep, sphere_recipe, progress, |_| Ok(()))?;
+    for domain in [SphereDomain::Sphere, SphereDomain::Hemisphere] {
+        spherical.extend(run_sphere_added(plans, domain, progress, |_| Ok(()))?);
+    }
+    // S² (the registered samplers, then the added), then H².
+    spherical.sort_by_key(|s| s.domain == Domain::Hemisphere);
+    studies.extend(spherical);
+    Ok(studies)
+}
+
+/// The units a sharded run splits (src/experiment/shard.rs): each paper
+/// sampler `keep` takes, by name, and each added spec as `with:SPEC`, with
+/// its cost Σ N × trials over its studies (× the slow factor).
+fn shard_units(
+    keep: &dyn Fn(&str) -> bool,
+    plans: &[mcvar::experiment::with::WithPlan],
+    recipe: &mcvar::experiment::Recipe,
+    sphere_recipe: &mcvar::experiment::Recipe,
+) -> Vec<(String, f64)> {
+    use mcvar::experiment::shard::unit_cost;
+    let mut units: Vec<(String, f64)> = Vec::new();
+    let mut add = |name: &str, cost: f64| match units.iter_mut().find(|u| u.0 == name) {
+        Some(u) => u.1 += cost,
+        None => units.push((name.to_string(), cost)),
+    };
+    let cells = |r: &mcvar::experiment::Recipe, studies: usize| {
+        r.n.iter()
+            .flat_map(move |&n| std::iter::repeat_n((n, r.trials), studies))
+            .collect::<Vec<_>>()
+    };
+    let torus_integrands = mcvar::integrand::PAPER_TORUS_INTEGRANDS.len();
+    let sphere_integrands = mcvar::integrand::sphere::SPHERE_INTEGRANDS.len();
+    for s in mcvar::sampler::torus::REGISTRY
+        .iter()
+        .filter(|s| s.in_paper() && keep(s.name))
+    {
+        let r = recipe.for_sampler(s.slow());
+        add(s.name, unit_cost(cells(&r, torus_integrands), s.slow()));
+    }
+    for s in mcvar::sampler::sphere::REGISTRY
+        .iter()
+        .filter(|s| s.in_paper() && keep(s.name))
+    {
+        let r = sphere_recipe.for_sampler(s.slow());
+        add(
+            s.name,
+            unit_cost(cells(&r, 2 * sphere_integrands), s.slow()),
+        );
+    }
+    for p in plans {
+        let cost = [&p.torus, &p.sphere, &p.hemisphere]
+            .into_iter()
+            .flatten()
+            .map(|d| {
+                unit_cost(
+                    cells(&d.recipe, torus_integrands.max(sphere_integrands)),
+                    false,
+                )
+            })
+            .sum();
+        add(&format!("with:{}", p.spec), cost);
+    }
+    units
 }
 
 /// PNGs of the reference and of every sampler's image at the recipe's third
@@ -170,6 +262,11 @@ pub fn run(a: Args) -> Result<()> {
     if a.which == Figure::Qmc {
         return run_qmc_study(a);
     }
+    let shard = a
+        .shard
+        .as_deref()
+        .map(|t| mcvar::experiment::shard::Shard::parse(t, own("--shard")))
+        .transpose()?;
     let (mut recipe, mut sphere_recipe) = if a.quick {
         (quick_recipe(), quick_sphere_recipe())
     } else {
@@ -208,12 +305,17 @@ pub fn run(a: Args) -> Result<()> {
     // Finished cells are kept as they finish: an interrupted run, started
     // again with the same folder, resumes where it stopped.
     let cells = dir.join("cells");
-    if a.fresh && cells.exists() {
-        std::fs::remove_dir_all(&cells).map_err(|e| output_error(&cells, e))?;
+    let markers = dir.join("shards");
+    if a.fresh {
+        for d in [&cells, &markers] {
+            if d.exists() {
+                std::fs::remove_dir_all(d).map_err(|e| output_error(d, e))?;
+            }
+        }
     }
     sweep_temps(&cells);
     recipe.cells = Some(CellStore::new(&cells));
-    sphere_recipe.cells = Some(CellStore::new(&cells));
+    sphere_recipe.cells = recipe.cells.clone();
     for p in &mut plans {
         for d in [&mut p.torus, &mut p.sphere, &mut p.hemisphere]
             .into_iter()
@@ -223,25 +325,106 @@ pub fn run(a: Args) -> Result<()> {
         }
     }
     let progress = Progress::new(!a.quiet);
-    let mut studies = Vec::new();
-    if a.which != Figure::CornellAo {
-        studies = run_torus_of(&keep, &recipe, &progress, |_| Ok(()))?;
-        studies.extend(run_torus_added(&plans, &progress, |_| Ok(()))?);
-        let mut spherical = run_spherical_of(&keep, &sphere_recipe, &progress, |_| Ok(()))?;
-        for domain in [SphereDomain::Sphere, SphereDomain::Hemisphere] {
-            spherical.extend(run_sphere_added(&plans, domain, &progress, |_| Ok(()))?);
-        }
-        // S² (the registered samplers, then the added), then H².
-        spherical.sort_by_key(|s| s.domain == Domain::Hemisphere);
-        studies.extend(spherical);
-        write_file(&csv, results_csv(&studies))?;
-        write_file(&jsonl, studies_jsonl(&studies))?;
-    }
     let (cornell_recipe, cornell_n) = if a.quick {
         quick_cornell()
     } else {
         full_cornell()
     };
+    let units = shard_units(&keep, &plans, &recipe, &sphere_recipe);
+    if let Some(shard) = shard {
+        let owner = mcvar::experiment::shard::assign(&units, shard.count);
+        let mine: Vec<String> = units
+            .iter()
+            .zip(&owner)
+            .filter(|(_, k)| **k == shard.index)
+            .map(|(u, _)| u.0.clone())
+            .collect();
+        let cost: f64 = units
+            .iter()
+            .zip(&owner)
+            .filter(|(_, k)| **k == shard.index)
+            .map(|(u, _)| u.1)
+            .sum();
+        let start = std::time::Instant::now();
+        let keep_mine = |name: &str| keep(name) && mine.iter().any(|m| m == name);
+        plans.retain(|p| mine.contains(&format!("with:{}", p.spec)));
+        progress.note(&format!(
+            "shard {}/{}: {}",
+            shard.index,
+            shard.count,
+            if mine.is_empty() {
+                "no samplers (more shards than samplers)".to_string()
+            } else {
+                mine.join(", ")
+            }
+        ));
+        if a.which != Figure::CornellAo {
+            run_all_studies(&keep_mine, &plans, &recipe, &sphere_recipe, &progress)?;
+        }
+        if a.which.includes(Figure::CornellAo) {
+            let added: Vec<(usize, String)> = plans
+                .iter()
+                .filter_map(|p| p.sphere.as_ref().map(|d| (d.added.index, p.spec.clone())))
+                .collect();
+            run_cornell_with(
+                &keep_mine,
+                &added,
+                &cornell_recipe,
+                &cornell_n,
+                &progress,
+                recipe.cells.as_ref(),
+            )?;
+        }
+        let store = recipe.cells.as_ref().expect("set above");
+        let marker = mcvar::experiment::shard::Marker {
+            shard: shard.index,
+            of: shard.count,
+            units: mine,
+            cost,
+            total_cost: units.iter().map(|u| u.1).sum(),
+            cells: store.counts(),
+            seconds: start.elapsed().as_secs_f64(),
+        };
+        create_dir(&markers)?;
+        emit(Some(&markers.join(shard.marker())), &json(&marker))?;
+        progress.note(&format!(
+            "shard {}/{} done in {:.1} s ({} cells computed, {} read back); merge with the same command without --shard",
+            shard.index, shard.count, marker.seconds, marker.cells.0, marker.cells.1
+        ));
+        return Ok(());
+    }
+    if let Some((m, done)) = mcvar::experiment::shard::finished(&dir)? {
+        let missing: Vec<String> = (0..m)
+            .filter(|k| !done.contains(k))
+            .map(|k| format!("{k}/{m}"))
+            .collect();
+        if !missing.is_empty() {
+            if a.missing == Missing::Refuse {
+                return Err(Error::param(
+                    own("--missing"),
+                    "refuse",
+                    format!(
+                        "shard{} {} did not finish (no {}/K-of-{m}.json): rerun {} with --shard, \
+                         or pass --missing compute to compute the missing cells in this run",
+                        if missing.len() == 1 { "" } else { "s" },
+                        missing.join(", "),
+                        markers.display(),
+                        if missing.len() == 1 { "it" } else { "them" }
+                    ),
+                ));
+            }
+            progress.note(&format!(
+                "shards {} did not finish: computing their cells here",
+                missing.join(", ")
+            ));
+        }
+    }
+    let mut studies = Vec::new();
+    if a.which != Figure::CornellAo {
+        studies = run_all_studies(&keep, &plans, &recipe, &sphere_recipe, &progress)?;
+        write_file(&csv, results_csv(&studies))?;
+        write_file(&jsonl, studies_jsonl(&studies))?;
+    }
     let mut cornell = Vec::new();
     if a.which.includes(Figure::CornellAo) {
         let added: Vec<(usize, String)> = plans

@@ -13,6 +13,7 @@ pub mod qmc;
 pub mod qmc_report;
 pub mod report;
 pub mod reproduce;
+pub mod shard;
 pub mod speed_accuracy;
 pub mod study;
 pub mod with;

@@ -1,0 +1,126 @@
+//! `reproduce --shard K/M` and the merge (src/experiment/shard.rs): a small
+//! recipe run as 3 shards, out of order, one of them killed and rerun, then
+//! merged, writes the same files, byte for byte, as one process.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::Duration;
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("mcvar-shard-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn reproduce(dir: &Path, extra: &[&str]) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_mcvar"));
+    c.args([
+        "reproduce",
+        "fig4",
+        "--quick",
+        "--only",
+        "white,regular,jittered",
+        "--quiet",
+        "--out-dir",
+    ])
+    .arg(dir)
+    .args(extra)
+    .env("MCVAR_CACHE_DIR", "off");
+    c
+}
+
+/// The files a run writes (not its cells and shard markers), by name.
+fn outputs(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
+        .unwrap()
+        .flatten()
+        .filter(|e| e.file_type().unwrap().is_file())
+        .map(|e| {
+            (
+                e.file_name().to_string_lossy().to_string(),
+                std::fs::read(e.path()).unwrap(),
+            )
+        })
+        .filter(|(n, _)| !n.starts_with('.'))
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn three_shards_out_of_order_one_killed_merge_to_one_runs_bytes() {
+    let whole = tmp("whole");
+    assert!(reproduce(&whole, &[]).output().unwrap().status.success());
+    let split = tmp("split");
+    for k in ["2/3", "0/3"] {
+        let out = reproduce(&split, &["--shard", k]).output().unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        // A shard writes cells, its marker, and nothing else.
+        assert!(!split.join("table.txt").exists());
+    }
+    // Shard 1 killed once it has cells of its own: no marker.
+    let mut child = reproduce(&split, &["--shard", "1/3"])
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let cells = split.join("cells");
+    let count = || std::fs::read_dir(&cells).map_or(0, |d| d.count());
+    let before = count();
+    while count() < before + 3 {
+        if child.try_wait().unwrap().is_some() {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let _ = child.kill();
+    let _ = child.wait();
+    assert!(
+        !split.join("shards/1-of-3.json").exists(),
+        "killed too late to test"
+    );
+    // The merge refuses, naming the shard, unless told to compute.
+    let out = reproduce(&split, &[]).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("--missing") && err.contains("1/3"), "{err}");
+    assert!(!split.join("table.txt").exists());
+    // Rerun shard 1, then merge.
+    assert!(
+        reproduce(&split, &["--shard", "1/3"])
+            .output()
+            .unwrap()
+            .status
+            .success()
+    );
+    assert!(split.join("shards/1-of-3.json").exists());
+    assert!(reproduce(&split, &[]).output().unwrap().status.success());
+    let (a, b) = (outputs(&whole), outputs(&split));
+    assert_eq!(
+        a.iter().map(|x| &x.0).collect::<Vec<_>>(),
+        b.iter().map(|x| &x.0).collect::<Vec<_>>()
+    );
+    for ((name, x), (_, y)) in a.iter().zip(&b) {
+        assert!(x == y, "{name} differs between one run and the merge");
+    }
+    assert!(a.iter().any(|(n, _)| n == "table.txt"));
+    // The same merge with --missing compute after removing a marker
+    // computes nothing new and writes the same bytes.
+    std::fs::remove_file(split.join("shards/0-of-3.json")).unwrap();
+    assert!(
+        reproduce(&split, &["--missing", "compute"])
+            .output()
+            .unwrap()
+            .status
+            .success()
+    );
+    for ((name, x), (_, y)) in a.iter().zip(&outputs(&split)) {
+        assert!(x == y, "{name} differs after --missing compute");
+    }
+    for d in [whole, split] {
+        std::fs::remove_dir_all(d).unwrap();
+    }
+}
