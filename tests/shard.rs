@@ -124,3 +124,145 @@ fn three_shards_out_of_order_one_killed_merge_to_one_runs_bytes() {
         std::fs::remove_dir_all(d).unwrap();
     }
 }
+
+/// `mcvar slurm reproduce` writes a job array of the shards and a merge:
+/// run here as Slurm would run them (bash, with SLURM_ARRAY_TASK_ID and
+/// SLURM_CPUS_PER_TASK set), they give one run's bytes; `--submit` calls
+/// sbatch for the array, then for the merge with afterok on the array's id
+/// (a stand-in sbatch on PATH records the calls).
+#[test]
+fn slurm_scripts_run_the_shards_and_the_merge() {
+    let exe = env!("CARGO_BIN_EXE_mcvar");
+    let base = [
+        "fig4",
+        "--quick",
+        "--only",
+        "white,regular",
+        "--quiet",
+        "--out-dir",
+    ];
+    let whole = tmp("slurm-whole");
+    let out = Command::new(exe)
+        .arg("reproduce")
+        .args(base)
+        .arg(&whole)
+        .env("MCVAR_CACHE_DIR", "off")
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let dir = tmp("slurm");
+    let out = Command::new(exe)
+        .args([
+            "slurm",
+            "reproduce",
+            "fig4",
+            "--quick",
+            "--only",
+            "white,regular",
+        ])
+        .args(["--tasks", "2", "--partition", "debug", "--time", "0:10:00"])
+        .arg("--out-dir")
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let shards = std::fs::read_to_string(dir.join("slurm/shards.sh")).unwrap();
+    for line in [
+        "#SBATCH --array=0-1",
+        "#SBATCH --partition=debug",
+        "#SBATCH --time=0:10:00",
+        "export RAYON_NUM_THREADS=\"$SLURM_CPUS_PER_TASK\"",
+        "--shard \"$SLURM_ARRAY_TASK_ID/2\"",
+    ] {
+        assert!(shards.contains(line), "{line} not in\n{shards}");
+    }
+    let merge = std::fs::read_to_string(dir.join("slurm/merge.sh")).unwrap();
+    assert!(!merge.contains("--shard") && merge.contains("reproduce fig4 --quick"));
+    for k in ["1", "0"] {
+        let out = Command::new("bash")
+            .arg(dir.join("slurm/shards.sh"))
+            .env("SLURM_ARRAY_TASK_ID", k)
+            .env("SLURM_CPUS_PER_TASK", "1")
+            .env("MCVAR_CACHE_DIR", "off")
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    let out = Command::new("bash")
+        .arg(dir.join("slurm/merge.sh"))
+        .env("SLURM_CPUS_PER_TASK", "2")
+        .env("MCVAR_CACHE_DIR", "off")
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let (a, b) = (outputs(&whole), outputs(&dir));
+    assert_eq!(a.len(), b.len());
+    for ((name, x), (_, y)) in a.iter().zip(&b) {
+        assert!(
+            x == y,
+            "{name} differs between one run and the Slurm scripts"
+        );
+    }
+    // --submit: the array first, then the merge depending on its id.
+    let bin = dir.join("fakebin");
+    std::fs::create_dir_all(&bin).unwrap();
+    let log = dir.join("sbatch.log");
+    let fake = bin.join("sbatch");
+    std::fs::write(
+        &fake,
+        format!(
+            "#!/bin/sh\necho \"$@\" >> '{}'\nn=$(wc -l < '{}')\necho \"$((41 + n))\"\n",
+            log.display(),
+            log.display()
+        ),
+    )
+    .unwrap();
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::set_permissions(&fake, std::fs::Permissions::from_mode(0o755)).unwrap();
+    let path = format!(
+        "{}:{}",
+        bin.display(),
+        std::env::var("PATH").unwrap_or_default()
+    );
+    let out = Command::new(exe)
+        .args(["slurm", "reproduce", "--quick", "--tasks", "3", "--submit"])
+        .arg("--out-dir")
+        .arg(&dir)
+        .env("PATH", path)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let calls = std::fs::read_to_string(&log).unwrap();
+    let lines: Vec<&str> = calls.lines().collect();
+    assert_eq!(lines.len(), 2, "{calls}");
+    assert!(lines[0].starts_with("--parsable") && lines[0].ends_with("shards.sh"));
+    assert!(lines[1].contains("--dependency=afterok:42") && lines[1].ends_with("merge.sh"));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("job 42"));
+    // Bad input names the flag.
+    let out = Command::new(exe)
+        .args(["slurm", "reproduce", "--tasks", "0", "--out-dir"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--tasks"));
+    for d in [whole, dir] {
+        std::fs::remove_dir_all(d).unwrap();
+    }
+}

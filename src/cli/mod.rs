@@ -8,6 +8,7 @@ mod pointio;
 mod render;
 mod reproduce;
 mod sample;
+mod slurm;
 mod spectrum;
 mod variance;
 
@@ -65,6 +66,7 @@ enum Command {
     Reproduce(reproduce::Args),
     Render(render::Args),
     Chart(chart::Args),
+    Slurm(slurm::Args),
 }
 
 /// The command line's grammar: the derived one, with every option that takes
@@ -115,6 +117,7 @@ pub fn run() -> i32 {
             Command::Spectrum(a) => spectrum::run(a),
             Command::Variance(a) => variance::run(a),
             Command::Gains(a) => gains::run(a),
+            Command::Slurm(a) => slurm::run(a),
             Command::Reproduce(a) => reproduce::run(a),
             Command::Chart(a) => chart::run(a),
             Command::Render(a) => render::run(a),
