@@ -13,7 +13,13 @@
 //! - [`addition`]: the addition theorem, O(N²·L/2): Bonnet's recurrence for
 //!   P_l(s_j·s_k) over all pairs j < k.
 //!
-//! [`angular_spectrum`] picks the cheaper. On H² the spectrum is that of the
+//! - [`fast`](super::angular_fast): a NUFFT on the doubled sphere and a
+//!   Wigner-d conversion, O(N·w² + L³/3), to a stated worst-case bound
+//!   ([`angular_fast`](super::angular_fast)); opt-in ([`AngularEstimator::Fast`]).
+//!
+//! [`angular_spectrum`] with [`AngularEstimator::Auto`] picks the cheaper of
+//! the two exact ones (never the fast one, so that every committed number stays
+//! as it was). On H² the spectrum is that of the
 //! symmetrized set {±s_k}, halved so that white noise on H² is again 1: it
 //! equals P_S(l) of the folded points at even l and vanishes at odd l
 //! (paper/hemisphere.md).
@@ -34,13 +40,19 @@ const LANES: usize = 8;
 const GROUP: usize = 16 * BLOCK;
 
 /// Which estimator to use.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub enum AngularEstimator {
     /// The direct SH sum.
     Direct,
     /// The addition theorem.
     Addition,
-    /// The cheaper of the two for (N, L).
+    /// The NUFFT on the doubled sphere ([`super::angular_fast`]), its
+    /// Fourier sums within tolerance·N.
+    Fast {
+        /// ε ∈ [1e-12, 1e-3].
+        tolerance: f64,
+    },
+    /// The cheaper of the two exact ones for (N, L).
     Auto,
 }
 
@@ -60,7 +72,22 @@ pub fn angular_spectrum(points: &PointSet, lmax: usize, estimator: AngularEstima
     match estimator {
         AngularEstimator::Direct => direct(points, lmax),
         AngularEstimator::Addition => addition(points, lmax),
+        AngularEstimator::Fast { tolerance } => angular_spectrum_bounded(points, lmax, tolerance).0,
         AngularEstimator::Auto => angular_spectrum(points, lmax, choose(points.len(), lmax)),
+    }
+}
+
+/// The fast estimator's P̃_S(l) and its bound F5. (L, ε) are checked by the
+/// callers' budget checks ([`super::angular_fast::check_fast`]); should they
+/// not hold, the direct sum is returned with a zero bound.
+pub fn angular_spectrum_bounded(
+    points: &PointSet,
+    lmax: usize,
+    tolerance: f64,
+) -> (Vec<f64>, Vec<f64>) {
+    match super::angular_fast::fast(points, lmax, tolerance) {
+        Ok(f) => (f.power, f.bound),
+        Err(_) => (direct(points, lmax), vec![0.0; lmax + 1]),
     }
 }
 
@@ -85,6 +112,9 @@ pub fn workspace_bytes(n: usize, lmax: usize, estimator: AngularEstimator, threa
     match estimator {
         AngularEstimator::Direct => 16.0 * size + threads.max(1) as f64 * 16.0 * size + out,
         AngularEstimator::Addition => 16.0 * n as f64 + 24.0 * lmax as f64 + out,
+        AngularEstimator::Fast { tolerance } => {
+            super::angular_fast::workspace_bytes(n, lmax, tolerance) + 2.0 * out
+        }
         AngularEstimator::Auto => workspace_bytes(n, lmax, choose(n, lmax), threads),
     }
 }
@@ -97,6 +127,9 @@ pub fn evaluations(n: usize, lmax: usize, estimator: AngularEstimator) -> f64 {
     match estimator {
         AngularEstimator::Direct => direct,
         AngularEstimator::Addition => addition,
+        AngularEstimator::Fast { tolerance } => {
+            super::angular_fast::evaluations(n, lmax, tolerance)
+        }
         AngularEstimator::Auto => direct.min(addition),
     }
 }

@@ -14,6 +14,7 @@
 //!   E–40 for jittered, the regular grid, Latin hypercube) and of measured grids.
 
 pub mod angular;
+pub mod angular_fast;
 pub mod angular_mean;
 pub mod angular_model;
 pub mod estimator;

@@ -1,0 +1,589 @@
+//! The fast angular spectrum on S²: the harmonic sums S_lm = Σ_k P̄_l^m(cos θ_k) e^{−imφ_k}
+//! (convention of [`legendre`](crate::special::legendre)) by a 2-D type-1 NUFFT
+//! of the points on the doubled sphere, then an exact conversion from Fourier
+//! to Legendre coefficients by Wigner d-matrices at π/2. Cost O(N·w² + L² log L + L³/3),
+//! against O(N·L²/2) for the direct sum.
+//!
+//! ## Method
+//!
+//! (F1) **P̄_l^m as a trigonometric polynomial in θ.** With the Wigner
+//! d-matrix at π/2, Δ^l = d^l(π/2), the d-functions have the Fourier series
+//! d^l_{m0}(θ) = i^m Σ_{n=−l}^{l} Δ^l_{nm} Δ^l_{n0} e^{inθ} (Risbo 1996, J. Geodesy 70:383;
+//! McEwen & Wiaux 2011, IEEE TSP 59:5876, eq. 8), and P̄_l^m(cos θ) =
+//! ±√((2l+1)/(4π)) d^l_{m0}(θ). Folding n and −n with the symmetries of Δ
+//! (Δ^l_{n0} = 0 for l − n odd, Δ^l_{−n,m} = (−1)^{l+m} Δ^l_{nm}) gives
+//!
+//!   P̄_l^m(cos θ) = σ_lm λ_l Σ_{n ≡ l (2), 0 ≤ n ≤ l} ε_n Δ^l_{mn} Δ^l_{0n} · t_m(nθ),
+//!
+//! with λ_l = √((2l+1)/(4π)), ε_0 = 1, ε_n = 2 for n > 0, t_m = cos for even m
+//! and sin for odd m, and a sign σ_lm = ±1 that `tests/angular_fast.rs` pins
+//! against the direct recurrence of P̄_l^m at random θ (see [`sign`]).
+//!
+//! (F2) **Fourier sums.** Then S_lm = σ_lm λ_l Σ_n ε_n Δ^l_{mn} Δ^l_{0n} T_m(n)
+//! with T_m(n) = Σ_k t_m(nθ_k) e^{−imφ_k}, which are half-sums of
+//! G(a, b) = Σ_k e^{−i(aθ_k + bφ_k)}: T_m(n) = (G(n, m) + G(−n, m))/2 for
+//! even m, (G(−n, m) − G(n, m))/(2i) for odd m. G on |a|, |b| ≤ L is the type-1
+//! NUFFT ([`Nufft::fourier_sums`]) of the 2-D points (θ_k/2π, φ_k/2π) on the
+//! torus: the doubled sphere, θ ∈ [0, 2π), of which the points fill the half θ ≤ π.
+//!
+//! (F3) **Δ^l by the recurrences of Trapani & Navaza** (Acta Cryst. A62:262, 2006,
+//! eqs. 9–11), degree by degree, 0 ≤ m, n ≤ l: the edge column
+//! Δ^l_{0l} = −√((2l−1)/(2l)) Δ^{l−1}_{0,l−1},
+//! Δ^l_{ml} = √(l(2l−1)/(2(l+m)(l+m−1))) Δ^{l−1}_{m−1,l−1}, then each row down
+//! in n: Δ^l_{m,n−1} = 2m/√((l−n+1)(l+n)) Δ^l_{mn} − √((l−n)(l+n+1)/((l−n+1)(l+n))) Δ^l_{m,n+1}.
+//! Only the edge column is carried from degree to degree; each row is run
+//! once and consumed at once by the sum of F2, eight rows (orders m) at a
+//! time so that the compiler vectorizes it. Δ^l_{ll} = 2^{−l} underflows past
+//! l ≈ 1020, so the edge column is carried with an extended exponent
+//! (powers of 2^{−256}) and the rows that start below 2^{−512} run scaled until
+//! they grow into range. Cost per degree: the (l+1)² steps of the rows.
+//!
+//! ## Error bound
+//!
+//! The NUFFT guarantees |G̃(a, b) − G(a, b)| ≤ ε·N for every (a, b) (see
+//! [`nufft`](super::nufft)), so |T̃_m(n) − T_m(n)| ≤ ε·N. The rows of Δ^l are
+//! orthonormal (Σ_{n=−l}^{l} (Δ^l_{mn})² = 1) and |Δ^l_{m,−n}| = |Δ^l_{mn}|,
+//! so by Cauchy–Schwarz Σ_{n≥0} ε_n |Δ^l_{mn} Δ^l_{0n}| = Σ_{n=−l}^{l} |Δ^l_{mn} Δ^l_{0n}| ≤ 1 and
+//!
+//!   (F4) |S̃_lm − S_lm| ≤ e_l := λ_l · N · (ε + r_l),
+//!
+//! r_l = 16(l + 2)·u (u = 2^−53) allowing for the rounding of the recurrences
+//! and of the sum: the whole error |S̃_lm − S_lm|, NUFFT included, measured at
+//! most 4.1·λ_l·N·(l+2)·u over L = 512, 1024, 2048 at ε = 1e-12
+//! (`cargo run --release --example fastsh_rounding -- L`), so r_l has a
+//! margin of 4. (A model bound, not a proof: the recurrences' rounding is
+//! measured, the NUFFT's is guaranteed.)
+//! For P_S(l) = (4π/(N(2l+1))) Σ_{m=−l}^{l} |S_lm|², from ||S̃|² − |S|²| ≤ e(2|S̃| + e),
+//!
+//!   (F5) |P̃_S(l) − P_S(l)| ≤ (4π/(N(2l+1))) · e_l · Σ_{m=−l}^{l} (2|S̃_lm| + e_l),
+//!
+//! computed from the result itself and returned beside it ([`FastSpectrum::bound`]).
+//! These are worst cases (N coincident points make the NUFFT's errors add
+//! coherently); for spread-out points the errors are about √N smaller.
+//!
+//! ## Determinism
+//!
+//! The NUFFT plan runs on one thread in a fixed order, and the conversion is a
+//! fixed sequence of operations: the result depends on the points alone.
+//! A mean over realizations runs them in parallel ([`angular_mean`](super::angular_mean)).
+//!
+//! After the "general" spherical harmonic transforms of ducc0 (Reinecke,
+//! Belkner & Carron, A&A 678, A165, 2023), which also go through a NUFFT on the
+//! doubled sphere; the conversion here is the Wigner-d route of Risbo and of
+//! McEwen & Wiaux rather than ducc0's.
+
+// The kernels loop over lanes by index, the form LLVM vectorizes.
+#![allow(clippy::needless_range_loop)]
+
+use super::nufft::{Nufft, SIGMA, check_tolerance, fine_size, paper_width};
+use crate::domain::PointSet;
+use crate::error::{Error, Param, Result};
+use crate::special::legendre::column_offset;
+use std::f64::consts::{PI, TAU};
+use std::sync::Mutex;
+
+/// The default tolerance of the fast estimator: the NUFFT's finest.
+pub const FAST_TOLERANCE: f64 = 1e-12;
+/// Rows of Δ^l (orders m) per vectorized block.
+const LANES: usize = 8;
+/// The extended exponent's step: values are carried as mantissa · 2^{−256k}.
+const STEP: i32 = 256;
+/// An edge value is rescaled when its mantissa falls below 2^{−512}.
+const RESCALE_BELOW: f64 = f64::from_bits((1023 - 512) << 52);
+
+/// The rounding allowance r_l of F4 per unit of (l + 2).
+const ROUNDING_PER_DEGREE: f64 = 16.0 * f64::EPSILON / 2.0;
+
+/// The fast estimator's result: P̃_S(l) and the bound F5 on |P̃_S(l) − P_S(l)|.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FastSpectrum {
+    /// P̃_S(l), l = 0..=L.
+    pub power: Vec<f64>,
+    /// The worst-case bound F5 on |P̃_S(l) − P_S(l)|.
+    pub bound: Vec<f64>,
+}
+
+/// The harmonic sums S̃_lm (m ≥ 0), packed by column m as in
+/// [`column_offset`], with the bound F4 per degree.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HarmonicSums {
+    /// The largest degree L.
+    pub lmax: usize,
+    /// Re S̃_lm.
+    pub re: Vec<f64>,
+    /// Im S̃_lm.
+    pub im: Vec<f64>,
+    /// e_l of F4: |S̃_lm − S_lm| ≤ e_l for every m.
+    pub bound: Vec<f64>,
+}
+
+/// σ_lm of F1, the sign that makes the folded Wigner series equal P̄_l^m:
+/// with the Trapani–Navaza Δ above and mcvar's Condon–Shortley P̄ it is
+/// (−1)^{⌊m/2⌋} at every l (the i^m of F1 folded with the sine's 1/i; found
+/// by comparing with P̄ and pinned by `sign_makes_the_series_equal_pbar`).
+pub fn sign(_l: usize, m: usize) -> f64 {
+    if (m / 2).is_multiple_of(2) { 1.0 } else { -1.0 }
+}
+
+/// The fine size the NUFFT of the fast estimator uses at (L, ε) (for the
+/// budget, before a plan is made): the paper's width + 2 bounds the plan's.
+fn fine_estimate(lmax: usize, tolerance: f64) -> f64 {
+    let w = paper_width(tolerance) + 2;
+    fine_size(lmax as u64, w).max((SIGMA * (2 * lmax + 1) as f64) as usize) as f64
+}
+
+/// Checks ε and that the NUFFT grid of degree L fits (`--tolerance`, `--lmax` errors).
+pub fn check_fast(lmax: usize, tolerance: f64) -> Result<()> {
+    check_tolerance(tolerance)?;
+    let n = fine_estimate(lmax, tolerance);
+    if n * n > super::nufft::MAX_FINE_GRID as f64 {
+        return Err(Error::param(
+            Param::Lmax,
+            lmax,
+            "a degree whose NUFFT grid fits; use --estimator direct",
+        ));
+    }
+    Ok(())
+}
+
+/// The peak bytes of one fast spectrum of N points to degree L: the NUFFT's
+/// fine grid and its compensation (2n² doubles), its two FFT stages
+/// (2n(L+1) complex), its (2L+1)² sums, the T arrays (2(L+1)(L+9) doubles),
+/// the 2-D points and the spreader's buffers (per point 16 + 8 + 16w bytes).
+pub fn workspace_bytes(n: usize, lmax: usize, tolerance: f64) -> f64 {
+    let fine = fine_estimate(lmax, tolerance);
+    let l1 = lmax as f64 + 1.0;
+    let w = (paper_width(tolerance) + 2) as f64;
+    16.0 * fine * fine
+        + 32.0 * fine * l1
+        + 16.0 * (2.0 * l1 - 1.0).powi(2)
+        + 16.0 * l1 * (l1 + LANES as f64)
+        + n as f64 * (24.0 + 16.0 * w)
+        + 64.0 * l1
+}
+
+/// Elementary evaluations of one fast spectrum (for the work cap): N·w²
+/// spreading terms, n²·log2(n²) for the FFTs and the (L+1)³/3 steps of the
+/// conversion.
+pub fn evaluations(n: usize, lmax: usize, tolerance: f64) -> f64 {
+    let fine = fine_estimate(lmax, tolerance);
+    let w = (paper_width(tolerance) + 2) as f64;
+    let l1 = lmax as f64 + 1.0;
+    n as f64 * w * w + fine * fine * (fine * fine).log2() + l1 * l1 * l1 / 3.0
+}
+
+/// The last plan made, reused while (L, ε) repeat (a clone shares its kernel
+/// and FFT plan and has its own workspace, so results do not depend on it).
+static PLAN: Mutex<Option<(usize, u64, Nufft)>> = Mutex::new(None);
+
+fn plan(lmax: usize, tolerance: f64) -> Result<Nufft> {
+    let key = (lmax, tolerance.to_bits());
+    if let Ok(guard) = PLAN.lock()
+        && let Some((l, t, p)) = guard.as_ref()
+        && (*l, *t) == key
+    {
+        return Ok(p.clone());
+    }
+    let p = Nufft::new(2, lmax as u64, tolerance)?;
+    if let Ok(mut guard) = PLAN.lock() {
+        *guard = Some((lmax, tolerance.to_bits(), p.clone()));
+    }
+    Ok(p)
+}
+
+/// P̃_S(l), l = 0..=L, with its bound F5 (see the module doc).
+pub fn fast(points: &PointSet, lmax: usize, tolerance: f64) -> Result<FastSpectrum> {
+    let n = points.len();
+    let sums = harmonic_sums(points, lmax, tolerance)?;
+    let mut power = vec![0.0; lmax + 1];
+    let mut bound = vec![0.0; lmax + 1];
+    if n == 0 {
+        return Ok(FastSpectrum { power, bound });
+    }
+    for l in 0..=lmax {
+        let (mut sq, mut abs) = (0.0, 0.0);
+        for m in 0..=l {
+            let i = column_offset(lmax, m) + l - m;
+            let w = if m == 0 { 1.0 } else { 2.0 };
+            let a2 = sums.re[i] * sums.re[i] + sums.im[i] * sums.im[i];
+            sq += w * a2;
+            abs += w * a2.sqrt();
+        }
+        let f = 4.0 * PI / (n as f64 * (2 * l + 1) as f64);
+        let e = sums.bound[l];
+        power[l] = f * sq;
+        bound[l] = f * e * (2.0 * abs + (2 * l + 1) as f64 * e);
+    }
+    Ok(FastSpectrum { power, bound })
+}
+
+/// The harmonic sums S̃_lm, 0 ≤ m ≤ l ≤ L, with the bound F4.
+pub fn harmonic_sums(points: &PointSet, lmax: usize, tolerance: f64) -> Result<HarmonicSums> {
+    assert_eq!(points.dim, 3, "unit vectors");
+    check_fast(lmax, tolerance)?;
+    let n = points.len();
+    let size = (lmax + 1) * (lmax + 2) / 2;
+    let (mut re, mut im) = (vec![0.0; size], vec![0.0; size]);
+    let bound: Vec<f64> = (0..=lmax)
+        .map(|l| {
+            let lambda = ((2 * l + 1) as f64 / (4.0 * PI)).sqrt();
+            lambda * n as f64 * (tolerance + ROUNDING_PER_DEGREE * (l + 2) as f64)
+        })
+        .collect();
+    if n == 0 {
+        return Ok(HarmonicSums {
+            lmax,
+            re,
+            im,
+            bound,
+        });
+    }
+    // The points on the doubled sphere's torus: (θ/2π, φ/2π).
+    let mut flat = Vec::with_capacity(2 * n);
+    for p in points.points() {
+        let s = (p[0] * p[0] + p[1] * p[1]).sqrt();
+        let theta = s.atan2(p[2]);
+        let phi = if s == 0.0 { 0.0 } else { p[1].atan2(p[0]) };
+        flat.push(theta / TAU);
+        flat.push(phi / TAU);
+    }
+    let torus = PointSet {
+        dim: 2,
+        coords: flat,
+    };
+    let mut nufft = plan(lmax, tolerance)?;
+    let g = nufft.fourier_sums(&torus);
+    drop(torus);
+    let t = TSums::new(&g, lmax);
+    drop(g);
+    convert(&t, lmax, &mut re, &mut im);
+    Ok(HarmonicSums {
+        lmax,
+        re,
+        im,
+        bound,
+    })
+}
+
+/// T_m(n) of F2, laid out [n][m] with a row stride padded to whole lane blocks.
+struct TSums {
+    stride: usize,
+    re: Vec<f64>,
+    im: Vec<f64>,
+}
+
+impl TSums {
+    fn new(g: &[[f64; 2]], lmax: usize) -> Self {
+        let side = 2 * lmax + 1;
+        let stride = (lmax + 1).div_ceil(LANES) * LANES;
+        let (mut re, mut im) = (
+            vec![0.0; (lmax + 1) * stride],
+            vec![0.0; (lmax + 1) * stride],
+        );
+        let at = |a: i64, b: usize| g[(a + lmax as i64) as usize * side + b + lmax];
+        for nn in 0..=lmax {
+            for m in 0..=lmax {
+                let p = at(nn as i64, m);
+                let q = at(-(nn as i64), m);
+                let i = nn * stride + m;
+                if m % 2 == 0 {
+                    re[i] = 0.5 * (p[0] + q[0]);
+                    im[i] = 0.5 * (p[1] + q[1]);
+                } else {
+                    // (q − p)/(2i) = (Im(q − p), −Re(q − p))/2.
+                    re[i] = 0.5 * (q[1] - p[1]);
+                    im[i] = -0.5 * (q[0] - p[0]);
+                }
+            }
+        }
+        TSums { stride, re, im }
+    }
+}
+
+/// F1–F3: S_lm = σ_lm λ_l Σ_{n ≡ l (2)} ε_n Δ^l_{mn} Δ^l_{0n} T_m(n), degree by degree.
+fn convert(t: &TSums, lmax: usize, s_re: &mut [f64], s_im: &mut [f64]) {
+    let mut edge = EdgeColumn::new(lmax);
+    let mut a = vec![0.0; lmax + 2];
+    let mut b = vec![0.0; lmax + 2];
+    let mut v = vec![0.0; lmax + 2];
+    for l in 0..=lmax {
+        if l > 0 {
+            edge.advance(l);
+        }
+        let lf = l as f64;
+        for nn in 1..=l {
+            let nf = nn as f64;
+            let d = (lf - nf + 1.0) * (lf + nf);
+            a[nn] = 1.0 / d.sqrt();
+            b[nn] = ((lf - nf) * (lf + nf + 1.0) / d).sqrt();
+        }
+        // Row 0: Δ^l_{0,n−2} = −b_{n−1} Δ^l_{0,n}; v_n = ε_n Δ^l_{0n} for n ≡ l (2).
+        v.iter_mut().for_each(|x| *x = 0.0);
+        let mut d0 = edge.mant[0];
+        let mut nn = l;
+        loop {
+            v[nn] = if nn == 0 { d0 } else { 2.0 * d0 };
+            if nn < 2 {
+                break;
+            }
+            d0 *= -b[nn - 1];
+            nn -= 2;
+        }
+        let lambda = ((2 * l + 1) as f64 / (4.0 * PI)).sqrt();
+        for m0 in (0..=l).step_by(LANES) {
+            let (ar, ai) = if edge.scaled(m0, l) {
+                rows_scaled(&edge, m0, l, &a, &b, &v, t)
+            } else {
+                rows_block(&edge.mant[m0..m0 + LANES], m0, l, &a, &b, &v, t)
+            };
+            for j in 0..LANES.min(l + 1 - m0) {
+                let m = m0 + j;
+                let i = column_offset(lmax, m) + l - m;
+                let f = sign(l, m) * lambda;
+                s_re[i] = f * ar[j];
+                s_im[i] = f * ai[j];
+            }
+        }
+    }
+}
+
+/// The edge column Δ^l_{ml}, m = 0..=l, as mantissa · 2^{−256·k}.
+struct EdgeColumn {
+    mant: Vec<f64>,
+    k: Vec<u32>,
+}
+
+impl EdgeColumn {
+    fn new(lmax: usize) -> Self {
+        // Padded to whole lane blocks; lanes past l hold 0.
+        let len = (lmax + 1).div_ceil(LANES) * LANES + LANES;
+        let mut mant = vec![0.0; len];
+        mant[0] = 1.0;
+        EdgeColumn {
+            mant,
+            k: vec![0; len],
+        }
+    }
+
+    /// Degree l − 1 to l (T&N eqs. 9–10).
+    fn advance(&mut self, l: usize) {
+        let lf = l as f64;
+        for m in (1..=l).rev() {
+            let mf = m as f64;
+            let f = (lf * (2.0 * lf - 1.0) / (2.0 * (lf + mf) * (lf + mf - 1.0))).sqrt();
+            let (mut x, mut k) = (f * self.mant[m - 1], self.k[m - 1]);
+            if x.abs() < RESCALE_BELOW && x != 0.0 {
+                x *= 2f64.powi(STEP);
+                k += 1;
+            }
+            self.mant[m] = x;
+            self.k[m] = k;
+        }
+        self.mant[0] *= -((2.0 * lf - 1.0) / (2.0 * lf)).sqrt();
+    }
+
+    /// Whether any row of the block m0.. at degree l starts scaled.
+    fn scaled(&self, m0: usize, l: usize) -> bool {
+        (m0..(m0 + LANES).min(l + 1)).any(|m| self.k[m] > 0)
+    }
+}
+
+/// Eight rows m0..m0+8 of Δ^l, unscaled, each consumed by its sum of F2.
+#[inline(never)]
+fn rows_block(
+    start: &[f64],
+    m0: usize,
+    l: usize,
+    a: &[f64],
+    b: &[f64],
+    v: &[f64],
+    t: &TSums,
+) -> ([f64; LANES], [f64; LANES]) {
+    let mut x1 = [0.0; LANES];
+    x1.copy_from_slice(start);
+    let mut x2 = [0.0; LANES];
+    let mut tw = [0.0; LANES];
+    for j in 0..LANES {
+        tw[j] = 2.0 * (m0 + j) as f64;
+    }
+    let (mut ar, mut ai) = ([0.0; LANES], [0.0; LANES]);
+    let stride = t.stride;
+    {
+        let (tr, ti) = (
+            &t.re[l * stride + m0..][..LANES],
+            &t.im[l * stride + m0..][..LANES],
+        );
+        for j in 0..LANES {
+            let p = x1[j] * v[l];
+            ar[j] += p * tr[j];
+            ai[j] += p * ti[j];
+        }
+    }
+    let mut nn = l;
+    while nn >= 2 {
+        let (a1, b1) = (a[nn], b[nn]);
+        for j in 0..LANES {
+            let x0 = tw[j] * a1 * x1[j] - b1 * x2[j];
+            x2[j] = x1[j];
+            x1[j] = x0;
+        }
+        let (a2, b2, vv) = (a[nn - 1], b[nn - 1], v[nn - 2]);
+        let base = (nn - 2) * stride + m0;
+        let (tr, ti) = (&t.re[base..base + LANES], &t.im[base..base + LANES]);
+        for j in 0..LANES {
+            let x0 = tw[j] * a2 * x1[j] - b2 * x2[j];
+            x2[j] = x1[j];
+            x1[j] = x0;
+            let p = x0 * vv;
+            ar[j] += p * tr[j];
+            ai[j] += p * ti[j];
+        }
+        nn -= 2;
+    }
+    (ar, ai)
+}
+
+/// The rows m0..m0+8 of Δ^l one at a time with the extended exponent: a row
+/// starting at mantissa·2^{−256k} runs on the mantissa, and each time it
+/// exceeds 2^{256} the two running values are scaled down and k drops by one;
+/// a value is mantissa·2^{−256k} (0 below 2^{−768}, far below any term that counts).
+fn rows_scaled(
+    edge: &EdgeColumn,
+    m0: usize,
+    l: usize,
+    a: &[f64],
+    b: &[f64],
+    v: &[f64],
+    t: &TSums,
+) -> ([f64; LANES], [f64; LANES]) {
+    let big = 2f64.powi(STEP);
+    let small = 2f64.powi(-STEP);
+    let unscale = [1.0, small, small * small, 0.0];
+    let (mut ar, mut ai) = ([0.0; LANES], [0.0; LANES]);
+    let stride = t.stride;
+    for j in 0..LANES.min(l + 1 - m0) {
+        let m = m0 + j;
+        let tw = 2.0 * m as f64;
+        let mut x1 = edge.mant[m];
+        let mut k = edge.k[m] as usize;
+        let mut x2 = 0.0;
+        let value = |x: f64, k: usize| {
+            if k < unscale.len() {
+                x * unscale[k]
+            } else {
+                0.0
+            }
+        };
+        let mut add = |nn: usize, d: f64| {
+            let p = d * v[nn];
+            ar[j] += p * t.re[nn * stride + m];
+            ai[j] += p * t.im[nn * stride + m];
+        };
+        add(l, value(x1, k));
+        for nn in (1..=l).rev() {
+            let mut x0 = tw * a[nn] * x1 - b[nn] * x2;
+            if k > 0 && x0.abs() > big {
+                x0 *= small;
+                x1 *= small;
+                k -= 1;
+            }
+            x2 = x1;
+            x1 = x0;
+            if (l - (nn - 1)).is_multiple_of(2) {
+                add(nn - 1, value(x0, k));
+            }
+        }
+    }
+    (ar, ai)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Δ^l by the same recurrences, stored whole (for the tests below).
+    fn delta(l: usize) -> Vec<Vec<f64>> {
+        let mut edge = EdgeColumn::new(l);
+        for d in 1..=l {
+            edge.advance(d);
+        }
+        let lf = l as f64;
+        let mut out = vec![vec![0.0; l + 2]; l + 1];
+        for m in 0..=l {
+            let mut x1 = (0..edge.k[m]).fold(edge.mant[m], |x, _| x * 2f64.powi(-STEP));
+            let mut x2 = 0.0;
+            out[m][l] = x1;
+            for n in (1..=l).rev() {
+                let nf = n as f64;
+                let d = (lf - nf + 1.0) * (lf + nf);
+                let x0 =
+                    2.0 * m as f64 / d.sqrt() * x1 - ((lf - nf) * (lf + nf + 1.0) / d).sqrt() * x2;
+                x2 = x1;
+                x1 = x0;
+                out[m][n - 1] = x0;
+            }
+        }
+        out
+    }
+
+    // Δ^1 = d^1(π/2) in closed form (Varshalovich et al., Quantum Theory of
+    // Angular Momentum, Table 4.3, d^1 at β = π/2, up to the convention's
+    // sign of β): |Δ_00| = 0, |Δ_01| = |Δ_10| = 1/√2, |Δ_11| = 1/2.
+    #[test]
+    fn degree_one_matches_the_closed_form() {
+        let d = delta(1);
+        assert!(d[0][0].abs() < 1e-16);
+        assert!((d[0][1].abs() - 0.5f64.sqrt()).abs() < 1e-15);
+        assert!((d[1][0].abs() - 0.5f64.sqrt()).abs() < 1e-15);
+        assert!((d[1][1] - 0.5).abs() < 1e-15);
+    }
+
+    // Rows of a rotation matrix are orthonormal: Δ_m0² + 2Σ_{n>0} Δ_mn² = 1.
+    #[test]
+    fn rows_are_unit_vectors() {
+        for l in [2usize, 17, 300, 1000] {
+            let d = delta(l);
+            for m in [0, 1, l / 3, l / 2 + 1, l] {
+                let s: f64 = (0..=l)
+                    .map(|n| if n == 0 { 1.0 } else { 2.0 } * d[m][n] * d[m][n])
+                    .sum();
+                assert!((s - 1.0).abs() < 1e-12, "l {l} m {m}: {s}");
+            }
+        }
+    }
+
+    // F1 with σ_lm = sign(l, m) against the direct column recurrence of P̄_l^m
+    // (special::legendre::pbar, an independent algorithm) at θ spread over
+    // (0, π), poles included; relative to the largest |P̄_l^m| ≤ λ_l.
+    #[test]
+    fn sign_makes_the_series_equal_pbar() {
+        use crate::special::legendre::pbar;
+        let thetas = [0.0, 1e-12, 0.1, 0.7, 1.3, 1.57, 2.2, 3.0, PI - 1e-9, PI];
+        for l in [0usize, 1, 2, 3, 4, 5, 6, 7, 12, 33, 128, 501] {
+            let d = delta(l);
+            let lam = ((2 * l + 1) as f64 / (4.0 * PI)).sqrt();
+            let ms: Vec<usize> = if l <= 12 {
+                (0..=l).collect()
+            } else {
+                vec![0, 1, 2, 3, l / 2, l / 2 + 1, l - 1, l]
+            };
+            for m in ms {
+                for &th in &thetas {
+                    let mut s = 0.0;
+                    for n in (0..=l).filter(|n| (l - n) % 2 == 0) {
+                        let e = if n == 0 { 1.0 } else { 2.0 };
+                        let nt = n as f64 * th;
+                        let tr = if m % 2 == 0 { nt.cos() } else { nt.sin() };
+                        s += e * d[m][n] * d[0][n] * tr;
+                    }
+                    let series = sign(l, m) * lam * s;
+                    let p = pbar(l, m, th.cos(), th.sin());
+                    assert!(
+                        (series - p).abs() <= 1e-12 * lam,
+                        "l {l} m {m} θ {th}: {series} vs {p}"
+                    );
+                }
+            }
+        }
+    }
+}
