@@ -79,8 +79,8 @@ use super::nufft::{Nufft, SIGMA, check_tolerance, fine_size, paper_width};
 use crate::domain::PointSet;
 use crate::error::{Error, Param, Result};
 use crate::special::legendre::column_offset;
+use std::cell::RefCell;
 use std::f64::consts::{PI, TAU};
-use std::sync::Mutex;
 
 /// The default tolerance of the fast estimator: the NUFFT's finest.
 pub const FAST_TOLERANCE: f64 = 1e-12;
@@ -172,23 +172,20 @@ pub fn evaluations(n: usize, lmax: usize, tolerance: f64) -> f64 {
     n as f64 * w * w + fine * fine * (fine * fine).log2() + l1 * l1 * l1 / 3.0
 }
 
-/// The last plan made, reused while (L, ε) repeat (a clone shares its kernel
-/// and FFT plan and has its own workspace, so results do not depend on it).
-static PLAN: Mutex<Option<(usize, u64, Nufft)>> = Mutex::new(None);
+/// A thread's workspace: the last plan made on this thread, reused while
+/// (L, ε) repeat, and the T sums' buffers. The plan's result depends on the
+/// points alone (its buffers are overwritten each time), so reuse changes
+/// no bit; it saves the plan and the page faults of fresh buffers. The
+/// buffers stay allocated on each thread that ran a fast spectrum (their
+/// size is in [`workspace_bytes`]).
+struct Workspace {
+    key: (usize, u64),
+    nufft: Nufft,
+    t: TSums,
+}
 
-fn plan(lmax: usize, tolerance: f64) -> Result<Nufft> {
-    let key = (lmax, tolerance.to_bits());
-    if let Ok(guard) = PLAN.lock()
-        && let Some((l, t, p)) = guard.as_ref()
-        && (*l, *t) == key
-    {
-        return Ok(p.clone());
-    }
-    let p = Nufft::new(2, lmax as u64, tolerance)?;
-    if let Ok(mut guard) = PLAN.lock() {
-        *guard = Some((lmax, tolerance.to_bits(), p.clone()));
-    }
-    Ok(p)
+thread_local! {
+    static WORKSPACE: RefCell<Option<Workspace>> = const { RefCell::new(None) };
 }
 
 /// P̃_S(l), l = 0..=L, with its bound F5 (see the module doc).
@@ -251,12 +248,22 @@ pub fn harmonic_sums(points: &PointSet, lmax: usize, tolerance: f64) -> Result<H
         dim: 2,
         coords: flat,
     };
-    let mut nufft = plan(lmax, tolerance)?;
-    let g = nufft.fourier_sums(&torus);
-    drop(torus);
-    let t = TSums::new(&g, lmax);
-    drop(g);
-    convert(&t, lmax, &mut re, &mut im);
+    let key = (lmax, tolerance.to_bits());
+    WORKSPACE.with(|cell| -> Result<()> {
+        let mut slot = cell.borrow_mut();
+        if slot.as_ref().is_none_or(|w| w.key != key) {
+            *slot = None;
+            *slot = Some(Workspace {
+                key,
+                nufft: Nufft::new(2, lmax as u64, tolerance)?,
+                t: TSums::with_degree(lmax),
+            });
+        }
+        let ws = slot.as_mut().expect("just set");
+        ws.t.fill(&mut ws.nufft, &torus, lmax);
+        convert(&ws.t, lmax, &mut re, &mut im);
+        Ok(())
+    })?;
     Ok(HarmonicSums {
         lmax,
         re,
@@ -273,30 +280,42 @@ struct TSums {
 }
 
 impl TSums {
-    fn new(g: &[[f64; 2]], lmax: usize) -> Self {
-        let side = 2 * lmax + 1;
+    fn with_degree(lmax: usize) -> Self {
         let stride = (lmax + 1).div_ceil(LANES) * LANES;
-        let (mut re, mut im) = (
-            vec![0.0; (lmax + 1) * stride],
-            vec![0.0; (lmax + 1) * stride],
-        );
-        let at = |a: i64, b: usize| g[(a + lmax as i64) as usize * side + b + lmax];
-        for nn in 0..=lmax {
-            for m in 0..=lmax {
-                let p = at(nn as i64, m);
-                let q = at(-(nn as i64), m);
-                let i = nn * stride + m;
-                if m % 2 == 0 {
-                    re[i] = 0.5 * (p[0] + q[0]);
-                    im[i] = 0.5 * (p[1] + q[1]);
-                } else {
-                    // (q − p)/(2i) = (Im(q − p), −Re(q − p))/2.
-                    re[i] = 0.5 * (q[1] - p[1]);
-                    im[i] = -0.5 * (q[0] - p[0]);
-                }
-            }
+        TSums {
+            stride,
+            re: vec![0.0; (lmax + 1) * stride],
+            im: vec![0.0; (lmax + 1) * stride],
         }
-        TSums { stride, re, im }
+    }
+
+    /// T_m(n) from the NUFFT's G(a, b), b = m ≥ 0, in one pass over its
+    /// output: G(n, m) and G(−n, m) are added into their T with weight ½
+    /// (the sine's 1/i applied on the way), n = 0 once.
+    fn fill(&mut self, nufft: &mut Nufft, torus: &PointSet, lmax: usize) {
+        self.re.iter_mut().for_each(|x| *x = 0.0);
+        self.im.iter_mut().for_each(|x| *x = 0.0);
+        let side = 2 * lmax + 1;
+        let stride = self.stride;
+        let (re, im) = (&mut self.re, &mut self.im);
+        nufft.for_each_fourier_sum(torus, |idx, gr, gi| {
+            let a = (idx / side) as i64 - lmax as i64;
+            let m = idx % side - lmax;
+            let n = a.unsigned_abs() as usize;
+            let i = n * stride + m;
+            let h = if n == 0 { 1.0 } else { 0.5 };
+            if m % 2 == 0 {
+                // (G(n, m) + G(−n, m))/2.
+                re[i] += h * gr;
+                im[i] += h * gi;
+            } else if n > 0 {
+                // (G(−n, m) − G(n, m))/(2i): the term of sign s = ±1 for a = ∓n
+                // adds s·(Im G, −Re G)/2.
+                let s = if a < 0 { 0.5 } else { -0.5 };
+                re[i] += s * gi;
+                im[i] -= s * gr;
+            }
+        });
     }
 }
 

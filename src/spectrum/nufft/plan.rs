@@ -252,6 +252,19 @@ impl Nufft {
         out
     }
 
+    /// The Fourier sums S̃(ω) with ω_d ≥ 0 only (S̃(−ω) is their conjugate):
+    /// calls `f(index, re, im)` with the index in [`SpectrumGrid`] order, in a
+    /// fixed order, without allocating an output grid. Nothing is called for
+    /// an empty set.
+    pub fn for_each_fourier_sum(&mut self, points: &PointSet, mut f: impl FnMut(usize, f64, f64)) {
+        assert_eq!(points.dim, self.dim, "point dimension");
+        if points.is_empty() {
+            return;
+        }
+        self.transform(points);
+        self.for_each_sum(|idx, s| f(idx, s.re, s.im));
+    }
+
     /// Steps 1–2: spread, then the pruned FFT into `self.stage`, laid out as
     /// [2K+1]^{d−1} × [K+1] (ω_i + K on the first axes, ω_d on the last).
     fn transform(&mut self, points: &PointSet) {

@@ -1,0 +1,113 @@
+//! The mcvar side of benches/peers/run.sh: times one spectrum of the first
+//! realization in an NPY point file (`mcvar sample --format npy`, shape
+//! (R, N, d)), in-process, and writes the spectra for the peers' accuracy.
+//!
+//! - `sphere POINTS.npy L OUTDIR`: the direct SH sum (exact to rounding) and the
+//!   fast estimator (ε = 1e-12 and 1e-10), writing OUTDIR/direct.npy and
+//!   OUTDIR/fast.npy (P_S(l), l = 0..L);
+//! - `torus POINTS.npy K OUTDIR`: the exact periodogram kernel and the NUFFT
+//!   (ε = 1e-9, plan reused), writing OUTDIR/exact.npy and OUTDIR/nufft.npy
+//!   ((2K+1)² grids).
+//!
+//! Prints `name seconds max-relative-error` lines (the error against the exact
+//! estimator, max over l or ω of |P̃ − P|/P); times are the best of 3 after a
+//! warm-up. Run with `RAYON_NUM_THREADS=1` for one thread.
+
+use mcvar::domain::PointSet;
+use mcvar::spectrum::angular::direct;
+use mcvar::spectrum::angular_fast::fast;
+use mcvar::spectrum::nufft::Nufft;
+use mcvar::spectrum::periodogram::Periodogram;
+use std::time::Instant;
+
+fn best_of<T>(reps: usize, mut f: impl FnMut() -> T) -> (f64, T) {
+    let mut out = f();
+    let mut best = f64::INFINITY;
+    for _ in 0..reps {
+        let t = Instant::now();
+        out = f();
+        best = best.min(t.elapsed().as_secs_f64());
+    }
+    (best, out)
+}
+
+fn max_rel(a: &[f64], exact: &[f64]) -> f64 {
+    a.iter()
+        .zip(exact)
+        .map(|(x, e)| (x - e).abs() / e.abs().max(1e-300))
+        .fold(0.0, f64::max)
+}
+
+fn write(path: &std::path::Path, v: &[f64]) {
+    let bytes = mcvar::io::npy::to_bytes(&[v.len() as u64], v).expect("npy");
+    std::fs::write(path, bytes).expect("write");
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    if args.len() != 5 {
+        eprintln!("usage: peer_times sphere|torus POINTS.npy L|K OUTDIR");
+        std::process::exit(2);
+    }
+    let file = std::fs::File::open(&args[2]).expect("open points");
+    let npy = npyz::NpyFile::new(std::io::BufReader::new(file)).expect("npy header");
+    let shape = npy.shape().to_vec();
+    let values: Vec<f64> = npy.into_vec().expect("npy data");
+    let (n, d) = (shape[1] as usize, shape[2] as usize);
+    let pts = PointSet {
+        dim: d,
+        coords: values[..n * d].to_vec(),
+    };
+    let size: usize = args[3].parse().expect("L or K");
+    let out = std::path::Path::new(&args[4]);
+    std::fs::create_dir_all(out).expect("outdir");
+    match args[1].as_str() {
+        "sphere" => {
+            // The direct sum is slow at large N: once, timed.
+            let t = Instant::now();
+            let exact = direct(&pts, size);
+            let td = t.elapsed().as_secs_f64();
+            write(&out.join("direct.npy"), &exact);
+            println!("mcvar-direct {td:.6} 0");
+            for tol in [1e-12, 1e-10] {
+                let (tf, f) = best_of(3, || fast(&pts, size, tol).unwrap());
+                if tol == 1e-12 {
+                    write(&out.join("fast.npy"), &f.power);
+                }
+                let bound = f
+                    .bound
+                    .iter()
+                    .zip(&exact)
+                    .map(|(b, e)| b / e)
+                    .fold(0.0, f64::max);
+                println!(
+                    "mcvar-fast-{tol:e} {tf:.6} {:.3e} bound-rel {bound:.1e}",
+                    max_rel(&f.power, &exact)
+                );
+            }
+        }
+        "torus" => {
+            let k = size as u64;
+            let mut exact_plan = Periodogram::new(2, k);
+            let (te, exact) = best_of(1, || exact_plan.compute(&pts));
+            write(&out.join("exact.npy"), &exact.power);
+            println!("mcvar-exact {te:.6} 0");
+            let mut plan = Nufft::new(2, k, 1e-9).unwrap();
+            let (tn, g) = best_of(3, || plan.compute(&pts));
+            write(&out.join("nufft.npy"), &g.power);
+            println!(
+                "mcvar-nufft-1e-9 {tn:.6} {:.3e}",
+                max_rel(&g.power, &exact.power)
+            );
+        }
+        // Profiling aid: the fast estimator alone, 20 times.
+        "sphere-fast" => {
+            let (tf, _) = best_of(20, || fast(&pts, size, 1e-12).unwrap());
+            println!("mcvar-fast-1e-12 {tf:.6}");
+        }
+        other => {
+            eprintln!("unknown mode {other}");
+            std::process::exit(2);
+        }
+    }
+}
