@@ -304,7 +304,7 @@ impl TSums {
             let n = a.unsigned_abs() as usize;
             let i = n * stride + m;
             let h = if n == 0 { 1.0 } else { 0.5 };
-            if m % 2 == 0 {
+            if m.is_multiple_of(2) {
                 // (G(n, m) + G(−n, m))/2.
                 re[i] += h * gr;
                 im[i] += h * gi;
