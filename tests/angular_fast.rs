@@ -202,3 +202,92 @@ fn empty_set_and_bad_tolerance() {
     let e = fast(&white(4, 1), 8, 1e-14).unwrap_err();
     assert!(e.to_string().contains("tolerance"), "{e}");
 }
+
+fn mcvar(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_mcvar"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn csv_columns(out: &[u8]) -> Vec<Vec<f64>> {
+    let text = String::from_utf8(out.to_vec()).unwrap();
+    text.lines()
+        .skip(1)
+        .map(|l| l.split(',').skip(1).map(|v| v.parse().unwrap()).collect())
+        .collect()
+}
+
+// The CLI's fast estimator against its direct one on the same realizations:
+// every |fast − direct| within the printed bound (plus the direct sum's
+// rounding), on S² and on H² (odd l exactly 0 there).
+#[test]
+fn cli_fast_is_within_its_printed_bound() {
+    for domain in ["sphere", "hemisphere"] {
+        let base = [
+            "spectrum",
+            "--domain",
+            domain,
+            "--sampler",
+            "white",
+            "--n",
+            "300",
+            "--realizations",
+            "3",
+            "--lmax",
+            "40",
+            "--format",
+            "csv",
+            "--quiet",
+        ];
+        let d = mcvar(&[&base[..], &["--estimator", "direct"]].concat());
+        let f = mcvar(&[&base[..], &["--estimator", "fast", "--tolerance", "1e-9"]].concat());
+        assert!(d.status.success() && f.status.success());
+        assert!(String::from_utf8_lossy(&f.stdout).starts_with("l,power,bound\n"));
+        let (d, f) = (csv_columns(&d.stdout), csv_columns(&f.stdout));
+        for (l, (dv, fv)) in d.iter().zip(&f).enumerate() {
+            assert!(
+                (dv[0] - fv[0]).abs() <= fv[1] + 1e-13 * dv[0].abs(),
+                "{domain} l {l}: {dv:?} vs {fv:?}"
+            );
+            if domain == "hemisphere" && l % 2 == 1 {
+                assert_eq!((fv[0], fv[1]), (0.0, 0.0));
+            }
+        }
+    }
+}
+
+#[test]
+fn cli_refuses_bad_sphere_estimators() {
+    let base = [
+        "spectrum",
+        "--domain",
+        "sphere",
+        "--sampler",
+        "white",
+        "--n",
+        "10",
+        "--lmax",
+        "4",
+    ];
+    for (extra, needle) in [
+        (&["--estimator", "nufft"][..], "--estimator"),
+        (&["--tolerance", "1e-6"][..], "--tolerance"),
+        (
+            &["--estimator", "fast", "--tolerance", "1e-20"][..],
+            "--tolerance",
+        ),
+        (
+            &["--estimator", "fast", "--tolerance", "x"][..],
+            "--tolerance",
+        ),
+    ] {
+        let o = mcvar(&[&base[..], extra].concat());
+        assert_eq!(o.status.code(), Some(2), "{extra:?}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            err.contains(needle) && err.lines().count() == 1,
+            "{extra:?}: {err}"
+        );
+    }
+}

@@ -11,8 +11,10 @@ use mcvar::sampler::sphere::{SphereDomain, sphere_sampler};
 use mcvar::scene::png::encode_gray8;
 use mcvar::spectrum::SpectrumGrid;
 use mcvar::spectrum::angular::AngularEstimator;
+use mcvar::spectrum::angular_fast::FAST_TOLERANCE;
 use mcvar::spectrum::angular_mean::{
-    check_angular_budget, check_lmax, mean_angular_power, mean_angular_spectrum_of,
+    check_angular_budget, check_lmax, mean_angular_power, mean_angular_power_bounded,
+    mean_angular_spectrum_of_est,
 };
 use mcvar::spectrum::estimator::{DEFAULT_TOLERANCE, Estimator, choose};
 use mcvar::spectrum::image::{image_side, periodogram_image};
@@ -20,6 +22,7 @@ use mcvar::spectrum::mean::{
     check_grid, check_mean_budget, mean_periodogram_est, mean_periodogram_of_est,
 };
 use mcvar::spectrum::model::tabulate;
+use mcvar::spectrum::nufft::check_tolerance;
 use mcvar::spectrum::radial::radial_mean;
 use mcvar::{Error, Param, Result};
 use serde_json::{Value, json};
@@ -55,8 +58,13 @@ pub enum Format {
 ///
 /// Sphere and hemisphere: --lmax L instead of --max-freq, and the mean angular
 /// spectrum P̆_S(l) = (4π/(N(2l+1))) Σ_m |Σ_k Y_l^m(s_k)|², l = 0..L
-/// (P̆_S(0) = N, white noise 1), by the direct SH sum or the addition theorem,
-/// whichever costs less. On H² it is the spectrum of the symmetrized set
+/// (P̆_S(0) = N, white noise 1). --estimator direct is the SH sum, addition
+/// the addition theorem (both exact to rounding), auto (the default) the
+/// cheaper of these two; fast a type-1 NUFFT of the points on the doubled
+/// sphere and a Wigner-d conversion (src/spectrum/angular_fast.rs), whose
+/// Fourier sums are within EPS·N (--tolerance, default 1e-12), and whose
+/// output adds the worst-case bound on |P̃ − P| per l (json `bound`, csv
+/// column `bound`). On H² it is the spectrum of the symmetrized set
 /// {±s_k}, halved so that white noise is again 1: even l only.
 ///
 /// csv output: the radial mean, `frequency,power,count`; on the sphere
@@ -147,10 +155,13 @@ pub struct Args {
     /// The periodogram estimator on the torus: exact (the direct sum, exact to
     /// rounding), nufft (a type-1 non-uniform FFT to --tolerance), or auto
     /// (whichever a measured cost model predicts faster) [default: auto].
+    /// On the sphere and hemisphere: direct, addition, fast (NUFFT on the
+    /// doubled sphere, to --tolerance) or auto (the cheaper exact one).
     #[arg(long, value_name = "exact|nufft|auto")]
     estimator: Option<String>,
     /// The NUFFT's tolerance EPS from 1e-12 to 1e-3: its Fourier sums are
-    /// within EPS·N of the exact ones [default: 1e-9].
+    /// within EPS·N of the exact ones [default: 1e-9 on the torus, 1e-12
+    /// for the sphere's fast estimator].
     #[arg(long, value_name = "EPS", allow_hyphen_values = true)]
     tolerance: Option<String>,
     /// The largest degree L on the sphere or hemisphere.
@@ -424,15 +435,44 @@ fn describe(est: Estimator) -> String {
     }
 }
 
-/// `spectrum` on S² or H²: the mean angular spectrum.
-fn run_spherical(a: Args, domain: SphereDomain) -> Result<()> {
-    if a.estimator.is_some() || a.tolerance.is_some() {
+/// --estimator and --tolerance on the sphere, checked: --tolerance only beside fast.
+fn angular_estimator(a: &Args) -> Result<AngularEstimator> {
+    let est = match a.estimator.as_deref().map(str::trim) {
+        None | Some("auto") => AngularEstimator::Auto,
+        Some("direct") => AngularEstimator::Direct,
+        Some("addition") => AngularEstimator::Addition,
+        Some("fast") => {
+            let tolerance = match &a.tolerance {
+                None => FAST_TOLERANCE,
+                Some(t) => t.trim().parse::<f64>().map_err(|_| {
+                    Error::param(Param::Tolerance, t, "a number from 1e-12 to 1e-3")
+                })?,
+            };
+            check_tolerance(tolerance)?;
+            return Ok(AngularEstimator::Fast { tolerance });
+        }
+        Some(other) => {
+            return Err(Error::param(
+                own("--estimator"),
+                other,
+                "direct, addition, fast or auto on the sphere",
+            ));
+        }
+    };
+    if let Some(t) = &a.tolerance {
         return Err(Error::param(
-            own("--estimator"),
-            "set",
-            "--estimator and --tolerance are for the torus",
+            Param::Tolerance,
+            t,
+            "a tolerance beside --estimator fast (the other sphere estimators are exact)",
         ));
     }
+    Ok(est)
+}
+
+/// `spectrum` on S² or H²: the mean angular spectrum.
+fn run_spherical(a: Args, domain: SphereDomain) -> Result<()> {
+    let est = angular_estimator(&a)?;
+    let fast = matches!(est, AngularEstimator::Fast { .. });
     if a.max_freq.is_some() {
         return Err(Error::param(
             Param::MaxFreq,
@@ -459,35 +499,34 @@ fn run_spherical(a: Args, domain: SphereDomain) -> Result<()> {
         .ok_or_else(|| Error::param(Param::Lmax, "(missing)", "the sphere needs --lmax L"))?;
     check_lmax(lmax)?;
     let hemi = domain == SphereDomain::Hemisphere;
-    let (source, spectrum) = match (&a.sampler, &a.input) {
+    let (source, (spectrum, bound)) = match (&a.sampler, &a.input) {
         (Some(spec), _) => {
             let sampler = sphere_sampler(spec, false, hemi)?;
             let n =
                 a.n.ok_or_else(|| Error::param(Param::N, "(missing)", "--sampler needs --n"))?;
             sampler.check_n(n)?;
             // Refused before the progress line says it starts.
-            check_angular_budget(
-                n,
-                a.realizations,
-                lmax,
-                AngularEstimator::Auto,
-                false,
-                Param::Realizations,
-            )?;
+            check_angular_budget(n, a.realizations, lmax, est, false, Param::Realizations)?;
             let progress = Progress::new(!a.quiet);
+            let how = match est {
+                AngularEstimator::Fast { tolerance } => {
+                    format!(", fast (NUFFT to tolerance {tolerance:e})")
+                }
+                AngularEstimator::Direct => ", direct".to_string(),
+                AngularEstimator::Addition => ", addition".to_string(),
+                AngularEstimator::Auto => String::new(),
+            };
             progress.note(&format!(
-                "{}: angular spectrum of {} realizations, N = {n}, L = {lmax}",
+                "{}: angular spectrum of {} realizations, N = {n}, L = {lmax}{how}",
                 sampler.spec(),
                 a.realizations
             ));
-            let s = mean_angular_power(
-                sampler.as_ref(),
-                n,
-                a.realizations,
-                a.seed,
-                lmax,
-                AngularEstimator::Auto,
-            )?;
+            let s = if fast {
+                mean_angular_power_bounded(sampler.as_ref(), n, a.realizations, a.seed, lmax, est)?
+            } else {
+                let s = mean_angular_power(sampler.as_ref(), n, a.realizations, a.seed, lmax, est)?;
+                (s, vec![])
+            };
             progress.note("done");
             (sampler.spec(), s)
         }
@@ -496,7 +535,7 @@ fn run_spherical(a: Args, domain: SphereDomain) -> Result<()> {
             check_unit_vectors(&sets, &path.display().to_string(), hemi)?;
             (
                 path.display().to_string(),
-                mean_angular_spectrum_of(&sets, lmax, hemi)?,
+                mean_angular_spectrum_of_est(&sets, lmax, hemi, est)?,
             )
         }
         (None, None) => {
@@ -508,20 +547,32 @@ fn run_spherical(a: Args, domain: SphereDomain) -> Result<()> {
         }
     };
     let text: Vec<u8> = match a.format {
-        Format::Json => json_compact(&json!({
-            "domain": if hemi { "hemisphere" } else { "sphere" },
-            "source": source,
-            "seed": a.sampler.as_ref().map(|_| a.seed),
-            "n": spectrum.n,
-            "realizations": spectrum.realizations,
-            "lmax": spectrum.lmax,
-            "angular": spectrum.power,
-        }))
-        .into(),
+        Format::Json => {
+            let mut v = json!({
+                "domain": if hemi { "hemisphere" } else { "sphere" },
+                "source": source,
+                "seed": a.sampler.as_ref().map(|_| a.seed),
+                "n": spectrum.n,
+                "realizations": spectrum.realizations,
+                "lmax": spectrum.lmax,
+                "angular": spectrum.power,
+            });
+            // Only the fast estimator adds keys: every other output is as it was.
+            if let AngularEstimator::Fast { tolerance } = est {
+                v["estimator"] = json!("fast");
+                v["tolerance"] = json!(tolerance);
+                v["bound"] = json!(bound);
+            }
+            json_compact(&v).into()
+        }
         Format::Csv => {
-            let mut out = String::from("l,power\n");
+            let mut out = String::from(if fast { "l,power,bound\n" } else { "l,power\n" });
             for (l, p) in spectrum.power.iter().enumerate() {
-                let _ = writeln!(out, "{l},{p:e}");
+                if fast {
+                    let _ = writeln!(out, "{l},{p:e},{:e}", bound[l]);
+                } else {
+                    let _ = writeln!(out, "{l},{p:e}");
+                }
             }
             out.into()
         }

@@ -4,7 +4,8 @@
 //! a wave of realizations at a time.
 
 use super::angular::{
-    AngularEstimator, angular_spectrum, evaluations, hemisphere_from_folded, workspace_bytes,
+    AngularEstimator, angular_spectrum, angular_spectrum_bounded, evaluations,
+    hemisphere_from_folded, workspace_bytes,
 };
 use crate::budget;
 use crate::domain::PointSet;
@@ -62,6 +63,25 @@ pub fn spectrum_of(
     }
 }
 
+/// [`spectrum_of`] with the fast estimator's bound F5 (zero for the exact
+/// estimators; zeroed with the spectrum at odd l on H²).
+pub fn spectrum_and_bound_of(
+    points: &PointSet,
+    lmax: usize,
+    hemisphere: bool,
+    est: AngularEstimator,
+) -> (Vec<f64>, Vec<f64>) {
+    let (p, b) = match est {
+        AngularEstimator::Fast { tolerance } => angular_spectrum_bounded(points, lmax, tolerance),
+        _ => (angular_spectrum(points, lmax, est), vec![0.0; lmax + 1]),
+    };
+    if hemisphere {
+        (hemisphere_from_folded(p), hemisphere_from_folded(b))
+    } else {
+        (p, b)
+    }
+}
+
 /// Realizations per wave: computed in parallel, then added in index order.
 const WAVE: usize = 64;
 
@@ -77,6 +97,9 @@ pub fn check_angular_budget(
     keep_each: bool,
     realizations: Param,
 ) -> Result<()> {
+    if let AngularEstimator::Fast { tolerance } = est {
+        super::angular_fast::check_fast(lmax, tolerance)?;
+    }
     let spectrum = 8.0 * (lmax as f64 + 1.0) + 24.0;
     let threads = rayon::current_num_threads();
     let in_flight = m.min(WAVE).min(threads) as f64;
@@ -116,7 +139,35 @@ fn mean_over(
     realizations: Param,
     realization: impl Fn(usize) -> Result<PointSet> + Sync,
 ) -> Result<AngularSpectrum> {
+    mean_and_bound_over(
+        n,
+        m,
+        lmax,
+        hemisphere,
+        est,
+        keep_each,
+        realizations,
+        realization,
+    )
+    .map(|(s, _)| s)
+}
+
+/// [`mean_over`] with the mean of the realizations' bounds F5 (fast
+/// estimator; zeros otherwise): the mean's error is within it.
+#[allow(clippy::too_many_arguments)]
+fn mean_and_bound_over(
+    n: usize,
+    m: usize,
+    lmax: usize,
+    hemisphere: bool,
+    est: AngularEstimator,
+    keep_each: bool,
+    realizations: Param,
+    realization: impl Fn(usize) -> Result<PointSet> + Sync,
+) -> Result<(AngularSpectrum, Vec<f64>)> {
     check_angular_budget(n, m, lmax, est, keep_each, realizations)?;
+    let fast = matches!(est, AngularEstimator::Fast { .. });
+    let mut bound = vec![0.0; lmax + 1];
     // A wave of realizations at a time, each wave's spectra added into the
     // total in index order: the same additions in the same order as one pass
     // over all of them, with a wave's spectra in memory (and every one only
@@ -124,10 +175,30 @@ fn mean_over(
     let mut total = vec![0.0; lmax + 1];
     let mut each = Vec::new();
     for wave in (0..m).step_by(WAVE) {
-        let spectra: Vec<Vec<f64>> = (wave..(wave + WAVE).min(m))
-            .into_par_iter()
-            .map(|r| Ok(spectrum_of(&realization(r)?, lmax, hemisphere, est)))
-            .collect::<Result<_>>()?;
+        let spectra: Vec<Vec<f64>> = if fast {
+            let both: Vec<(Vec<f64>, Vec<f64>)> = (wave..(wave + WAVE).min(m))
+                .into_par_iter()
+                .map(|r| {
+                    Ok(spectrum_and_bound_of(
+                        &realization(r)?,
+                        lmax,
+                        hemisphere,
+                        est,
+                    ))
+                })
+                .collect::<Result<_>>()?;
+            both.into_iter()
+                .map(|(p, b)| {
+                    bound.iter_mut().zip(&b).for_each(|(a, v)| *a += v);
+                    p
+                })
+                .collect()
+        } else {
+            (wave..(wave + WAVE).min(m))
+                .into_par_iter()
+                .map(|r| Ok(spectrum_of(&realization(r)?, lmax, hemisphere, est)))
+                .collect::<Result<_>>()?
+        };
         for s in &spectra {
             total.iter_mut().zip(s).for_each(|(a, v)| *a += v);
         }
@@ -136,14 +207,18 @@ fn mean_over(
         }
     }
     total.iter_mut().for_each(|v| *v /= m as f64);
-    Ok(AngularSpectrum {
-        lmax,
-        n,
-        realizations: m,
-        hemisphere,
-        power: total,
-        each,
-    })
+    bound.iter_mut().for_each(|v| *v /= m as f64);
+    Ok((
+        AngularSpectrum {
+            lmax,
+            n,
+            realizations: m,
+            hemisphere,
+            power: total,
+            each,
+        },
+        bound,
+    ))
 }
 
 /// What a mean angular spectrum needs of a point process on S² or H²:
@@ -190,6 +265,28 @@ pub fn mean_angular_power(
     mean_of_sampler(sampler, n, m, seed, lmax, est, false)
 }
 
+/// [`mean_angular_power`] with the mean bound F5 of the fast estimator
+/// (zeros for the exact ones): |P̄̃_S(l) − P̄_S(l)| ≤ bound[l].
+pub fn mean_angular_power_bounded(
+    sampler: &(impl SpherePoints + ?Sized),
+    n: usize,
+    m: usize,
+    seed: u64,
+    lmax: usize,
+    est: AngularEstimator,
+) -> Result<(AngularSpectrum, Vec<f64>)> {
+    sampler.check_points(n)?;
+    check_lmax(lmax)?;
+    if m == 0 {
+        return Err(Error::param(Param::Realizations, 0, "at least 1"));
+    }
+    sampler.prepare_points(n, seed, m)?;
+    let hemi = sampler.on_hemisphere();
+    mean_and_bound_over(n, m, lmax, hemi, est, false, Param::Realizations, |r| {
+        sampler.realization(n, seed, r as u64)
+    })
+}
+
 /// [`mean_angular_spectrum`] (`keep_each`) or [`mean_angular_power`].
 fn mean_of_sampler(
     sampler: &(impl SpherePoints + ?Sized),
@@ -218,6 +315,17 @@ pub fn mean_angular_spectrum_of(
     lmax: usize,
     hemisphere: bool,
 ) -> Result<AngularSpectrum> {
+    mean_angular_spectrum_of_est(sets, lmax, hemisphere, AngularEstimator::Auto).map(|(s, _)| s)
+}
+
+/// [`mean_angular_spectrum_of`] by a given estimator, with the mean bound
+/// F5 (zeros for the exact estimators).
+pub fn mean_angular_spectrum_of_est(
+    sets: &[PointSet],
+    lmax: usize,
+    hemisphere: bool,
+    est: AngularEstimator,
+) -> Result<(AngularSpectrum, Vec<f64>)> {
     check_lmax(lmax)?;
     let Some(first) = sets.first() else {
         return Err(Error::param(
@@ -226,12 +334,12 @@ pub fn mean_angular_spectrum_of(
             "at least one realization",
         ));
     };
-    mean_over(
+    mean_and_bound_over(
         first.len(),
         sets.len(),
         lmax,
         hemisphere,
-        AngularEstimator::Auto,
+        est,
         false,
         Param::Input,
         |r| Ok(sets[r].clone()),

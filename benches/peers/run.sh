@@ -1,0 +1,45 @@
+#!/usr/bin/env bash
+# mcvar beside its peers, one thread, on the same points (benches/peers/README
+# lines in benches/README.md): the angular spectrum on S² against ducc0's
+# sht.adjoint_synthesis_general (a NUFFT on the doubled sphere, then a
+# Legendre step) at N = 4096, 16384, 49152 with L = 4⌈√N⌉ + 16, and the torus
+# periodogram against FINUFFT's type 1 at N = 16384, K = 128. Accuracy is
+# against mcvar's exact estimators (the direct SH sum; the exact periodogram).
+# Not part of `cargo test` or .ci/run. Needs python3 with venv and network for
+# pip on the first run; the venv is ${MCVAR_PEERS_VENV:-target/peers-venv}.
+# Usage: benches/peers/run.sh [> benches/peers/latest.txt]
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+VENV=${MCVAR_PEERS_VENV:-target/peers-venv}
+if [ ! -x "$VENV/bin/python" ]; then
+    python3 -m venv "$VENV"
+fi
+"$VENV/bin/pip" install -q "ducc0==0.42.0" "finufft==2.5.1" "numpy==2.4.6"
+cargo build --release -q --bin mcvar --example peer_times
+MCVAR=target/release/mcvar
+TIMES=target/release/examples/peer_times
+WORK=$(mktemp -d)
+trap 'rm -rf "$WORK"' EXIT
+export RAYON_NUM_THREADS=1 OMP_NUM_THREADS=1
+echo "# mcvar vs peers, one thread, $(date -u +%Y-%m-%d) on $(uname -m), $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')"
+echo "# mcvar $(git rev-parse --short HEAD), $("$VENV/bin/pip" list 2>/dev/null | grep -Ei '^(ducc0|finufft|numpy) ' | tr -s ' ' | paste -sd, -)"
+echo "# seconds per spectrum: best of 3 after a warm-up (direct: once); error: max over l (ω) of |P~ - P|/P against mcvar's exact estimator"
+printf "%-8s %-6s %-5s %-22s %12s %12s\n" domain N L/K estimator seconds max-rel-err
+for n in 4096 16384 49152; do
+    root=$(python3 -c "import math; print(math.isqrt($n - 1) + 1)")
+    l=$((4 * root + 16))
+    "$MCVAR" sample --domain sphere --sampler white --n "$n" --realizations 1 --seed 2015 --format npy \
+        > "$WORK/s$n.npy" 2>/dev/null
+    { "$TIMES" sphere "$WORK/s$n.npy" "$l" "$WORK/o$n"
+      "$VENV/bin/python" benches/peers/peers.py sphere "$WORK/s$n.npy" "$l" "$WORK/o$n"; } |
+        while read -r name secs err _; do
+            printf "%-8s %-6s %-5s %-22s %12s %12s\n" sphere "$n" "$l" "$name" "$secs" "$err"
+        done
+done
+n=16384; k=128
+"$MCVAR" sample --sampler white --n "$n" --dim 2 --realizations 1 --seed 2015 --format npy > "$WORK/t$n.npy" 2>/dev/null
+{ "$TIMES" torus "$WORK/t$n.npy" "$k" "$WORK/t$n"
+  "$VENV/bin/python" benches/peers/peers.py torus "$WORK/t$n.npy" "$k" "$WORK/t$n"; } |
+    while read -r name secs err _; do
+        printf "%-8s %-6s %-5s %-22s %12s %12s\n" torus "$n" "$k" "$name" "$secs" "$err"
+    done
