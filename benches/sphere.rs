@@ -1,6 +1,7 @@
 //! Benches mirroring src/ on S²: sphere samplers (points per second) and the
 //! angular spectrum, the direct SH sum ((point, l, m) terms per second) beside
-//! the addition theorem ((pair, l) terms per second); the environment map's
+//! the addition theorem ((pair, l) terms per second) and the fast NUFFT
+//! estimator (per direct-sum term it replaces); the environment map's
 //! exact angular spectrum (pixels per second); the Cornell box's ambient
 //! occlusion (secondary rays per second).
 //! Run: `cargo bench --bench sphere`; single core: `RAYON_NUM_THREADS=1 cargo bench --bench sphere`.
@@ -10,6 +11,7 @@ use mcvar::params::{Spec, SpecKind};
 use mcvar::rng::stream;
 use mcvar::sampler::sphere::{REGISTRY as SPHERE_SAMPLERS, Rotated, SphereSampler, sphere_sampler};
 use mcvar::spectrum::angular::{addition, direct};
+use mcvar::spectrum::angular_fast::{FAST_TOLERANCE, fast};
 use std::hint::black_box;
 
 fn samplers(c: &mut Criterion) {
@@ -63,6 +65,27 @@ fn angular(c: &mut Criterion) {
             BenchmarkId::new("addition", format!("N{n}-L{l}")),
             &pts,
             |b, p| b.iter(|| black_box(addition(p, l))),
+        );
+        // The fast estimator at its default tolerance: per (point, l, m) term
+        // of the direct sum it replaces, so the throughputs compare.
+        g.throughput(Throughput::Elements((n * (l + 1) * (l + 2) / 2) as u64));
+        g.bench_with_input(
+            BenchmarkId::new("fast", format!("N{n}-L{l}")),
+            &pts,
+            |b, p| b.iter(|| black_box(fast(p, l, FAST_TOLERANCE).unwrap())),
+        );
+    }
+    // The fast estimator at the sizes of benches/peers (L = 4⌈√N⌉ + 16),
+    // where the direct sum takes seconds.
+    for (n, l) in [(4096usize, 272usize), (16384, 528)] {
+        let pts = white
+            .sample(n, &mut stream(1, "bench", n as u64, 0))
+            .unwrap();
+        g.throughput(Throughput::Elements((n * (l + 1) * (l + 2) / 2) as u64));
+        g.bench_with_input(
+            BenchmarkId::new("fast", format!("N{n}-L{l}")),
+            &pts,
+            |b, p| b.iter(|| black_box(fast(p, l, FAST_TOLERANCE).unwrap())),
         );
     }
     g.finish();
