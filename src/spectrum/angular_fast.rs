@@ -32,7 +32,7 @@
 //! Δ^l_{ml} = √(l(2l−1)/(2(l+m)(l+m−1))) Δ^{l−1}_{m−1,l−1}, then each row down
 //! in n: Δ^l_{m,n−1} = 2m/√((l−n+1)(l+n)) Δ^l_{mn} − √((l−n)(l+n+1)/((l−n+1)(l+n))) Δ^l_{m,n+1}.
 //! Only the edge column is carried from degree to degree; each row is run
-//! once and consumed at once by the sum of F2, eight rows (orders m) at a
+//! once and consumed at once by the sum of F2, sixteen rows (orders m) at a
 //! time so that the compiler vectorizes it. Δ^l_{ll} = 2^{−l} underflows past
 //! l ≈ 1020, so the edge column is carried with an extended exponent
 //! (powers of 2^{−256}) and the rows that start below 2^{−512} run scaled until
@@ -84,8 +84,9 @@ use std::f64::consts::{PI, TAU};
 
 /// The default tolerance of the fast estimator: the NUFFT's finest.
 pub const FAST_TOLERANCE: f64 = 1e-12;
-/// Rows of Δ^l (orders m) per vectorized block.
-const LANES: usize = 8;
+/// Rows of Δ^l (orders m) per vectorized block: 16, four AVX vectors, so
+/// that four independent recurrences hide each other's latency.
+const LANES: usize = 16;
 /// The extended exponent's step: values are carried as mantissa · 2^{−256k}.
 const STEP: i32 = 256;
 /// An edge value is rescaled when its mantissa falls below 2^{−512}.
@@ -407,9 +408,43 @@ impl EdgeColumn {
     }
 }
 
-/// Eight rows m0..m0+8 of Δ^l, unscaled, each consumed by its sum of F2.
-#[inline(never)]
+/// [`rows_block_any`] compiled for AVX where the CPU has it: the same
+/// operations (no FMA contraction), so the same bits.
 fn rows_block(
+    start: &[f64],
+    m0: usize,
+    l: usize,
+    a: &[f64],
+    b: &[f64],
+    v: &[f64],
+    t: &TSums,
+) -> ([f64; LANES], [f64; LANES]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx") {
+        // SAFETY: the CPU supports AVX (checked just above), the only
+        // requirement of `rows_block_avx`.
+        return unsafe { rows_block_avx(start, m0, l, a, b, v, t) };
+    }
+    rows_block_any(start, m0, l, a, b, v, t)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+unsafe fn rows_block_avx(
+    start: &[f64],
+    m0: usize,
+    l: usize,
+    a: &[f64],
+    b: &[f64],
+    v: &[f64],
+    t: &TSums,
+) -> ([f64; LANES], [f64; LANES]) {
+    rows_block_any(start, m0, l, a, b, v, t)
+}
+
+/// LANES rows m0.. of Δ^l, unscaled, each consumed by its sum of F2.
+#[inline(always)]
+fn rows_block_any(
     start: &[f64],
     m0: usize,
     l: usize,
@@ -462,7 +497,7 @@ fn rows_block(
     (ar, ai)
 }
 
-/// The rows m0..m0+8 of Δ^l one at a time with the extended exponent: a row
+/// The rows m0..m0+LANES of Δ^l one at a time with the extended exponent: a row
 /// starting at mantissa·2^{−256k} runs on the mantissa, and each time it
 /// exceeds 2^{256} the two running values are scaled down and k drops by one;
 /// a value is mantissa·2^{−256k} (0 below 2^{−768}, far below any term that counts).
