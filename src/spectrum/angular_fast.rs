@@ -35,7 +35,7 @@
 //! once and consumed at once by the sum of F2, sixteen rows (orders m) at a
 //! time so that the compiler vectorizes it. Δ^l_{ll} = 2^{−l} underflows past
 //! l ≈ 1020, so the edge column is carried with an extended exponent
-//! (powers of 2^{−256}) and the rows that start below 2^{−512} run scaled until
+//! (powers of 2^{−256}) and the rows that start below 2^{−1000} run scaled until
 //! they grow into range. Cost per degree: the (l+1)² steps of the rows.
 //!
 //! ## Error bound
@@ -89,8 +89,9 @@ pub const FAST_TOLERANCE: f64 = 1e-12;
 const LANES: usize = 16;
 /// The extended exponent's step: values are carried as mantissa · 2^{−256k}.
 const STEP: i32 = 256;
-/// An edge value is rescaled when its mantissa falls below 2^{−512}.
-const RESCALE_BELOW: f64 = f64::from_bits((1023 - 512) << 52);
+/// An edge value is rescaled when its mantissa falls below 2^{−1000}
+/// (so up to l = 1000 every row runs unscaled, in the vectorized kernel).
+const RESCALE_BELOW: f64 = f64::from_bits((1023 - 1000) << 52);
 
 /// The rounding allowance r_l of F4 per unit of (l + 2).
 const ROUNDING_PER_DEGREE: f64 = 16.0 * f64::EPSILON / 2.0;
@@ -273,8 +274,11 @@ pub fn harmonic_sums(points: &PointSet, lmax: usize, tolerance: f64) -> Result<H
     })
 }
 
-/// T_m(n) of F2, laid out [n][m] with a row stride padded to whole lane blocks.
+/// T_m(n) of F2, laid out by lane block of orders: [m / LANES][n][m % LANES],
+/// so that a block's rows of Δ read their T in one contiguous sweep (a
+/// [n][m] layout strides by a whole row per step and is memory-bound).
 struct TSums {
+    /// (L + 1)·LANES: the length of one block.
     stride: usize,
     re: Vec<f64>,
     im: Vec<f64>,
@@ -282,11 +286,12 @@ struct TSums {
 
 impl TSums {
     fn with_degree(lmax: usize) -> Self {
-        let stride = (lmax + 1).div_ceil(LANES) * LANES;
+        let blocks = (lmax + 1).div_ceil(LANES);
+        let stride = (lmax + 1) * LANES;
         TSums {
             stride,
-            re: vec![0.0; (lmax + 1) * stride],
-            im: vec![0.0; (lmax + 1) * stride],
+            re: vec![0.0; blocks * stride],
+            im: vec![0.0; blocks * stride],
         }
     }
 
@@ -303,7 +308,7 @@ impl TSums {
             let a = (idx / side) as i64 - lmax as i64;
             let m = idx % side - lmax;
             let n = a.unsigned_abs() as usize;
-            let i = n * stride + m;
+            let i = (m / LANES) * stride + n * LANES + m % LANES;
             let h = if n == 0 { 1.0 } else { 0.5 };
             if m.is_multiple_of(2) {
                 // (G(n, m) + G(−n, m))/2.
@@ -461,11 +466,11 @@ fn rows_block_any(
         tw[j] = 2.0 * (m0 + j) as f64;
     }
     let (mut ar, mut ai) = ([0.0; LANES], [0.0; LANES]);
-    let stride = t.stride;
+    let blk = (m0 / LANES) * t.stride;
     {
         let (tr, ti) = (
-            &t.re[l * stride + m0..][..LANES],
-            &t.im[l * stride + m0..][..LANES],
+            &t.re[blk + l * LANES..][..LANES],
+            &t.im[blk + l * LANES..][..LANES],
         );
         for j in 0..LANES {
             let p = x1[j] * v[l];
@@ -473,22 +478,22 @@ fn rows_block_any(
             ai[j] += p * ti[j];
         }
     }
+    // Two steps per pass with the roles of x1 and x2 swapped in between, so
+    // that no value is copied (the copies spill to the stack and stall).
     let mut nn = l;
     while nn >= 2 {
         let (a1, b1) = (a[nn], b[nn]);
         for j in 0..LANES {
-            let x0 = tw[j] * a1 * x1[j] - b1 * x2[j];
-            x2[j] = x1[j];
-            x1[j] = x0;
+            // Δ_{m,nn−1} into x2 (x2 held Δ_{m,nn+1}).
+            x2[j] = tw[j] * a1 * x1[j] - b1 * x2[j];
         }
         let (a2, b2, vv) = (a[nn - 1], b[nn - 1], v[nn - 2]);
-        let base = (nn - 2) * stride + m0;
+        let base = blk + (nn - 2) * LANES;
         let (tr, ti) = (&t.re[base..base + LANES], &t.im[base..base + LANES]);
         for j in 0..LANES {
-            let x0 = tw[j] * a2 * x1[j] - b2 * x2[j];
-            x2[j] = x1[j];
-            x1[j] = x0;
-            let p = x0 * vv;
+            // Δ_{m,nn−2} into x1 (x1 held Δ_{m,nn}).
+            x1[j] = tw[j] * a2 * x2[j] - b2 * x1[j];
+            let p = x1[j] * vv;
             ar[j] += p * tr[j];
             ai[j] += p * ti[j];
         }
@@ -530,8 +535,9 @@ fn rows_scaled(
         };
         let mut add = |nn: usize, d: f64| {
             let p = d * v[nn];
-            ar[j] += p * t.re[nn * stride + m];
-            ai[j] += p * t.im[nn * stride + m];
+            let i = (m / LANES) * stride + nn * LANES + m % LANES;
+            ar[j] += p * t.re[i];
+            ai[j] += p * t.im[i];
         };
         add(l, value(x1, k));
         for nn in (1..=l).rev() {
