@@ -23,7 +23,7 @@ trap 'rm -rf "$WORK"' EXIT
 export RAYON_NUM_THREADS=1 OMP_NUM_THREADS=1
 echo "# mcvar vs peers, one thread, $(date -u +%Y-%m-%d) on $(uname -m), $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')"
 echo "# mcvar $(git rev-parse --short HEAD), $("$VENV/bin/pip" list 2>/dev/null | grep -Ei '^(ducc0|finufft|numpy) ' | tr -s ' ' | paste -sd, -)"
-echo "# load average at start: $(cut -d' ' -f1-3 /proc/loadavg) on $(nproc) cores (other jobs disturb the times)"
+echo "# load average at start: $(cut -d' ' -f1-3 /proc/loadavg) on $(nproc --all) cores (other jobs disturb the times)"
 echo "# seconds per spectrum: best of 3 after a warm-up (direct: once); error: max over l (ω) of |P~ - P|/P against mcvar's exact estimator"
 printf "%-8s %-6s %-5s %-22s %12s %12s\n" domain N L/K estimator seconds max-rel-err
 for n in 4096 16384 49152; do
