@@ -201,6 +201,12 @@ impl Error {
         }
     }
 
+    /// The one line the CLI prints after `mcvar: error: ` (and the Python
+    /// package raises): [`cli_message`].
+    pub fn message(&self) -> String {
+        cli_message(self)
+    }
+
     /// The process exit code the CLI uses for this error.
     pub fn exit_code(&self) -> i32 {
         match self {
@@ -279,6 +285,64 @@ pub fn excerpt_to(text: &str, max: usize) -> String {
         out.push('…');
     }
     out
+}
+
+/// The flag that sets `param`, or `None` for a parameter the user does not
+/// set by a flag of its own (a spec and its keys, a value read from a file):
+/// those print as the library names them.
+pub fn flag(param: &Param) -> Option<&'static str> {
+    Some(match param {
+        Param::N => "--n",
+        Param::Dim => "--dim",
+        Param::Trials => "--trials",
+        Param::Realizations => "--realizations",
+        Param::SpectrumRealizations => "--spectrum-realizations",
+        Param::MaxFreq => "--max-freq",
+        Param::Tolerance => "--tolerance",
+        Param::Lmax => "--lmax",
+        Param::Input => "--input",
+        Param::Width => "--width",
+        Param::Height => "--height",
+        Param::Pool => "--pool",
+        Param::Radius => "--radius",
+        Param::ReferenceRays => "--reference-rays",
+        Param::Predict => "--predict",
+        Param::Domain => "--domain",
+        Param::Sampler
+        | Param::Integrand
+        | Param::SamplerKey { .. }
+        | Param::IntegrandKey { .. }
+        | Param::SamplerName(_)
+        | Param::ImageSize
+        | Param::PixelValue
+        | Param::AngularPower
+        | Param::Spectrum
+        | Param::SpectrumPoint
+        | Param::BoundFamily
+        | Param::Other(_) => return None,
+    })
+}
+
+/// The one-line message for `e`: the library's, with each parameter named by
+/// the flag that sets it.
+pub fn cli_message(e: &Error) -> String {
+    match e {
+        Error::InvalidParameter {
+            param,
+            value,
+            allowed,
+        } => match flag(param) {
+            Some(f) => format!(
+                "invalid {f} = {}: {allowed}",
+                crate::error::value_excerpt(value)
+            ),
+            None => e.to_string(),
+        },
+        Error::NoClosedForm { sampler } => format!(
+            "invalid --predict = closed-form: {sampler} has no closed-form spectrum; use --predict measured or auto"
+        ),
+        Error::Input { .. } | Error::Output { .. } => e.to_string(),
+    }
 }
 
 #[cfg(test)]

@@ -249,60 +249,8 @@ fn own(flag: &str) -> Param {
     Param::Other(flag.to_string())
 }
 
-/// The flag that sets `param`, or `None` for a parameter the user does not
-/// set by a flag of its own (a spec and its keys, a value read from a file):
-/// those print as the library names them.
-fn flag(param: &Param) -> Option<&'static str> {
-    Some(match param {
-        Param::N => "--n",
-        Param::Dim => "--dim",
-        Param::Trials => "--trials",
-        Param::Realizations => "--realizations",
-        Param::SpectrumRealizations => "--spectrum-realizations",
-        Param::MaxFreq => "--max-freq",
-        Param::Tolerance => "--tolerance",
-        Param::Lmax => "--lmax",
-        Param::Input => "--input",
-        Param::Width => "--width",
-        Param::Height => "--height",
-        Param::Pool => "--pool",
-        Param::Radius => "--radius",
-        Param::ReferenceRays => "--reference-rays",
-        Param::Predict => "--predict",
-        Param::Domain => "--domain",
-        Param::Sampler
-        | Param::Integrand
-        | Param::SamplerKey { .. }
-        | Param::IntegrandKey { .. }
-        | Param::SamplerName(_)
-        | Param::ImageSize
-        | Param::PixelValue
-        | Param::AngularPower
-        | Param::Spectrum
-        | Param::SpectrumPoint
-        | Param::BoundFamily
-        | Param::Other(_) => return None,
-    })
-}
-
 /// The one-line message for `e`: the library's, with each parameter named by
-/// the flag that sets it.
+/// the flag that sets it ([`Error::message`]).
 fn message(e: &Error) -> String {
-    match e {
-        Error::InvalidParameter {
-            param,
-            value,
-            allowed,
-        } => match flag(param) {
-            Some(f) => format!(
-                "invalid {f} = {}: {allowed}",
-                mcvar::error::value_excerpt(value)
-            ),
-            None => e.to_string(),
-        },
-        Error::NoClosedForm { sampler } => format!(
-            "invalid --predict = closed-form: {sampler} has no closed-form spectrum; use --predict measured or auto"
-        ),
-        Error::Input { .. } | Error::Output { .. } => e.to_string(),
-    }
+    e.message()
 }

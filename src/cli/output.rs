@@ -29,16 +29,12 @@ pub fn emit_bytes(out: Option<&Path>, text: &[u8]) -> Result<()> {
     }
 }
 
-/// Pretty JSON with a trailing newline.
+/// Pretty JSON with a trailing newline ([`mcvar::io::json::pretty`]).
 pub fn json<T: serde::Serialize>(value: &T) -> String {
-    let mut s = serde_json::to_string_pretty(value).expect("mcvar's types serialize");
-    s.push('\n');
-    s
+    mcvar::io::json::pretty(value)
 }
 
-/// Compact JSON on one line, for large arrays.
+/// Compact JSON on one line, for large arrays ([`mcvar::io::json::compact`]).
 pub fn json_compact<T: serde::Serialize>(value: &T) -> String {
-    let mut s = serde_json::to_string(value).expect("mcvar's types serialize");
-    s.push('\n');
-    s
+    mcvar::io::json::compact(value)
 }

@@ -353,6 +353,12 @@ impl Study {
     pub fn tabulated(&self) -> bool {
         self.tabulated
     }
+
+    /// The study as `mcvar variance --format json` writes it: pretty JSON
+    /// with a trailing newline ([`crate::io::json::pretty`]).
+    pub fn to_json(&self) -> String {
+        crate::io::json::pretty(self)
+    }
 }
 
 /// Builds the sampler of a study: homogenized when `shift`.

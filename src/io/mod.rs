@@ -5,6 +5,7 @@
 //! checked before decoding, and errors that echo only an excerpt.
 
 pub mod hdr;
+pub mod json;
 pub mod npy;
 pub mod output;
 pub mod point_files;

@@ -54,7 +54,8 @@ pub enum Geometry {
 }
 
 impl Geometry {
-    fn dim(self) -> usize {
+    /// The coordinates of one point: d on the torus, 3 on the sphere.
+    pub fn dim(self) -> usize {
         match self {
             Geometry::Torus(d) => d,
             Geometry::Sphere { .. } => 3,
@@ -62,7 +63,7 @@ impl Geometry {
     }
 
     /// Checks one point (and wraps torus coordinates); the error says what is wrong.
-    fn check(self, p: &mut [f64]) -> std::result::Result<(), String> {
+    pub fn check(self, p: &mut [f64]) -> std::result::Result<(), String> {
         if let Some(x) = p.iter().find(|x| !x.is_finite()) {
             return Err(format!("coordinate {x} is not finite"));
         }

@@ -22,6 +22,7 @@
 //! homogenization applies unchanged: rotated on S², then folded
 //! (paper/hemisphere.md); with `--no-rotate` the fold leaves the set as given.
 
+pub mod array;
 pub mod command;
 pub mod file;
 

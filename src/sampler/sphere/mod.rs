@@ -214,14 +214,25 @@ pub fn sphere_sampler(
             None => base,
         }
     };
+    Ok(homogenized(base, rotate, hemisphere))
+}
+
+/// `base` as [`sphere_sampler`] runs it: rotated when `rotate`, then folded
+/// onto z ≥ 0 when `hemisphere` (for a sampler built elsewhere, such as an
+/// in-memory array, [`super::external::array`]).
+pub fn homogenized(
+    base: Box<dyn SphereSampler>,
+    rotate: bool,
+    hemisphere: bool,
+) -> Box<dyn SphereSampler> {
     let rotated: Box<dyn SphereSampler> = if rotate {
         Box::new(Rotated { inner: base })
     } else {
         base
     };
-    Ok(if hemisphere {
+    if hemisphere {
         Box::new(Folded { inner: rotated })
     } else {
         rotated
-    })
+    }
 }
