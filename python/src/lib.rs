@@ -98,6 +98,23 @@ fn run<T: Send + 'static>(
     }
 }
 
+/// A count given as a Python int: negative ones are refused with the CLI's
+/// line for the flag (`invalid --n = -5: a whole number from 1 to 67108864`),
+/// not with pyo3's OverflowError.
+fn count(param: Param, v: i64) -> PyResult<usize> {
+    usize::try_from(v).map_err(|_| {
+        let allowed = match param {
+            Param::N => format!("a whole number from 1 to {}", mcvar::sampler::MAX_N),
+            _ => format!("a whole number from 0 to {}", usize::MAX),
+        };
+        to_py(Error::param(param, v, allowed))
+    })
+}
+
+fn count_opt(param: Param, v: Option<i64>) -> PyResult<Option<usize>> {
+    v.map(|v| count(param, v)).transpose()
+}
+
 /// `torus`, `sphere` or `hemisphere`, as `--domain` takes them.
 fn domain_of(text: &str) -> PyResult<Domain> {
     match text {
@@ -294,14 +311,16 @@ impl AnySampler {
 fn sample<'py>(
     py: Python<'py>,
     spec: String,
-    n: usize,
-    realizations: usize,
+    n: i64,
+    realizations: i64,
     seed: u64,
     domain: &str,
     shift: bool,
     dim: usize,
     rotate: bool,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let n = count(Param::N, n)?;
+    let realizations = count(Param::Realizations, realizations)?;
     let domain = domain_of(domain)?;
     let (coords, d) = run(py, move || {
         // The checks of `mcvar sample`, in its order (src/cli/sample.rs).
@@ -423,8 +442,8 @@ enum SpectrumOut {
 fn spectrum<'py>(
     py: Python<'py>,
     points_or_spec: &Bound<'py, PyAny>,
-    n: Option<usize>,
-    realizations: Option<usize>,
+    n: Option<i64>,
+    realizations: Option<i64>,
     max_freq: Option<u64>,
     estimator: &str,
     tolerance: f64,
@@ -433,6 +452,8 @@ fn spectrum<'py>(
     domain: &str,
     dim: usize,
 ) -> PyResult<SpectrumPair<'py>> {
+    let n = count_opt(Param::N, n)?;
+    let realizations = count_opt(Param::Realizations, realizations)?;
     let domain = domain_of(domain)?;
     let source = spec_or_points(points_or_spec)?;
     let estimator = estimator.to_string();
@@ -743,7 +764,7 @@ fn variance(
     sampler: Option<String>,
     integrand: Option<String>,
     n: Option<Vec<i64>>,
-    trials: Option<usize>,
+    trials: Option<i64>,
     seed: u64,
     shift: bool,
     predict: &str,
@@ -756,6 +777,7 @@ fn variance(
     max_freq: u64,
     target_fraction: f64,
 ) -> PyResult<Variance> {
+    let trials = count_opt(Param::Trials, trials)?;
     let domain = domain_of(domain)?;
     let points = match (&sampler, points) {
         (Some(_), Some(_)) | (None, None) => {

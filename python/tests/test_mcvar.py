@@ -224,6 +224,13 @@ def test_predict_from_a_measured_spectrum_matches_the_measured_variance():
     "call,args",
     [
         (lambda: mcvar.sample("jittered", 0), ["sample", "--sampler", "jittered", "--n", 0]),
+        (lambda: mcvar.sample("jittered", -5), ["sample", "--sampler", "jittered", "--n", -5]),
+        (lambda: mcvar.sample("jittered", 4, realizations=-1),
+         ["sample", "--sampler", "jittered", "--n", 4, "--realizations", -1]),
+        (lambda: mcvar.variance(sampler="jittered", integrand="disk", n=[16], trials=-3),
+         ["variance", "--sampler", "jittered", "--integrand", "disk", "--n", "16", "--trials", -3]),
+        (lambda: mcvar.variance(sampler="jittered", integrand="disk", n=[16, -4]),
+         ["variance", "--sampler", "jittered", "--integrand", "disk", "--n", "16,-4"]),
         (lambda: mcvar.sample("nosuch", 4), ["sample", "--sampler", "nosuch", "--n", 4]),
         (lambda: mcvar.sample("jittered", 16, realizations=0),
          ["sample", "--sampler", "jittered", "--n", 16, "--realizations", 0]),
@@ -272,11 +279,15 @@ def test_a_second_thread_runs_during_a_long_spectrum():
             ticks.append(time.perf_counter())
             time.sleep(0.005)
 
+    # Sized on this machine to take about a second (bitwise results do not depend on it).
+    t0 = time.perf_counter()
+    mcvar.spectrum("white", n=4096, realizations=4, max_freq=64, estimator="exact")
+    m = min(4000, max(4, math.ceil(4 * 1.0 / max(time.perf_counter() - t0, 1e-3))))
     t = threading.Thread(target=tick)
     t.start()
     start = time.perf_counter()
     try:
-        mcvar.spectrum("white", n=4096, realizations=20, max_freq=64, estimator="exact")
+        mcvar.spectrum("white", n=4096, realizations=m, max_freq=64, estimator="exact")
     finally:
         end = time.perf_counter()
         stop.set()
@@ -296,7 +307,7 @@ def test_ctrl_c_interrupts_a_long_call():
         "import mcvar, sys\n"
         "print('ready', flush=True)\n"
         "try:\n"
-        "    mcvar.spectrum('white', n=8192, realizations=400, max_freq=64, estimator='exact')\n"
+        "    mcvar.spectrum('white', n=8192, realizations=4000, max_freq=64, estimator='exact')\n"
         "except KeyboardInterrupt:\n"
         "    print('interrupted', flush=True)\n"
         "    sys.exit(0)\n"
@@ -308,6 +319,6 @@ def test_ctrl_c_interrupts_a_long_call():
     start = time.perf_counter()
     p.send_signal(signal.SIGINT)
     out, _ = p.communicate(timeout=60)
-    # The call takes ~45 s whole; the interrupt lands within the 50 ms poll.
+    # The call takes about a minute whole; the interrupt lands within the 50 ms poll.
     assert p.returncode == 0 and "interrupted" in out
     assert time.perf_counter() - start < 5
