@@ -275,16 +275,28 @@ pub fn mean_angular_power_bounded(
     lmax: usize,
     est: AngularEstimator,
 ) -> Result<(AngularSpectrum, Vec<f64>)> {
+    let hemi = prepare_mean(sampler, n, m, seed, lmax)?;
+    mean_and_bound_over(n, m, lmax, hemi, est, false, Param::Realizations, |r| {
+        sampler.realization(n, seed, r as u64)
+    })
+}
+
+/// Checks a mean of `m` realizations of `sampler` at N to `lmax`, prepares
+/// them, and says whether the points lie on H².
+fn prepare_mean(
+    sampler: &(impl SpherePoints + ?Sized),
+    n: usize,
+    m: usize,
+    seed: u64,
+    lmax: usize,
+) -> Result<bool> {
     sampler.check_points(n)?;
     check_lmax(lmax)?;
     if m == 0 {
         return Err(Error::param(Param::Realizations, 0, "at least 1"));
     }
     sampler.prepare_points(n, seed, m)?;
-    let hemi = sampler.on_hemisphere();
-    mean_and_bound_over(n, m, lmax, hemi, est, false, Param::Realizations, |r| {
-        sampler.realization(n, seed, r as u64)
-    })
+    Ok(sampler.on_hemisphere())
 }
 
 /// [`mean_angular_spectrum`] (`keep_each`) or [`mean_angular_power`].
@@ -297,13 +309,7 @@ fn mean_of_sampler(
     est: AngularEstimator,
     keep_each: bool,
 ) -> Result<AngularSpectrum> {
-    sampler.check_points(n)?;
-    check_lmax(lmax)?;
-    if m == 0 {
-        return Err(Error::param(Param::Realizations, 0, "at least 1"));
-    }
-    sampler.prepare_points(n, seed, m)?;
-    let hemi = sampler.on_hemisphere();
+    let hemi = prepare_mean(sampler, n, m, seed, lmax)?;
     mean_over(n, m, lmax, hemi, est, keep_each, Param::Realizations, |r| {
         sampler.realization(n, seed, r as u64)
     })
