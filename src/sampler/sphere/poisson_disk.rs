@@ -26,6 +26,28 @@ use crate::theory::ProfileClass;
 use crate::theory::bounds::PaperBounds;
 use crate::theory::profile::SpectralProfile;
 use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
+
+/// The cell map's hasher: the packed cell word times an odd constant
+/// (Fibonacci hashing), its high bits folded down; the word is already
+/// mixed by [`SpherePoissonDisk::generate`].
+#[derive(Default)]
+struct WordHasher(u64);
+
+impl Hasher for WordHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 = (self.0.rotate_left(8) ^ u64::from(b)).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+        }
+    }
+    fn write_u64(&mut self, w: u64) {
+        let m = w.wrapping_mul(0x9E37_79B9_7F4A_7C15);
+        self.0 = m ^ (m >> 29);
+    }
+}
 
 /// The generator's version in the realization caches: change it whenever
 /// a change of the algorithm changes the points it makes.
@@ -77,49 +99,71 @@ impl SpherePoissonDisk {
         let c = 2.0 * (theta / 2.0).sin();
         let c2 = c * c;
         let h = c.max(1e-9);
-        let key = |p: &[f64; 3]| -> (i64, i64, i64) {
+        // Each candidate looks in its cell and the 26 around it. A cell's
+        // three indices are packed into one word by wrapping arithmetic: two
+        // cells that share a word share a list, which costs distance checks
+        // but never correctness (a clash is a distance below c, whichever
+        // list the point came from). The word is hashed by one multiply
+        // (Fx-style): a SipHash of a tuple took most of the time.
+        let word = |i: i64, j: i64, k: i64| -> u64 {
+            (i as u64)
+                .wrapping_mul(0x9E37_79B9_7F4A_7C15)
+                .wrapping_add((j as u64).wrapping_mul(0xC2B2_AE3D_27D4_EB4F))
+                .wrapping_add((k as u64).wrapping_mul(0x1656_67B1_9E37_79F9))
+        };
+        let index = |p: &[f64; 3]| -> (i64, i64, i64) {
             (
                 (p[0] / h).floor() as i64,
                 (p[1] / h).floor() as i64,
                 (p[2] / h).floor() as i64,
             )
         };
-        // Memory: the kept points (3 doubles each) and the cell map, at most
-        // one entry per kept point (a 24-byte key, a Vec of 24 bytes and its
-        // allocation, ~16 bytes; ~2x for the map's spare capacity): about
-        // 24 + 2·64 bytes a point, whatever rho (cells are hashed, not a grid).
+        // Memory: the kept points (3 doubles each), a next-index per point
+        // and the cell map, at most one entry per kept point (16 bytes, ~2x
+        // for the map's spare capacity): under 24 + 4 + 48 bytes a point,
+        // whatever rho (cells are hashed, not a grid).
         budget::check_memory(
             Param::sampler_key("poisson-disk", "rho"),
             crate::params::num(self.rho),
-            n as f64 * (24.0 + 128.0),
+            n as f64 * (24.0 + 4.0 + 48.0),
             &format!("Poisson disk on the sphere's {n} points and cell map"),
         )?;
-        let mut cells: HashMap<(i64, i64, i64), Vec<usize>> = HashMap::new();
+        // The first point of each cell's list, and each point's next (NONE ends a list).
+        const NONE: u32 = u32::MAX;
+        let mut head: HashMap<u64, u32, BuildHasherDefault<WordHasher>> =
+            HashMap::with_capacity_and_hasher(n, Default::default());
+        let mut next: Vec<u32> = Vec::with_capacity(n);
         let mut kept: Vec<[f64; 3]> = Vec::with_capacity(n);
         let mut tried = 0usize;
         let budget = (MAX_CANDIDATES_PER_POINT * n).max(MIN_CANDIDATES);
         while kept.len() < n && tried < budget {
             tried += 1;
             let p = uniform_point(rng);
-            let (i, j, k) = key(&p);
+            let (i, j, k) = index(&p);
             let mut clash = false;
             'near: for di in -1..=1 {
                 for dj in -1..=1 {
                     for dk in -1..=1 {
-                        if let Some(list) = cells.get(&(i + di, j + dj, k + dk)) {
-                            for &q in list {
-                                let d = [p[0] - kept[q][0], p[1] - kept[q][1], p[2] - kept[q][2]];
-                                if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < c2 {
-                                    clash = true;
-                                    break 'near;
-                                }
+                        let mut q = head
+                            .get(&word(i + di, j + dj, k + dk))
+                            .copied()
+                            .unwrap_or(NONE);
+                        while q != NONE {
+                            let o = &kept[q as usize];
+                            let d = [p[0] - o[0], p[1] - o[1], p[2] - o[2]];
+                            if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < c2 {
+                                clash = true;
+                                break 'near;
                             }
+                            q = next[q as usize];
                         }
                     }
                 }
             }
             if !clash {
-                cells.entry((i, j, k)).or_default().push(kept.len());
+                let slot = head.entry(word(i, j, k)).or_insert(NONE);
+                next.push(*slot);
+                *slot = kept.len() as u32;
                 kept.push(p);
             }
         }
