@@ -11,8 +11,8 @@ use mcvar::experiment::cornell::{
 use mcvar::experiment::paper_figures::{Figure, write_figures};
 use mcvar::experiment::report::{figures_json, findings_text, report_markdown};
 use mcvar::experiment::reproduce::{
-    full_recipe, full_sphere_recipe, quick_recipe, quick_sphere_recipe, results_csv,
-    run_spherical_of, run_torus_of, studies_jsonl, table,
+    full_figures, full_recipe, full_sphere_recipe, quick_figures, quick_recipe,
+    quick_sphere_recipe, results_csv, run_spherical_of, run_torus_of, studies_jsonl, table,
 };
 use mcvar::experiment::with::{added_text, plan_with, run_sphere_added, run_torus_added};
 use mcvar::io::output::{DirLock, create_dir, output_error, sweep_temps, write_file};
@@ -47,10 +47,13 @@ use std::path::{Path, PathBuf};
 /// --quick: torus N = 16, 64, …, 4096 and sphere N = 12, 48, …, 3072, 1000
 /// trials (the optimizing samplers N ≤ 1024 and ≤ 768, 64 trials), the
 /// Cornell box at 32 × 32 pixels and N = 12…768; the golden test runs the same
-/// studies. Without it, the paper's scale: N up to 65536 (torus) and 12288
-/// (sphere), 1000 trials (the optimizing samplers to 4096 and 3072), the
-/// Cornell box at 64 × 64 and N up to 3072. How long each takes:
-/// benches/README.md.
+/// studies. Without it, the paper's scale: N up to 65536 (torus) and 49152
+/// (sphere), 1000 trials under a budget of 2^24 points per N (256 at
+/// 65536, 341 at 49152; the optimizing samplers to 4096 and 3072 under
+/// 2^18: 1000 trials to N = 256, then 256 and 100), Figs. 4 and 5 at the
+/// paper's N = 16384 and 4096 from 1000 realizations (the optimizing
+/// samplers 16 and 100), the Cornell box at 64 × 64 and N up to 3072. How
+/// long each takes: benches/README.md.
 ///
 /// It prints the table and writes summary.json, results.csv, studies.jsonl and
 /// table.txt under out/reproduce-quick/ (out/reproduce-full/, or --out-dir
@@ -108,7 +111,7 @@ pub struct Args {
     #[arg(value_enum, default_value = "all")]
     which: Figure,
     /// The quick recipes (torus N = 16..4096, sphere N = 12..3072, 1000 trials);
-    /// without it, the full ones (N up to 65536 and 12288, 1000 trials).
+    /// without it, the full ones (N up to 65536 and 49152, up to 1000 trials).
     #[arg(long)]
     quick: bool,
     /// Output folder (default out/reproduce-quick or out/reproduce-full).
@@ -318,6 +321,11 @@ pub fn run(a: Args) -> Result<()> {
         .as_deref()
         .map(|t| mcvar::experiment::shard::Shard::parse(t, own("--shard")))
         .transpose()?;
+    let scales = if a.quick {
+        quick_figures()
+    } else {
+        full_figures()
+    };
     let (mut recipe, mut sphere_recipe) = if a.quick {
         (quick_recipe(), quick_sphere_recipe())
     } else {
@@ -428,8 +436,15 @@ pub fn run(a: Args) -> Result<()> {
             "cornell_recipe": format!("{cornell_recipe:?}"), "cornell_n": cornell_n, "cornell": cornell,
         })),
     )?;
-    let (crossings, bounds) =
-        write_figures(a.which, &dir, &studies, &cornell, &recipe, &sphere_recipe)?;
+    let (crossings, bounds) = write_figures(
+        a.which,
+        &dir,
+        &studies,
+        &cornell,
+        &recipe,
+        &sphere_recipe,
+        scales,
+    )?;
     emit(
         Some(&dir.join("figures.json")),
         &json(&figures_json(&studies, &cornell, &crossings, &bounds)),

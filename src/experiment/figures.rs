@@ -18,7 +18,7 @@ use serde::Serialize;
 
 /// A measured mean spectrum for a figure: the theory's [`Measured`] (for
 /// the bounds) and how it was made.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 pub struct SpectrumPanel {
     /// The sampler's spec.
     pub sampler: String,
@@ -40,18 +40,113 @@ impl SpectrumPanel {
     }
 }
 
+/// The N and realizations of Figs. 4 and 5's measured spectra and of
+/// Fig. 4's pair correlations. The quick run's ([`FigureScale::quick`]):
+/// N = 1024 on T² and 768 on S², from the realizations of the recipe's
+/// predictions. The full run's ([`FigureScale::paper`]): the paper's
+/// N = 16384 on T² and 4096 on S² (§6, Figs. 4 and 5), from its 1000
+/// realizations, the optimizing samplers from fewer: their sets cost
+/// seconds each at these N, and the paper ran 200 to 1000 for its slowest.
+/// A sampler that cannot make N (HEALPix at 4096) is drawn at the largest
+/// of the recipe's N below it that it makes.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct FigureScale {
+    /// The N of the panels.
+    pub n: usize,
+    /// Realizations of each spectrum; None: the recipe's `spectrum_realizations`.
+    pub realizations: Option<usize>,
+    /// The same for the optimizing samplers; None: their schedule's.
+    pub slow_realizations: Option<usize>,
+    /// The most sets a pair correlation averages (its cost is N² per set at
+    /// small radii); None: every realization of the spectrum.
+    pub pcf_sets: Option<usize>,
+}
+
+impl FigureScale {
+    /// The quick run's scale on a domain: N, and the recipe's realizations.
+    pub fn quick(n: usize) -> Self {
+        FigureScale {
+            n,
+            realizations: None,
+            slow_realizations: None,
+            pcf_sets: None,
+        }
+    }
+
+    /// The paper's scale on T² (N = 16384) or S² (N = 4096): 1000
+    /// realizations, `slow` for the optimizing samplers, pair
+    /// correlations from 32 sets (at N = 16384 that is 5·10^5 points; g's
+    /// standard error is below 1% at every bin, tests/it/pcf.rs's rule).
+    pub fn paper(n: usize, slow: usize) -> Self {
+        FigureScale {
+            n,
+            realizations: Some(1000),
+            slow_realizations: Some(slow),
+            pcf_sets: Some(32),
+        }
+    }
+
+    /// The recipe of a paper sampler's panels: `recipe` (already the
+    /// sampler's schedule, [`Recipe::for_sampler`]) with this scale's
+    /// realizations.
+    pub fn recipe(&self, recipe: &Recipe, slow: bool) -> Recipe {
+        let m = if slow {
+            self.slow_realizations
+        } else {
+            self.realizations
+        };
+        Recipe {
+            spectrum_realizations: m.unwrap_or(recipe.spectrum_realizations),
+            ..recipe.clone()
+        }
+    }
+
+    /// The recipe of a pair correlation panel: `recipe` with at most
+    /// `pcf_sets` realizations.
+    pub fn pcf_recipe(&self, recipe: &Recipe) -> Recipe {
+        Recipe {
+            spectrum_realizations: self.pcf_sets.map_or(recipe.spectrum_realizations, |c| {
+                recipe.spectrum_realizations.min(c)
+            }),
+            ..recipe.clone()
+        }
+    }
+}
+
+/// A figure's value kept as a cell of the run's store, when it has one
+/// (`reproduce` keeps one; [`super::cells`]), so that an interrupted run
+/// or a merge of shards does not compute it again.
+fn kept<T: Serialize + serde::de::DeserializeOwned + Clone>(
+    recipe: &Recipe,
+    key: String,
+    make: impl FnOnce() -> Result<T>,
+) -> Result<T> {
+    match &recipe.cells {
+        Some(store) => store.value(&key, make),
+        None => make(),
+    }
+}
+
 /// The radial mean spectrum of a torus sampler at N (K = 2√N, at least
 /// 16), from the realizations the recipe's predictions use (so the
-/// optimizing samplers' sets come from the cache).
+/// optimizing samplers' sets come from the cache). Kept as a cell.
 pub fn torus_profile(name: &str, n: usize, recipe: &Recipe) -> Result<SpectrumPanel> {
     let s = build_sampler(name, recipe.dim, recipe.shift)?;
     let k = (2.0 * (n as f64).sqrt()).ceil().max(16.0) as u64;
     let m = recipe.spectrum_realizations.max(1);
-    let grid = mean_periodogram(s.as_ref(), n, m, recipe.spectrum_seed, k)?;
-    Ok(SpectrumPanel {
-        sampler: s.spec(),
-        realizations: m,
-        measured: Measured::from_radial(&radial_mean(&grid), n, recipe.dim),
+    let key = format!(
+        "figure spectrum | {} | digest={:?} | N={n} | realizations={m} | spectrum_seed={} | K={k}",
+        s.spec(),
+        s.content_digest(n)?,
+        recipe.spectrum_seed
+    );
+    kept(recipe, key, || {
+        let grid = mean_periodogram(s.as_ref(), n, m, recipe.spectrum_seed, k)?;
+        Ok(SpectrumPanel {
+            sampler: s.spec(),
+            realizations: m,
+            measured: Measured::from_radial(&radial_mean(&grid), n, recipe.dim),
+        })
     })
 }
 
@@ -66,10 +161,6 @@ pub fn torus_pcf_panel(spec: &str, title: &str, n: usize, recipe: &Recipe) -> Re
     use crate::spectrum::mean::TorusPoints;
     let s = build_sampler(spec, recipe.dim, recipe.shift)?;
     let m = recipe.spectrum_realizations.max(1);
-    s.prepare(n, recipe.spectrum_seed, m)?;
-    let sets = (0..m as u64)
-        .map(|r| s.realization(n, recipe.spectrum_seed, r))
-        .collect::<Result<Vec<_>>>()?;
     let spacing = mean_spacing(PcfDomain::Torus, n);
     let plan = PcfPlan {
         domain: PcfDomain::Torus,
@@ -79,8 +170,20 @@ pub fn torus_pcf_panel(spec: &str, title: &str, n: usize, recipe: &Recipe) -> Re
         rmax: 3.0 * spacing,
         bins: 120,
     };
-    let pcf = pcf_of(&sets, &plan)?;
-    let points: Vec<(f64, f64)> = pcf.r.iter().map(|r| r / spacing).zip(pcf.g).collect();
+    let key = format!(
+        "figure pcf | {} | digest={:?} | N={n} | sets={m} | spectrum_seed={} | {plan:?}",
+        s.spec(),
+        s.content_digest(n)?,
+        recipe.spectrum_seed
+    );
+    let points: Vec<(f64, f64)> = kept(recipe, key, || {
+        s.prepare(n, recipe.spectrum_seed, m)?;
+        let sets = (0..m as u64)
+            .map(|r| s.realization(n, recipe.spectrum_seed, r))
+            .collect::<Result<Vec<_>>>()?;
+        let pcf = pcf_of(&sets, &plan)?;
+        Ok(pcf.r.iter().map(|r| r / spacing).zip(pcf.g).collect())
+    })?;
     let ends = vec![(0.0, 1.0), (3.0, 1.0)];
     Ok(Chart {
         title: format!("{title}: pair correlation, N = {n}, {m} sets"),
@@ -103,7 +206,7 @@ pub fn torus_pcf_panel(spec: &str, title: &str, n: usize, recipe: &Recipe) -> Re
     })
 }
 
-/// The mean angular spectrum of a sphere sampler at N, l = 1..lmax.
+/// The mean angular spectrum of a sphere sampler at N, l = 1..lmax. Kept as a cell.
 pub fn sphere_profile(name: &str, n: usize, recipe: &Recipe) -> Result<SpectrumPanel> {
     let s = sphere_sampler(name, recipe.rotate, false)?;
     let lmax = sphere_lmax(recipe, n, s.deterministic_spectrum());
@@ -112,18 +215,26 @@ pub fn sphere_profile(name: &str, n: usize, recipe: &Recipe) -> Result<SpectrumP
     } else {
         recipe.spectrum_realizations.max(1)
     };
-    let a = mean_angular_spectrum(
-        s.as_ref(),
-        n,
-        m,
-        recipe.spectrum_seed,
-        lmax,
-        AngularEstimator::Auto,
-    )?;
-    Ok(SpectrumPanel {
-        sampler: s.spec(),
-        realizations: m,
-        measured: Measured::from_angular(&a)?,
+    let key = format!(
+        "figure angular spectrum | {} | digest={:?} | N={n} | realizations={m} | spectrum_seed={} | lmax={lmax}",
+        s.spec(),
+        s.content_digest(n)?,
+        recipe.spectrum_seed
+    );
+    kept(recipe, key, || {
+        let a = mean_angular_spectrum(
+            s.as_ref(),
+            n,
+            m,
+            recipe.spectrum_seed,
+            lmax,
+            AngularEstimator::Auto,
+        )?;
+        Ok(SpectrumPanel {
+            sampler: s.spec(),
+            realizations: m,
+            measured: Measured::from_angular(&a)?,
+        })
     })
 }
 

@@ -7,11 +7,11 @@
 use crate::domain::{Domain, SphereDomain};
 use crate::error::Result;
 use crate::experiment::cornell::CornellStudy;
-use crate::experiment::figures::SpectrumPanel;
 use crate::experiment::figures::{
     Crossing, comparison_chart, comparison_chart_with_predictions, crossing, sampler_row,
     sphere_profile, torus_pcf_panel, torus_profile,
 };
+use crate::experiment::figures::{FigureScale, SpectrumPanel};
 use crate::experiment::{Recipe, Study};
 use crate::integrand::sphere::sphere_integrand;
 use crate::integrand::sphere::{cap, envmap, sh};
@@ -446,6 +446,23 @@ fn sampler_row_with_bounds(
     )
 }
 
+/// The N of a paper sphere sampler's Fig. 5 panel: `n`, or where the
+/// sampler cannot make it (HEALPix makes 12·4^d) the largest N below it
+/// of the recipe's that it makes.
+fn figure_n(name: &str, n: usize, recipe: &Recipe) -> Result<usize> {
+    let s = crate::sampler::sphere::sphere_sampler(name, recipe.rotate, false)?;
+    if s.check_n(n).is_ok() {
+        return Ok(n);
+    }
+    Ok(recipe
+        .n
+        .iter()
+        .copied()
+        .filter(|&m| m < n && s.check_n(m).is_ok())
+        .max()
+        .unwrap_or(n))
+}
+
 /// The N of an added sampler's spectrum panel: `n` (the paper's samplers')
 /// when its study ran there, else the largest N it ran.
 fn profile_n(s: &Study, n: usize) -> usize {
@@ -512,6 +529,7 @@ pub fn write_figures(
     cornell: &[CornellStudy],
     recipe: &Recipe,
     sphere_recipe: &Recipe,
+    [torus_scale, sphere_scale]: [FigureScale; 2],
 ) -> Result<(Vec<CrossingReport>, Vec<BoundsReport>)> {
     let mut reports = Vec::new();
     if which.includes(Figure::Fig2) {
@@ -536,10 +554,16 @@ pub fn write_figures(
             ) else {
                 continue;
             };
-            let r = recipe.for_sampler(d.slow());
-            let profile = torus_profile(d.name, 1024, &r)?;
+            let r = torus_scale.recipe(&recipe.for_sampler(d.slow()), d.slow());
+            let n = torus_scale.n;
+            let profile = torus_profile(d.name, n, &r)?;
             sampler_row_with_bounds(dir, "fig4", d.name, d.paper, &profile, [g, f], &mut reports)?;
-            pcf.push(torus_pcf_panel(d.name, d.name, 1024, &r)?);
+            pcf.push(torus_pcf_panel(
+                d.name,
+                d.name,
+                n,
+                &torus_scale.pcf_recipe(&r),
+            )?);
         }
         for (g, f) in added_pairs(
             studies,
@@ -548,11 +572,12 @@ pub fn write_figures(
             disk::DESCRIPTOR.name,
         ) {
             let a = g.added.as_ref().expect("added");
-            let n = profile_n(g, 1024);
+            let n = profile_n(g, torus_scale.n);
             let profile = torus_profile(&a.spec, n, &g.recipe)?;
             added_row(dir, "fig4", g, &profile, [g, f], &mut reports)?;
             let title = format!("with {}", a.index + 1);
-            pcf.push(torus_pcf_panel(&a.spec, &title, n, &g.recipe)?);
+            let r = torus_scale.pcf_recipe(&g.recipe);
+            pcf.push(torus_pcf_panel(&a.spec, &title, n, &r)?);
         }
         if !pcf.is_empty() {
             write_svg_grid_linear(&pcf, 3, &dir.join("fig4-pcf.svg"), 520, 420)?;
@@ -567,7 +592,9 @@ pub fn write_figures(
             ) else {
                 continue;
             };
-            let profile = sphere_profile(d.name, 768, &sphere_recipe.for_sampler(d.slow()))?;
+            let r = sphere_scale.recipe(&sphere_recipe.for_sampler(d.slow()), d.slow());
+            let n = figure_n(d.name, sphere_scale.n, &r)?;
+            let profile = sphere_profile(d.name, n, &r)?;
             sampler_row_with_bounds(dir, "fig5", d.name, d.paper, &profile, [y, c], &mut reports)?;
         }
         for (y, c) in added_pairs(
@@ -577,7 +604,7 @@ pub fn write_figures(
             cap::DESCRIPTOR.name,
         ) {
             let a = y.added.as_ref().expect("added");
-            let n = profile_n(y, 768);
+            let n = profile_n(y, sphere_scale.n);
             let profile = sphere_profile(&a.spec, n, &y.recipe)?;
             added_row(dir, "fig5", y, &profile, [y, c], &mut reports)?;
         }
@@ -704,6 +731,19 @@ pub fn write_figures(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Fig. 5's N at the paper's 4096: HEALPix makes only 12·4^d, so its
+    /// panel is at 3072, the full sphere recipe's largest N below 4096;
+    /// white noise, Poisson disk and CCVT make 4096 itself.
+    #[test]
+    fn a_sampler_that_cannot_make_the_figure_n_takes_the_largest_below() {
+        let r = crate::experiment::reproduce::full_sphere_recipe();
+        assert_eq!(figure_n("healpix-jittered", 4096, &r).unwrap(), 3072);
+        for name in ["white", "poisson-disk", "ccvt"] {
+            assert_eq!(figure_n(name, 4096, &r).unwrap(), 4096, "{name}");
+        }
+        assert_eq!(figure_n("healpix-jittered", 768, &r).unwrap(), 768);
+    }
 
     /// The paper's Figs. 4 and 5 (their captions): the panels' samplers in
     /// the paper's order, each with the caption's panel letter.

@@ -1,5 +1,6 @@
 //! `mcvar reproduce`: the convergence study of every sampler on every integrand.
 
+use super::figures::FigureScale;
 use super::study::run_sphere_study;
 use super::{PredictMode, Progress, Recipe, Schedule, Study, run_study};
 use crate::error::Result;
@@ -23,6 +24,7 @@ pub fn quick_recipe() -> Recipe {
         slow: Some(Schedule {
             n: vec![16, 64, 256, 1024],
             trials: 64,
+            max_points: None,
             spectrum_realizations: 24,
         }),
         ..Recipe::default()
@@ -30,19 +32,47 @@ pub fn quick_recipe() -> Recipe {
 }
 
 /// The full recipe, at the paper's scale: N = 16..65536 in powers of 4,
-/// 1000 trials; the optimizing samplers N = 16..4096, also 1000 trials.
+/// 1000 trials under a budget of 2^24 points per N (so 256 at N = 65536);
+/// the optimizing samplers N = 16..4096, 1000 trials under 2^18 points
+/// (1000 to N = 256, then 256 and 100), spectra from 100 realizations.
+/// [`Recipe::max_points`] says why; every row carries its trials.
 pub fn full_recipe() -> Recipe {
     Recipe {
         n: vec![16, 64, 256, 1024, 4096, 16384, 65536],
         trials: 1000,
+        max_points: Some(FULL_MAX_POINTS),
         predict: PredictMode::Auto,
         slow: Some(Schedule {
             n: vec![16, 64, 256, 1024, 4096],
             trials: 1000,
+            max_points: Some(FULL_SLOW_MAX_POINTS),
             spectrum_realizations: 100,
         }),
         ..Recipe::default()
     }
+}
+
+/// The full recipes' budget of points per N ([`Recipe::max_points`]):
+/// 1000 trials to N = 16384, 341 at 49152 (S²) and 256 at 65536 (T²).
+/// Poisson disk's exact RSA costs 0.3–0.7 s a set there.
+pub const FULL_MAX_POINTS: usize = 1 << 24;
+
+/// The optimizing samplers' budget in the full recipes: FPO and step cost
+/// 1–1.6 s a set at N = 4096 on one core, CCVT 0.36 s at 3072.
+pub const FULL_SLOW_MAX_POINTS: usize = 1 << 18;
+
+/// The figures' scale of the quick run: Figs. 4 and 5 at N = 1024 (T²)
+/// and 768 (S²) from the recipes' spectrum realizations.
+pub fn quick_figures() -> [FigureScale; 2] {
+    [FigureScale::quick(1024), FigureScale::quick(768)]
+}
+
+/// The figures' scale of the full run, the paper's: Figs. 4 and 5 at
+/// N = 16384 (T²) and 4096 (S²) from 1000 realizations; the optimizing
+/// samplers from 16 on T² (FPO, step and BNOT sets cost 4–11 s each at
+/// N = 16384 on one core) and 100 on S² (CCVT, 0.6 s at 4096).
+pub fn full_figures() -> [FigureScale; 2] {
+    [FigureScale::paper(16384, 16), FigureScale::paper(4096, 100)]
 }
 
 /// The quick recipe on S² and H²: N = 12·4^d for d = 0..4, 1000 trials,
@@ -56,26 +86,29 @@ pub fn quick_sphere_recipe() -> Recipe {
         slow: Some(Schedule {
             n: vec![12, 48, 192, 768],
             trials: 64,
+            max_points: None,
             spectrum_realizations: 24,
         }),
         ..Recipe::default()
     }
 }
 
-/// The full recipe on S² and H²: N up to 12·4^5 = 12288, 1000 trials
-/// (the optimizing samplers to 3072). Not 49152: the measured angular
-/// spectra that predict Poisson disk and HEALPix jittered cost N·lmax² with
-/// lmax = 4⌈√N⌉ + 16, about 2 minutes per 100 realizations at 12288 on 2
-/// cores and 16 times that at 49152.
+/// The full recipe on S² and H²: N = 12·4^d up to 49152, 1000 trials
+/// under [`FULL_MAX_POINTS`] (341 at 49152); the optimizing samplers to
+/// 3072 under [`FULL_SLOW_MAX_POINTS`]. The measured angular spectra at
+/// 49152 (lmax = 904) come from the fast estimator
+/// ([`crate::spectrum::angular`]'s `auto`).
 pub fn full_sphere_recipe() -> Recipe {
     Recipe {
-        n: vec![12, 48, 192, 768, 3072, 12288],
+        n: vec![12, 48, 192, 768, 3072, 12288, 49152],
         trials: 1000,
+        max_points: Some(FULL_MAX_POINTS),
         predict: PredictMode::Auto,
         spectrum_realizations: 100,
         slow: Some(Schedule {
             n: vec![12, 48, 192, 768, 3072],
             trials: 1000,
+            max_points: Some(FULL_SLOW_MAX_POINTS),
             spectrum_realizations: 100,
         }),
         ..Recipe::default()

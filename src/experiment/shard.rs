@@ -241,7 +241,7 @@ pub fn paper_units(
     };
     let cells = |r: &super::Recipe, studies: usize| {
         r.n.iter()
-            .flat_map(move |&n| std::iter::repeat_n((n, r.trials), studies))
+            .flat_map(move |&n| std::iter::repeat_n((n, r.trials_at(n)), studies))
             .collect::<Vec<_>>()
     };
     let torus_integrands = crate::integrand::PAPER_TORUS_INTEGRANDS.len();

@@ -68,8 +68,17 @@ pub struct Recipe {
     pub rotate: bool,
     /// On S² and H²: the largest degree of measured spectra; None: 4⌈√N⌉ + 16.
     pub spectrum_lmax: Option<usize>,
+    /// A budget of points per N: at N the trials are
+    /// [`Recipe::trials_at`], at most `trials` and at least
+    /// [`MIN_CAPPED_TRIALS`]; None: `trials` at every N. It is what lets the
+    /// full recipe reach N = 65536 (T²) and 49152 (S²) with the samplers
+    /// whose sets are dear (Poisson disk's exact RSA, the optimizing
+    /// samplers), as the paper's own 200 to 1000 trials did; every row
+    /// carries its trials and standard error.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_points: Option<usize>,
     /// The schedule of the optimizing samplers ([`crate::sampler::descriptor::Cost::Optimizing`]),
-    /// in place of `n`, `trials` and `spectrum_realizations`; None: the same as the others.
+    /// in place of `n`, `trials`, `max_points` and `spectrum_realizations`; None: the same as the others.
     pub slow: Option<Schedule>,
     /// Where finished cells are kept, so that an interrupted run resumes
     /// (see [`super::cells`]); None: nowhere.
@@ -170,11 +179,28 @@ pub struct Schedule {
     pub n: Vec<usize>,
     /// Trials per N.
     pub trials: usize,
+    /// Its budget of points per N ([`Recipe::max_points`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_points: Option<usize>,
     /// Realizations of measured mean spectra.
     pub spectrum_realizations: usize,
 }
 
+/// The fewest trials a point budget leaves at any N ([`Recipe::trials_at`]):
+/// enough for a standard error of the variance within about 14% (√(2/T)
+/// for Gaussian estimates).
+pub const MIN_CAPPED_TRIALS: usize = 100;
+
 impl Recipe {
+    /// The trials at N: `trials`, or under a point budget P
+    /// min(trials, max(P / N, [`MIN_CAPPED_TRIALS`])).
+    pub fn trials_at(&self, n: usize) -> usize {
+        match self.max_points {
+            Some(p) => self.trials.min((p / n.max(1)).max(MIN_CAPPED_TRIALS)),
+            None => self.trials,
+        }
+    }
+
     /// The key of one (sampler on integrand, N) cell of a study under this
     /// recipe: every parameter its row depends on (see [`super::cells`]).
     pub fn cell_key(&self, label: &str, n: usize) -> String {
@@ -183,7 +209,7 @@ impl Recipe {
              predict={:?} prediction={:?} spectrum_realizations={} spectrum_max_freq={} \
              spectrum_seed={} spectrum_lmax={:?}",
             self.seed,
-            self.trials,
+            self.trials_at(n),
             self.dim,
             self.predict,
             self.prediction,
@@ -200,6 +226,7 @@ impl Recipe {
             (Some(s), true) => Recipe {
                 n: s.n.clone(),
                 trials: s.trials,
+                max_points: s.max_points,
                 spectrum_realizations: s.spectrum_realizations,
                 slow: None,
                 ..self.clone()
@@ -225,6 +252,7 @@ impl Default for Recipe {
             rotate: true,
             slow: None,
             spectrum_lmax: None,
+            max_points: None,
             cells: None,
             held: HeldTrials::Exact,
         }
@@ -393,7 +421,11 @@ pub fn run_study_with(
 ) -> Result<Study> {
     let label = format!("{} on {}", sampler.spec(), f.spec());
     let recipe = &recipe_for(recipe, sampler.fixed_n(), |n| sampler.realizations(n))?;
-    let trials = |n| recipe.held.trials(recipe.trials, sampler.realizations(n));
+    let trials = |n| {
+        recipe
+            .held
+            .trials(recipe.trials_at(n), sampler.realizations(n))
+    };
     let scramble = walsh_scramble(sampler, f, recipe.predict)?;
     let mut walsh: Option<(WalshComponents, usize)> = None;
     let rows = rows_over(
@@ -465,7 +497,7 @@ pub fn run_study_with(
         },
     )?;
     let concentration = f.concentration();
-    let rows = with_rare_hits(rows, concentration, recipe.trials);
+    let rows = with_rare_hits(rows, concentration);
     let theory = sampler
         .profile()
         .map(|p| variance_rate(p, f.class(), sampler.dim()));
@@ -559,7 +591,11 @@ pub fn run_sphere_study_with(
 ) -> Result<Study> {
     let label = format!("{} on {}", sampler.spec(), f.spec());
     let recipe = &recipe_for(recipe, sampler.fixed_n(), |n| sampler.realizations(n))?;
-    let trials = |n| recipe.held.trials(recipe.trials, sampler.realizations(n));
+    let trials = |n| {
+        recipe
+            .held
+            .trials(recipe.trials_at(n), sampler.realizations(n))
+    };
     let rows = rows_over(
         recipe,
         &label,
@@ -628,7 +664,7 @@ pub fn run_sphere_study_with(
         },
     )?;
     let concentration = f.concentration();
-    let rows = with_rare_hits(rows, concentration, recipe.trials);
+    let rows = with_rare_hits(rows, concentration);
     Ok(Study {
         concentration,
         tabulated: f.tabulated(),
@@ -646,13 +682,10 @@ pub fn run_sphere_study_with(
 }
 
 /// Sets each row's expected hits of the integrand's concentrated set.
-fn with_rare_hits(
-    mut rows: Vec<Row>,
-    c: Option<crate::integrand::Concentration>,
-    trials: usize,
-) -> Vec<Row> {
+fn with_rare_hits(mut rows: Vec<Row>, c: Option<crate::integrand::Concentration>) -> Vec<Row> {
     if let Some(c) = c {
         for r in &mut rows {
+            let trials = r.measured.trials;
             r.rare_hits = Some(c.measure * r.measured.n as f64 * trials as f64);
         }
     }
@@ -830,11 +863,11 @@ fn rows_over(
         .iter()
         .map(|&n| match &recipe.cells {
             Some(store) => store.value(&digest_key(recipe.cell_key(label, n), digest(n)?), || {
-                progress.note(&format!("{label}: N = {n}, {} trials", recipe.trials));
+                progress.note(&format!("{label}: N = {n}, {} trials", recipe.trials_at(n)));
                 row(n)
             }),
             None => {
-                progress.note(&format!("{label}: N = {n}, {} trials", recipe.trials));
+                progress.note(&format!("{label}: N = {n}, {} trials", recipe.trials_at(n)));
                 row(n)
             }
         })
@@ -933,7 +966,9 @@ pub fn walsh_predictions(
         .n
         .iter()
         .map(|&n| {
-            let trials = recipe.held.trials(recipe.trials, sampler.realizations(n));
+            let trials = recipe
+                .held
+                .trials(recipe.trials_at(n), sampler.realizations(n));
             predict_scrambled(&nested, &comps, gain_depth, n, trials, recipe, memo)
         })
         .collect()

@@ -55,7 +55,7 @@ pub enum Family {
 }
 
 /// A measured mean spectrum: (frequency, power) at positive frequencies.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 pub struct MeasuredProfile {
     /// Where it was measured.
     pub space: Space,

@@ -20,7 +20,7 @@ use super::rates::{IntegrandClass, ProfileClass, Rate, variance_rate};
 use serde::Serialize;
 
 /// Where a profile (or an integrand) lives: the torus T^d or the sphere S².
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum Space {
     /// T^d; frequencies ρ = |ω|, ω ∈ Z^d; the edge is α N^{1/d}.

@@ -47,6 +47,7 @@ mod sphere;
 mod sphere_integrands;
 mod step;
 mod theory;
+mod trial_budget;
 mod value_stability;
 mod variance;
 mod walsh;
