@@ -32,8 +32,9 @@
 //! Δ^l_{ml} = √(l(2l−1)/(2(l+m)(l+m−1))) Δ^{l−1}_{m−1,l−1}, then each row down
 //! in n: Δ^l_{m,n−1} = 2m/√((l−n+1)(l+n)) Δ^l_{mn} − √((l−n)(l+n+1)/((l−n+1)(l+n))) Δ^l_{m,n+1}.
 //! Only the edge column is carried from degree to degree; each row is run
-//! once and consumed at once by the sum of F2, sixteen rows (orders m) at a
-//! time so that the compiler vectorizes it. Δ^l_{ll} = 2^{−l} underflows past
+//! once and consumed at once by the sum of F2, 32 rows (orders m) at a
+//! time so that the compiler vectorizes it, with fused multiply-adds
+//! (`f64::mul_add`: the same bits on every CPU). Δ^l_{ll} = 2^{−l} underflows past
 //! l ≈ 1020, so the edge column is carried with an extended exponent
 //! (powers of 2^{−256}) and the rows that start below 2^{−1000} run scaled until
 //! they grow into range. Cost per degree: the (l+1)² steps of the rows.
@@ -84,9 +85,12 @@ use std::f64::consts::{PI, TAU};
 
 /// The default tolerance of the fast estimator: the NUFFT's finest.
 pub const FAST_TOLERANCE: f64 = 1e-12;
-/// Rows of Δ^l (orders m) per vectorized block: 16, four AVX vectors, so
-/// that four independent recurrences hide each other's latency.
-const LANES: usize = 16;
+/// Rows of Δ^l (orders m) per block of the T layout and of the kernel: 32,
+/// four AVX-512 vectors, so that four independent recurrences hide each
+/// other's latency (AVX2 runs a block as two halves of [`HALF`]).
+const LANES: usize = 32;
+/// Rows per run of the AVX2 and portable kernels: four 4-lane vectors.
+const HALF: usize = LANES / 2;
 /// The extended exponent's step: values are carried as mantissa · 2^{−256k}.
 const STEP: i32 = 256;
 /// An edge value is rescaled when its mantissa falls below 2^{−1000}
@@ -151,7 +155,8 @@ pub fn check_fast(lmax: usize, tolerance: f64) -> Result<()> {
 /// The peak bytes of one fast spectrum of N points to degree L: the NUFFT's
 /// fine grid and its compensation (2n² doubles), its two FFT stages
 /// (2n(L+1) complex), its (2L+1)² sums, the T arrays (2(L+1)(L+9) doubles),
-/// the 2-D points and the spreader's buffers (per point 16 + 8 + 16w bytes).
+/// the 2-D points and the spreader's buffers (per point 16 + 8 + 16w bytes),
+/// and the conversion's tables ([`Tables::bytes`]).
 pub fn workspace_bytes(n: usize, lmax: usize, tolerance: f64) -> f64 {
     let fine = fine_estimate(lmax, tolerance);
     let l1 = lmax as f64 + 1.0;
@@ -162,6 +167,7 @@ pub fn workspace_bytes(n: usize, lmax: usize, tolerance: f64) -> f64 {
         + 16.0 * l1 * (l1 + LANES as f64)
         + n as f64 * (24.0 + 16.0 * w)
         + 64.0 * l1
+        + Tables::bytes(lmax)
 }
 
 /// Elementary evaluations of one fast spectrum (for the work cap): N·w²
@@ -184,6 +190,7 @@ struct Workspace {
     key: (usize, u64),
     nufft: Nufft,
     t: TSums,
+    tables: Tables,
 }
 
 thread_local! {
@@ -259,11 +266,12 @@ pub fn harmonic_sums(points: &PointSet, lmax: usize, tolerance: f64) -> Result<H
                 key,
                 nufft: Nufft::new(2, lmax as u64, tolerance)?,
                 t: TSums::with_degree(lmax),
+                tables: Tables::new(lmax),
             });
         }
         let ws = slot.as_mut().expect("just set");
         ws.t.fill(&mut ws.nufft, &torus, lmax);
-        convert(&ws.t, lmax, &mut re, &mut im);
+        convert(&ws.tables, &ws.t, lmax, &mut re, &mut im);
         Ok(())
     })?;
     Ok(HarmonicSums {
@@ -299,72 +307,168 @@ impl TSums {
     /// output: G(n, m) and G(−n, m) are added into their T with weight ½
     /// (the sine's 1/i applied on the way), n = 0 once.
     fn fill(&mut self, nufft: &mut Nufft, torus: &PointSet, lmax: usize) {
-        self.re.iter_mut().for_each(|x| *x = 0.0);
-        self.im.iter_mut().for_each(|x| *x = 0.0);
-        let side = 2 * lmax + 1;
+        debug_assert!(!torus.is_empty(), "every T is written by a nonempty set");
+        // No zeroing pass (13 MB at L = 904): rows come in order from
+        // a = −L, so each T_m(n), n ≥ 1, is first reached at a = −n and
+        // assigned there, then completed at a = +n; T_m(0) of even m is
+        // assigned at a = 0. T_m(0) of odd m is never reached and stays 0
+        // from the allocation, as do the padding lanes m > L.
         let stride = self.stride;
         let (re, im) = (&mut self.re, &mut self.im);
-        nufft.for_each_fourier_sum(torus, |idx, gr, gi| {
-            let a = (idx / side) as i64 - lmax as i64;
-            let m = idx % side - lmax;
+        nufft.for_each_fourier_sum_at(torus, |row, m, gr, gi| {
+            let a = row as i64 - lmax as i64;
             let n = a.unsigned_abs() as usize;
             let i = (m / LANES) * stride + n * LANES + m % LANES;
-            let h = if n == 0 { 1.0 } else { 0.5 };
+            let first = a <= 0;
             if m.is_multiple_of(2) {
                 // (G(n, m) + G(−n, m))/2.
-                re[i] += h * gr;
-                im[i] += h * gi;
+                let h = if n == 0 { 1.0 } else { 0.5 };
+                if first {
+                    re[i] = h * gr;
+                    im[i] = h * gi;
+                } else {
+                    re[i] += h * gr;
+                    im[i] += h * gi;
+                }
             } else if n > 0 {
                 // (G(−n, m) − G(n, m))/(2i): the term of sign s = ±1 for a = ∓n
                 // adds s·(Im G, −Re G)/2.
                 let s = if a < 0 { 0.5 } else { -0.5 };
-                re[i] += s * gi;
-                im[i] -= s * gr;
+                if first {
+                    re[i] = s * gi;
+                    im[i] = -(s * gr);
+                } else {
+                    re[i] += s * gi;
+                    im[i] -= s * gr;
+                }
             }
         });
     }
 }
 
-/// F1–F3: S_lm = σ_lm λ_l Σ_{n ≡ l (2)} ε_n Δ^l_{mn} Δ^l_{0n} T_m(n), degree by degree.
-fn convert(t: &TSums, lmax: usize, s_re: &mut [f64], s_im: &mut [f64]) {
-    let mut edge = EdgeColumn::new(lmax);
-    let mut a = vec![0.0; lmax + 2];
-    let mut b = vec![0.0; lmax + 2];
-    let mut v = vec![0.0; lmax + 2];
-    for l in 0..=lmax {
-        if l > 0 {
-            edge.advance(l);
-        }
-        let lf = l as f64;
-        for nn in 1..=l {
-            let nf = nn as f64;
-            let d = (lf - nf + 1.0) * (lf + nf);
-            a[nn] = 1.0 / d.sqrt();
-            b[nn] = ((lf - nf) * (lf + nf + 1.0) / d).sqrt();
-        }
-        // Row 0: Δ^l_{0,n−2} = −b_{n−1} Δ^l_{0,n}; v_n = ε_n Δ^l_{0n} for n ≡ l (2).
-        v.iter_mut().for_each(|x| *x = 0.0);
-        let mut d0 = edge.mant[0];
-        let mut nn = l;
-        loop {
-            v[nn] = if nn == 0 { d0 } else { 2.0 * d0 };
-            if nn < 2 {
-                break;
+/// What the conversion F1–F3 needs at degree L that does not depend on the
+/// points, made once per (thread, L) and kept in its [`Workspace`]: per
+/// degree l the recurrence's coefficients a_n = 1/√((l−n+1)(l+n)) and
+/// b_n = √((l−n)(l+n+1)/((l−n+1)(l+n))), the weights v_n = ε_n Δ^l_{0n}
+/// (n ≡ l mod 2, 0 otherwise) and λ_l; per block of orders and degree the
+/// edge column Δ^l_{ml} (mantissa and extended exponent).
+struct Tables {
+    lmax: usize,
+    /// a, b and v of degree l at [offset(l)..offset(l) + l + 2].
+    a: Vec<f64>,
+    b: Vec<f64>,
+    v: Vec<f64>,
+    lambda: Vec<f64>,
+    /// Edge mantissas and exponents of block k at degree l at
+    /// [(k·(L + 1) + l)·LANES..][..LANES].
+    edge_mant: Vec<f64>,
+    edge_k: Vec<u32>,
+}
+
+/// Where degree l's coefficients start: degrees 0..l take l + 2 slots each.
+fn offset(l: usize) -> usize {
+    l * (l + 3) / 2
+}
+
+impl Tables {
+    /// The bytes of the tables at degree L (in [`workspace_bytes`]).
+    fn bytes(lmax: usize) -> f64 {
+        let l1 = lmax as f64 + 1.0;
+        let blocks = (lmax + 1).div_ceil(LANES) as f64;
+        3.0 * 8.0 * (offset(lmax + 1) as f64) + 8.0 * l1 + 12.0 * blocks * l1 * LANES as f64
+    }
+
+    fn new(lmax: usize) -> Self {
+        let blocks = (lmax + 1).div_ceil(LANES);
+        let len = offset(lmax + 1);
+        let (mut a, mut b, mut v) = (vec![0.0; len], vec![0.0; len], vec![0.0; len]);
+        let mut lambda = vec![0.0; lmax + 1];
+        let mut edge_mant = vec![0.0; blocks * (lmax + 1) * LANES];
+        let mut edge_k = vec![0u32; blocks * (lmax + 1) * LANES];
+        let mut edge = EdgeColumn::new(lmax);
+        for l in 0..=lmax {
+            if l > 0 {
+                edge.advance(l);
             }
-            d0 *= -b[nn - 1];
-            nn -= 2;
+            let o = offset(l);
+            let lf = l as f64;
+            for nn in 1..=l {
+                let nf = nn as f64;
+                let d = (lf - nf + 1.0) * (lf + nf);
+                a[o + nn] = 1.0 / d.sqrt();
+                b[o + nn] = ((lf - nf) * (lf + nf + 1.0) / d).sqrt();
+            }
+            // Row 0: Δ^l_{0,n−2} = −b_{n−1} Δ^l_{0,n}; v_n = ε_n Δ^l_{0n} for n ≡ l (2).
+            let mut d0 = edge.mant[0];
+            let mut nn = l;
+            loop {
+                v[o + nn] = if nn == 0 { d0 } else { 2.0 * d0 };
+                if nn < 2 {
+                    break;
+                }
+                d0 *= -b[o + nn - 1];
+                nn -= 2;
+            }
+            lambda[l] = ((2 * l + 1) as f64 / (4.0 * PI)).sqrt();
+            for k in 0..blocks {
+                let m0 = k * LANES;
+                if m0 > l {
+                    break;
+                }
+                let at = (k * (lmax + 1) + l) * LANES;
+                edge_mant[at..at + LANES].copy_from_slice(&edge.mant[m0..m0 + LANES]);
+                edge_k[at..at + LANES].copy_from_slice(&edge.k[m0..m0 + LANES]);
+            }
         }
-        let lambda = ((2 * l + 1) as f64 / (4.0 * PI)).sqrt();
-        for m0 in (0..=l).step_by(LANES) {
-            let (ar, ai) = if edge.scaled(m0, l) {
-                rows_scaled(&edge, m0, l, &a, &b, &v, t)
+        Tables {
+            lmax,
+            a,
+            b,
+            v,
+            lambda,
+            edge_mant,
+            edge_k,
+        }
+    }
+
+    /// a, b and v of degree l.
+    fn degree(&self, l: usize) -> (&[f64], &[f64], &[f64]) {
+        let r = offset(l)..offset(l) + l + 2;
+        (&self.a[r.clone()], &self.b[r.clone()], &self.v[r])
+    }
+
+    /// The edge column of block k at degree l.
+    fn edge(&self, k: usize, l: usize) -> (&[f64], &[u32]) {
+        let at = (k * (self.lmax + 1) + l) * LANES;
+        (
+            &self.edge_mant[at..at + LANES],
+            &self.edge_k[at..at + LANES],
+        )
+    }
+}
+
+/// F1–F3: S_lm = σ_lm λ_l Σ_{n ≡ l (2)} ε_n Δ^l_{mn} Δ^l_{0n} T_m(n), block
+/// of orders by block, each block's degrees l ≥ m0 in turn: the block's T
+/// sums (2·32·(L + 1) doubles, 0.46 MB at L = 904) stay in cache while every
+/// degree reads them (degree by degree, all of T, 13 MB there, streamed
+/// from memory at each l: half of the time went to waiting for it).
+fn convert(tab: &Tables, t: &TSums, lmax: usize, s_re: &mut [f64], s_im: &mut [f64]) {
+    debug_assert_eq!(tab.lmax, lmax);
+    for k in 0..(lmax + 1).div_ceil(LANES) {
+        let m0 = k * LANES;
+        for l in m0..=lmax {
+            let (a, b, v) = tab.degree(l);
+            let (mant, ks) = tab.edge(k, l);
+            let rows = LANES.min(l + 1 - m0);
+            let (ar, ai) = if ks[..rows].iter().any(|&e| e > 0) {
+                rows_scaled(mant, ks, m0, l, a, b, v, t)
             } else {
-                rows_block(&edge.mant[m0..m0 + LANES], m0, l, &a, &b, &v, t)
+                rows_block(mant, m0, l, a, b, v, t)
             };
-            for j in 0..LANES.min(l + 1 - m0) {
+            for j in 0..rows {
                 let m = m0 + j;
                 let i = column_offset(lmax, m) + l - m;
-                let f = sign(l, m) * lambda;
+                let f = sign(l, m) * tab.lambda[l];
                 s_re[i] = f * ar[j];
                 s_im[i] = f * ai[j];
             }
@@ -406,15 +510,15 @@ impl EdgeColumn {
         }
         self.mant[0] *= -((2.0 * lf - 1.0) / (2.0 * lf)).sqrt();
     }
-
-    /// Whether any row of the block m0.. at degree l starts scaled.
-    fn scaled(&self, m0: usize, l: usize) -> bool {
-        (m0..(m0 + LANES).min(l + 1)).any(|m| self.k[m] > 0)
-    }
 }
 
-/// [`rows_block_any`] compiled for AVX where the CPU has it: the same
-/// operations (no FMA contraction), so the same bits.
+/// LANES rows m0.. of Δ^l, unscaled, each consumed by its sum of F2, on
+/// the widest vector unit the CPU has: AVX-512 runs the block at once (four
+/// 8-lane vectors), AVX2 as two halves of 16 (four 4-lane vectors each),
+/// others as halves in portable code. Every row runs the same operations
+/// in the same order, f64::mul_add included (fused where the CPU has FMA,
+/// libm's correctly rounded fma elsewhere, only slower), so the bits do not
+/// depend on the CPU or on the block's width.
 fn rows_block(
     start: &[f64],
     m0: usize,
@@ -425,17 +529,24 @@ fn rows_block(
     t: &TSums,
 ) -> ([f64; LANES], [f64; LANES]) {
     #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx") {
-        // SAFETY: the CPU supports AVX (checked just above), the only
-        // requirement of `rows_block_avx`.
-        return unsafe { rows_block_avx(start, m0, l, a, b, v, t) };
+    {
+        use std::arch::is_x86_feature_detected as has;
+        if has!("avx512f") && has!("fma") {
+            // SAFETY: the CPU has AVX-512F and FMA (checked just above),
+            // the only requirements of `rows_block_avx512`.
+            return unsafe { rows_block_avx512(start, m0, l, a, b, v, t) };
+        }
+        if has!("avx2") && has!("fma") {
+            // SAFETY: as above, for AVX2 and FMA.
+            return unsafe { rows_block_avx2(start, m0, l, a, b, v, t) };
+        }
     }
-    rows_block_any(start, m0, l, a, b, v, t)
+    rows_halves(start, m0, l, a, b, v, t)
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx")]
-unsafe fn rows_block_avx(
+#[target_feature(enable = "avx512f,fma")]
+unsafe fn rows_block_avx512(
     start: &[f64],
     m0: usize,
     l: usize,
@@ -444,12 +555,12 @@ unsafe fn rows_block_avx(
     v: &[f64],
     t: &TSums,
 ) -> ([f64; LANES], [f64; LANES]) {
-    rows_block_any(start, m0, l, a, b, v, t)
+    rows_run::<LANES>(start, m0, 0, l, a, b, v, t)
 }
 
-/// LANES rows m0.. of Δ^l, unscaled, each consumed by its sum of F2.
-#[inline(always)]
-fn rows_block_any(
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn rows_block_avx2(
     start: &[f64],
     m0: usize,
     l: usize,
@@ -458,24 +569,59 @@ fn rows_block_any(
     v: &[f64],
     t: &TSums,
 ) -> ([f64; LANES], [f64; LANES]) {
-    let mut x1 = [0.0; LANES];
-    x1.copy_from_slice(start);
-    let mut x2 = [0.0; LANES];
-    let mut tw = [0.0; LANES];
-    for j in 0..LANES {
-        tw[j] = 2.0 * (m0 + j) as f64;
-    }
+    rows_halves(start, m0, l, a, b, v, t)
+}
+
+/// The block as two runs of HALF rows.
+#[inline(always)]
+fn rows_halves(
+    start: &[f64],
+    m0: usize,
+    l: usize,
+    a: &[f64],
+    b: &[f64],
+    v: &[f64],
+    t: &TSums,
+) -> ([f64; LANES], [f64; LANES]) {
     let (mut ar, mut ai) = ([0.0; LANES], [0.0; LANES]);
-    let blk = (m0 / LANES) * t.stride;
+    for h in [0, HALF] {
+        let (r, i) = rows_run::<HALF>(&start[h..h + HALF], m0, h, l, a, b, v, t);
+        ar[h..h + HALF].copy_from_slice(&r);
+        ai[h..h + HALF].copy_from_slice(&i);
+    }
+    (ar, ai)
+}
+
+/// B rows m0 + lane0.. of Δ^l, unscaled, each consumed by its sum of F2:
+/// Δ_{m,n−1} = 2m·a_n·Δ_{mn} − b_n·Δ_{m,n+1} as fma(2m·a_n, Δ_{mn}, −b_n·Δ_{m,n+1}),
+/// and the sum's terms as fma(Δ_{mn}·v_n, T, acc) ([`rows_scaled`] runs the same).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn rows_run<const B: usize>(
+    start: &[f64],
+    m0: usize,
+    lane0: usize,
+    l: usize,
+    a: &[f64],
+    b: &[f64],
+    v: &[f64],
+    t: &TSums,
+) -> ([f64; B], [f64; B]) {
+    let mut x1 = [0.0; B];
+    x1.copy_from_slice(&start[..B]);
+    let mut x2 = [0.0; B];
+    let mut tw = [0.0; B];
+    for j in 0..B {
+        tw[j] = 2.0 * (m0 + lane0 + j) as f64;
+    }
+    let (mut ar, mut ai) = ([0.0; B], [0.0; B]);
+    let blk = (m0 / LANES) * t.stride + lane0;
     {
-        let (tr, ti) = (
-            &t.re[blk + l * LANES..][..LANES],
-            &t.im[blk + l * LANES..][..LANES],
-        );
-        for j in 0..LANES {
+        let (tr, ti) = (&t.re[blk + l * LANES..][..B], &t.im[blk + l * LANES..][..B]);
+        for j in 0..B {
             let p = x1[j] * v[l];
-            ar[j] += p * tr[j];
-            ai[j] += p * ti[j];
+            ar[j] = p.mul_add(tr[j], ar[j]);
+            ai[j] = p.mul_add(ti[j], ai[j]);
         }
     }
     // Two steps per pass with the roles of x1 and x2 swapped in between, so
@@ -483,19 +629,19 @@ fn rows_block_any(
     let mut nn = l;
     while nn >= 2 {
         let (a1, b1) = (a[nn], b[nn]);
-        for j in 0..LANES {
+        for j in 0..B {
             // Δ_{m,nn−1} into x2 (x2 held Δ_{m,nn+1}).
-            x2[j] = tw[j] * a1 * x1[j] - b1 * x2[j];
+            x2[j] = (tw[j] * a1).mul_add(x1[j], -(b1 * x2[j]));
         }
         let (a2, b2, vv) = (a[nn - 1], b[nn - 1], v[nn - 2]);
         let base = blk + (nn - 2) * LANES;
-        let (tr, ti) = (&t.re[base..base + LANES], &t.im[base..base + LANES]);
-        for j in 0..LANES {
+        let (tr, ti) = (&t.re[base..base + B], &t.im[base..base + B]);
+        for j in 0..B {
             // Δ_{m,nn−2} into x1 (x1 held Δ_{m,nn}).
-            x1[j] = tw[j] * a2 * x2[j] - b2 * x1[j];
+            x1[j] = (tw[j] * a2).mul_add(x2[j], -(b2 * x1[j]));
             let p = x1[j] * vv;
-            ar[j] += p * tr[j];
-            ai[j] += p * ti[j];
+            ar[j] = p.mul_add(tr[j], ar[j]);
+            ai[j] = p.mul_add(ti[j], ai[j]);
         }
         nn -= 2;
     }
@@ -506,8 +652,10 @@ fn rows_block_any(
 /// starting at mantissa·2^{−256k} runs on the mantissa, and each time it
 /// exceeds 2^{256} the two running values are scaled down and k drops by one;
 /// a value is mantissa·2^{−256k} (0 below 2^{−768}, far below any term that counts).
+#[allow(clippy::too_many_arguments)]
 fn rows_scaled(
-    edge: &EdgeColumn,
+    mant: &[f64],
+    ks: &[u32],
     m0: usize,
     l: usize,
     a: &[f64],
@@ -523,8 +671,8 @@ fn rows_scaled(
     for j in 0..LANES.min(l + 1 - m0) {
         let m = m0 + j;
         let tw = 2.0 * m as f64;
-        let mut x1 = edge.mant[m];
-        let mut k = edge.k[m] as usize;
+        let mut x1 = mant[j];
+        let mut k = ks[j] as usize;
         let mut x2 = 0.0;
         let value = |x: f64, k: usize| {
             if k < unscale.len() {
@@ -536,12 +684,13 @@ fn rows_scaled(
         let mut add = |nn: usize, d: f64| {
             let p = d * v[nn];
             let i = (m / LANES) * stride + nn * LANES + m % LANES;
-            ar[j] += p * t.re[i];
-            ai[j] += p * t.im[i];
+            ar[j] = p.mul_add(t.re[i], ar[j]);
+            ai[j] = p.mul_add(t.im[i], ai[j]);
         };
         add(l, value(x1, k));
         for nn in (1..=l).rev() {
-            let mut x0 = tw * a[nn] * x1 - b[nn] * x2;
+            // The operations of `rows_run`, so that an unscaled row gives its bits.
+            let mut x0 = (tw * a[nn]).mul_add(x1, -(b[nn] * x2));
             if k > 0 && x0.abs() > big {
                 x0 *= small;
                 x1 *= small;

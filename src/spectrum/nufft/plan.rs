@@ -67,6 +67,14 @@ pub struct Nufft {
     batch: Vec<Complex64>,
     /// Kahan compensation of `fine`, when spreading is compensated.
     comp: Vec<f64>,
+    /// Per slab of axis 0 (fine index i_0, n^{d−1} cells): whether `fine`
+    /// (`comp`) may hold nonzeros there, from the last spreading. Only
+    /// those slabs are zeroed before the next, and the last axis's FFT
+    /// skips the rows of clean slabs (their transform is zero). On the
+    /// doubled sphere ([`crate::spectrum::angular_fast`]) the points fill
+    /// θ ≤ π, half the slabs.
+    dirty: Vec<bool>,
+    comp_dirty: Vec<bool>,
     spreader: Spreader,
 }
 
@@ -128,6 +136,8 @@ impl Nufft {
             stage2: Vec::new(),
             batch: vec![Complex64::default(); BATCH * n],
             comp: Vec::new(),
+            dirty: Vec::new(),
+            comp_dirty: Vec::new(),
             spreader: Spreader::default(),
             kernel: Arc::new(kernel),
         })
@@ -217,7 +227,7 @@ impl Nufft {
         let total = grid.power.len();
         let dc = total / 2;
         let (side, k) = (grid.side(), self.k);
-        self.for_each_sum(|idx, s| {
+        self.for_each_sum(|idx, _, _, s| {
             let p = s.norm_sqr() * inv_n;
             if idx == dc {
                 grid.power[idx] += n as f64;
@@ -243,7 +253,7 @@ impl Nufft {
         }
         self.transform(points);
         let k = self.k;
-        self.for_each_sum(|idx, s| {
+        self.for_each_sum(|idx, _, _, s| {
             out[idx] = [s.re, s.im];
             if idx % side != k {
                 out[total - 1 - idx] = [s.re, -s.im];
@@ -262,7 +272,24 @@ impl Nufft {
             return;
         }
         self.transform(points);
-        self.for_each_sum(|idx, s| f(idx, s.re, s.im));
+        self.for_each_sum(|idx, _, _, s| f(idx, s.re, s.im));
+    }
+
+    /// [`Nufft::for_each_fourier_sum`] with the index split: calls
+    /// `f(row, ω_d, re, im)`, `row` the [SpectrumGrid] row of the first d − 1
+    /// frequencies (ω_i + K, the first axis slowest) and ω_d = 0..=K, in the
+    /// same order; the caller needs no division to find them.
+    pub fn for_each_fourier_sum_at(
+        &mut self,
+        points: &PointSet,
+        mut f: impl FnMut(usize, usize, f64, f64),
+    ) {
+        assert_eq!(points.dim, self.dim, "point dimension");
+        if points.is_empty() {
+            return;
+        }
+        self.transform(points);
+        self.for_each_sum(|_, row, om, s| f(row, om, s.re, s.im));
     }
 
     /// Steps 1–2: spread, then the pruned FFT into `self.stage`, laid out as
@@ -309,14 +336,16 @@ impl Nufft {
     }
 
     /// Step 1: the fine grid b(l) (N2); with `COMP`, Kahan-compensated.
+    /// Only the slabs the last spreading left dirty are zeroed first.
     fn spread<const COMP: bool>(&mut self, points: &PointSet) {
-        let cells = self.kernel.n.pow(self.dim as u32);
-        self.fine.clear();
-        self.fine.resize(cells, 0.0);
+        let n = self.kernel.n;
+        let cells = n.pow(self.dim as u32);
+        let slab = cells / n;
+        zero_dirty(&mut self.fine, &mut self.dirty, cells, slab);
         if COMP {
-            self.comp.clear();
-            self.comp.resize(cells, 0.0);
+            zero_dirty(&mut self.comp, &mut self.comp_dirty, cells, slab);
         }
+        let touched = touched_slabs(points, n, self.kernel.w);
         bin_order(points, self.kernel.n, &mut self.spreader);
         spread::<COMP>(
             &self.kernel,
@@ -326,10 +355,15 @@ impl Nufft {
             &mut self.spreader,
         );
         if COMP {
-            for (f, c) in self.fine.iter_mut().zip(&self.comp) {
-                *f -= c;
+            for (s, _) in touched.iter().enumerate().filter(|(_, t)| **t) {
+                let range = s * slab..(s + 1) * slab;
+                for (f, c) in self.fine[range.clone()].iter_mut().zip(&self.comp[range]) {
+                    *f -= c;
+                }
             }
+            self.comp_dirty.clone_from(&touched);
         }
+        self.dirty = touched;
     }
 
     /// Step 2 on the last axis: real rows two to a complex FFT, keeping
@@ -340,11 +374,26 @@ impl Nufft {
         let rows = n.pow(d as u32 - 1);
         let keep = k + 1;
         self.stage.resize(rows * keep, Complex64::default());
-        let pairs = rows.div_ceil(2);
-        for p0 in (0..pairs).step_by(BATCH) {
-            let nb = BATCH.min(pairs - p0);
+        // Rows per slab of axis 0 (in d = 1 the one row is axis 0 itself):
+        // a row pair whose slabs are clean has a zero transform (written as
+        // zeros, not computed).
+        let per_slab = (rows / n).max(1);
+        let clean = |r: usize| d >= 2 && !self.dirty[r / per_slab];
+        let pairs: Vec<usize> = (0..rows.div_ceil(2))
+            .filter(|&p| {
+                let r = 2 * p;
+                let quiet = clean(r) && (r + 1 >= rows || clean(r + 1));
+                if quiet {
+                    let end = (r + 2).min(rows);
+                    self.stage[r * keep..end * keep].fill(Complex64::default());
+                }
+                !quiet
+            })
+            .collect();
+        for p0 in (0..pairs.len()).step_by(BATCH) {
+            let nb = BATCH.min(pairs.len() - p0);
             for b in 0..nb {
-                let r = 2 * (p0 + b);
+                let r = 2 * pairs[p0 + b];
                 let re = &self.fine[r * n..(r + 1) * n];
                 let slot = &mut self.batch[b * n..(b + 1) * n];
                 if r + 1 < rows {
@@ -361,7 +410,7 @@ impl Nufft {
             self.fft
                 .process_with_scratch(&mut self.batch[..nb * n], &mut self.scratch);
             for b in 0..nb {
-                let r = 2 * (p0 + b);
+                let r = 2 * pairs[p0 + b];
                 let z = &self.batch[b * n..(b + 1) * n];
                 if r + 1 < rows {
                     // Z = A + iB with A, B the transforms of the two real rows:
@@ -382,9 +431,9 @@ impl Nufft {
         }
     }
 
-    /// Step 3: calls `f(index, S̃(ω))` for every ω with ω_d ≥ 0 (N3), the
-    /// index in [`SpectrumGrid`] order.
-    fn for_each_sum(&self, mut f: impl FnMut(usize, Complex64)) {
+    /// Step 3: calls `f(index, row, ω_d, S̃(ω))` for every ω with ω_d ≥ 0
+    /// (N3), the index in [`SpectrumGrid`] order (row·(2K+1) + K + ω_d).
+    fn for_each_sum(&self, mut f: impl FnMut(usize, usize, usize, Complex64)) {
         let (d, k) = (self.dim, self.k);
         let m = 2 * k + 1;
         let keep = k + 1;
@@ -401,10 +450,51 @@ impl Nufft {
             let base = r * m + k;
             let row = &self.stage[r * keep..(r + 1) * keep];
             for (om, (&b, &co)) in row.iter().zip(corr).enumerate() {
-                f(base + om, b * (c * co));
+                f(base + om, r, om, b * (c * co));
             }
         }
     }
+}
+
+/// Zeroes the dirty slabs of `grid` (all of it when it is not yet
+/// `cells` long), leaving every flag clean.
+fn zero_dirty(grid: &mut Vec<f64>, dirty: &mut Vec<bool>, cells: usize, slab: usize) {
+    if grid.len() != cells {
+        grid.clear();
+        grid.resize(cells, 0.0);
+        dirty.clear();
+    }
+    for (s, d) in dirty.iter_mut().enumerate() {
+        if *d {
+            grid[s * slab..(s + 1) * slab].fill(0.0);
+            *d = false;
+        }
+    }
+}
+
+/// The slabs of axis 0 a stencil of width w can reach: those within w of a
+/// point's fine cell ⌊x_0·n⌋ (the stencil starts at ⌈x_0·n − w/2⌉, so
+/// this holds every slab it touches). In d = 1 a slab is one cell, and all
+/// are marked.
+fn touched_slabs(points: &PointSet, n: usize, w: usize) -> Vec<bool> {
+    if points.dim == 1 || 2 * w + 1 >= n {
+        return vec![true; n];
+    }
+    let mut hit = vec![false; n];
+    for p in points.points() {
+        let x = p[0] - p[0].floor();
+        hit[((x * n as f64) as usize).min(n - 1)] = true;
+    }
+    // touched[i] = any hit in i − w ..= i + w (mod n): a running count
+    // over the window as it slides once round the circle.
+    let mut count = (0..=2 * w).filter(|&t| hit[(t + n - w) % n]).count();
+    let mut touched = vec![false; n];
+    for i in 0..n {
+        touched[i] = count > 0;
+        count += usize::from(hit[(i + w + 1) % n]);
+        count -= usize::from(hit[(i + n - w) % n]);
+    }
+    touched
 }
 
 #[cfg(test)]
@@ -418,5 +508,79 @@ mod tests {
         assert!(!lo.compensated(1 << 20));
         assert!(hi.compensated(1000));
         assert!(!hi.compensated(1));
+    }
+
+    /// A pseudo-random set in [lo, hi) × [0, 1) (a fixed LCG: no seed to track).
+    fn band(n: usize, lo: f64, hi: f64, state: &mut u64) -> PointSet {
+        let mut next = || {
+            *state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (*state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut coords = Vec::with_capacity(2 * n);
+        for _ in 0..n {
+            coords.push(lo + (hi - lo) * next());
+            coords.push(next());
+        }
+        PointSet { dim: 2, coords }
+    }
+
+    /// The slabs marked are exactly those within w of a point's cell,
+    /// against a brute-force scan of every slab and point (wrap-around included).
+    #[test]
+    fn touched_slabs_are_those_within_the_width_of_a_point() {
+        let mut state = 7;
+        for (n, w, count, lo, hi) in [
+            (64, 5, 3, 0.0, 1.0),
+            (64, 5, 10, 0.9, 1.0),
+            (90, 13, 40, 0.0, 0.5),
+            (30, 16, 2, 0.2, 0.3),
+        ] {
+            let p = band(count, lo, hi, &mut state);
+            let got = touched_slabs(&p, n, w);
+            let cells: Vec<usize> = p
+                .points()
+                .map(|q| ((q[0] * n as f64) as usize).min(n - 1))
+                .collect();
+            for (i, &g) in got.iter().enumerate() {
+                let near = cells.iter().any(|&c| {
+                    let d = (i as i64 - c as i64).rem_euclid(n as i64) as usize;
+                    d.min(n - d) <= w
+                });
+                assert_eq!(g, near || 2 * w + 1 >= n, "n={n} w={w} slab {i}");
+            }
+        }
+    }
+
+    /// A plan that skips clean slabs gives, call after call, the bits of a
+    /// fresh plan: a set filling the torus, then one in x_0 < 0.3 (so the
+    /// first set's slabs must be zeroed), then one in 0.6 ≤ x_0 < 0.8, at a
+    /// compensated and a plain tolerance.
+    #[test]
+    fn reused_plans_with_clean_slabs_equal_fresh_plans() {
+        for tol in [1e-12, 1e-3] {
+            let mut state = 11;
+            let sets = [
+                band(500, 0.0, 1.0, &mut state),
+                band(300, 0.0, 0.3, &mut state),
+                band(200, 0.6, 0.8, &mut state),
+            ];
+            let mut reused = Nufft::new(2, 24, tol).unwrap();
+            for set in &sets {
+                let fresh = Nufft::new(2, 24, tol).unwrap().fourier_sums(set);
+                assert_eq!(reused.fourier_sums(set), fresh, "tolerance {tol}");
+            }
+            // In d = 1 a slab is one cell and every one is marked.
+            let mut one = Nufft::new(1, 24, tol).unwrap();
+            for set in &sets {
+                let line = PointSet {
+                    dim: 1,
+                    coords: set.coords.iter().step_by(2).copied().collect(),
+                };
+                let fresh = Nufft::new(1, 24, tol).unwrap().fourier_sums(&line);
+                assert_eq!(one.fourier_sums(&line), fresh, "d = 1, tolerance {tol}");
+            }
+        }
     }
 }
