@@ -441,9 +441,9 @@ pub fn run(a: Args) -> Result<()> {
         &dir,
         &studies,
         &cornell,
-        &recipe,
-        &sphere_recipe,
-        scales,
+        (&recipe, scales[0]),
+        (&sphere_recipe, scales[1]),
+        &progress,
     )?;
     emit(
         Some(&dir.join("figures.json")),

@@ -11,7 +11,8 @@ use crate::plot::{Chart, Series, Style};
 use crate::sampler::sphere::sphere_sampler;
 use crate::spectrum::angular::AngularEstimator;
 use crate::spectrum::angular_mean::mean_angular_spectrum;
-use crate::spectrum::mean::mean_periodogram;
+use crate::spectrum::estimator::Estimator;
+use crate::spectrum::mean::mean_periodogram_est;
 use crate::spectrum::radial::radial_mean;
 use crate::theory::bounds::MeasuredProfile as Measured;
 use serde::Serialize;
@@ -60,6 +61,17 @@ pub struct FigureScale {
     /// The most sets a pair correlation averages (its cost is N² per set at
     /// small radii); None: every realization of the spectrum.
     pub pcf_sets: Option<usize>,
+    /// The torus periodograms' estimator: the exact kernel in the quick
+    /// run; at the paper's N = 16384 and K = 256 the NUFFT at ε = 1e-12
+    /// (|S̃ − S| ≤ 1e-12·N, [`crate::spectrum::nufft`]), 0.4 s a
+    /// realization for the exact kernel against a few ms.
+    #[serde(skip)]
+    pub estimator: Estimator,
+    /// The sphere spectra's estimator: `auto` in the quick run (exact at
+    /// its N); at the paper's N = 4096, L = 272, the fast one at ε = 1e-12
+    /// (0.17 s a realization for the direct sum against about 15 ms).
+    #[serde(skip)]
+    pub angular: AngularEstimator,
 }
 
 impl FigureScale {
@@ -70,6 +82,8 @@ impl FigureScale {
             realizations: None,
             slow_realizations: None,
             pcf_sets: None,
+            estimator: Estimator::Exact,
+            angular: AngularEstimator::Auto,
         }
     }
 
@@ -83,6 +97,12 @@ impl FigureScale {
             realizations: Some(1000),
             slow_realizations: Some(slow),
             pcf_sets: Some(32),
+            estimator: Estimator::Auto {
+                tolerance: crate::spectrum::nufft::MIN_TOLERANCE,
+            },
+            angular: AngularEstimator::Fast {
+                tolerance: crate::spectrum::angular_fast::FAST_TOLERANCE,
+            },
         }
     }
 
@@ -129,19 +149,35 @@ fn kept<T: Serialize + serde::de::DeserializeOwned + Clone>(
 
 /// The radial mean spectrum of a torus sampler at N (K = 2√N, at least
 /// 16), from the realizations the recipe's predictions use (so the
-/// optimizing samplers' sets come from the cache). Kept as a cell.
+/// optimizing samplers' sets come from the cache), by the exact kernel.
+/// Kept as a cell.
 pub fn torus_profile(name: &str, n: usize, recipe: &Recipe) -> Result<SpectrumPanel> {
+    torus_profile_by(name, n, recipe, Estimator::Exact)
+}
+
+/// [`torus_profile`] by the given periodogram estimator.
+pub fn torus_profile_by(
+    name: &str,
+    n: usize,
+    recipe: &Recipe,
+    estimator: Estimator,
+) -> Result<SpectrumPanel> {
     let s = build_sampler(name, recipe.dim, recipe.shift)?;
     let k = (2.0 * (n as f64).sqrt()).ceil().max(16.0) as u64;
     let m = recipe.spectrum_realizations.max(1);
+    // The exact kernel's key has no estimator (the keys before there was a choice).
+    let by = match estimator {
+        Estimator::Exact => String::new(),
+        e => format!(" | {e:?}"),
+    };
     let key = format!(
-        "figure spectrum | {} | digest={:?} | N={n} | realizations={m} | spectrum_seed={} | K={k}",
+        "figure spectrum | {} | digest={:?} | N={n} | realizations={m} | spectrum_seed={} | K={k}{by}",
         s.spec(),
         s.content_digest(n)?,
         recipe.spectrum_seed
     );
     kept(recipe, key, || {
-        let grid = mean_periodogram(s.as_ref(), n, m, recipe.spectrum_seed, k)?;
+        let grid = mean_periodogram_est(s.as_ref(), n, m, recipe.spectrum_seed, k, estimator)?;
         Ok(SpectrumPanel {
             sampler: s.spec(),
             realizations: m,
@@ -206,8 +242,19 @@ pub fn torus_pcf_panel(spec: &str, title: &str, n: usize, recipe: &Recipe) -> Re
     })
 }
 
-/// The mean angular spectrum of a sphere sampler at N, l = 1..lmax. Kept as a cell.
+/// The mean angular spectrum of a sphere sampler at N, l = 1..lmax, by the
+/// cheapest estimator ([`AngularEstimator::Auto`]). Kept as a cell.
 pub fn sphere_profile(name: &str, n: usize, recipe: &Recipe) -> Result<SpectrumPanel> {
+    sphere_profile_by(name, n, recipe, AngularEstimator::Auto)
+}
+
+/// [`sphere_profile`] by the given estimator.
+pub fn sphere_profile_by(
+    name: &str,
+    n: usize,
+    recipe: &Recipe,
+    estimator: AngularEstimator,
+) -> Result<SpectrumPanel> {
     let s = sphere_sampler(name, recipe.rotate, false)?;
     let lmax = sphere_lmax(recipe, n, s.deterministic_spectrum());
     let m = if s.deterministic_spectrum() {
@@ -215,21 +262,18 @@ pub fn sphere_profile(name: &str, n: usize, recipe: &Recipe) -> Result<SpectrumP
     } else {
         recipe.spectrum_realizations.max(1)
     };
+    let by = match estimator {
+        AngularEstimator::Auto => String::new(),
+        e => format!(" | {e:?}"),
+    };
     let key = format!(
-        "figure angular spectrum | {} | digest={:?} | N={n} | realizations={m} | spectrum_seed={} | lmax={lmax}",
+        "figure angular spectrum | {} | digest={:?} | N={n} | realizations={m} | spectrum_seed={} | lmax={lmax}{by}",
         s.spec(),
         s.content_digest(n)?,
         recipe.spectrum_seed
     );
     kept(recipe, key, || {
-        let a = mean_angular_spectrum(
-            s.as_ref(),
-            n,
-            m,
-            recipe.spectrum_seed,
-            lmax,
-            AngularEstimator::Auto,
-        )?;
+        let a = mean_angular_spectrum(s.as_ref(), n, m, recipe.spectrum_seed, lmax, estimator)?;
         Ok(SpectrumPanel {
             sampler: s.spec(),
             realizations: m,

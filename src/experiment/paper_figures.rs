@@ -9,10 +9,10 @@ use crate::error::Result;
 use crate::experiment::cornell::CornellStudy;
 use crate::experiment::figures::{
     Crossing, comparison_chart, comparison_chart_with_predictions, crossing, sampler_row,
-    sphere_profile, torus_pcf_panel, torus_profile,
+    sphere_profile, sphere_profile_by, torus_pcf_panel, torus_profile, torus_profile_by,
 };
 use crate::experiment::figures::{FigureScale, SpectrumPanel};
-use crate::experiment::{Recipe, Study};
+use crate::experiment::{Progress, Recipe, Study};
 use crate::integrand::sphere::sphere_integrand;
 use crate::integrand::sphere::{cap, envmap, sh};
 use crate::integrand::torus::{disk, gaussian, image};
@@ -521,15 +521,16 @@ pub struct CrossingReport {
 /// What a crossing report of an added sampler says in place of the paper's claim.
 pub const NO_CLAIM: &str = "no claim (a sampler added with --with)";
 
-/// Writes the requested figures of the torus and sphere studies into `dir`.
+/// Writes the requested figures of the torus and sphere studies into `dir`,
+/// each domain's spectra by its recipe at its figure scale.
 pub fn write_figures(
     which: Figure,
     dir: &Path,
     studies: &[Study],
     cornell: &[CornellStudy],
-    recipe: &Recipe,
-    sphere_recipe: &Recipe,
-    [torus_scale, sphere_scale]: [FigureScale; 2],
+    (recipe, torus_scale): (&Recipe, FigureScale),
+    (sphere_recipe, sphere_scale): (&Recipe, FigureScale),
+    progress: &Progress,
 ) -> Result<(Vec<CrossingReport>, Vec<BoundsReport>)> {
     let mut reports = Vec::new();
     if which.includes(Figure::Fig2) {
@@ -556,14 +557,19 @@ pub fn write_figures(
             };
             let r = torus_scale.recipe(&recipe.for_sampler(d.slow()), d.slow());
             let n = torus_scale.n;
-            let profile = torus_profile(d.name, n, &r)?;
+            let pr = torus_scale.pcf_recipe(&r);
+            progress.note(&format!(
+                "fig4 {}: spectrum of {} realizations at N = {n}, pair correlation of {}",
+                d.name, r.spectrum_realizations, pr.spectrum_realizations
+            ));
+            let profile = progress.timed(d.name, "figures", || {
+                torus_profile_by(d.name, n, &r, torus_scale.estimator)
+            })?;
             sampler_row_with_bounds(dir, "fig4", d.name, d.paper, &profile, [g, f], &mut reports)?;
-            pcf.push(torus_pcf_panel(
-                d.name,
-                d.name,
-                n,
-                &torus_scale.pcf_recipe(&r),
-            )?);
+            let panel = progress.timed(d.name, "figures", || {
+                torus_pcf_panel(d.name, d.name, n, &pr)
+            })?;
+            pcf.push(panel);
         }
         for (g, f) in added_pairs(
             studies,
@@ -594,7 +600,13 @@ pub fn write_figures(
             };
             let r = sphere_scale.recipe(&sphere_recipe.for_sampler(d.slow()), d.slow());
             let n = figure_n(d.name, sphere_scale.n, &r)?;
-            let profile = sphere_profile(d.name, n, &r)?;
+            progress.note(&format!(
+                "fig5 {}: angular spectrum of {} realizations at N = {n}",
+                d.name, r.spectrum_realizations
+            ));
+            let profile = progress.timed(d.name, "figures", || {
+                sphere_profile_by(d.name, n, &r, sphere_scale.angular)
+            })?;
             sampler_row_with_bounds(dir, "fig5", d.name, d.paper, &profile, [y, c], &mut reports)?;
         }
         for (y, c) in added_pairs(
