@@ -147,6 +147,29 @@ fn kept<T: Serialize + serde::de::DeserializeOwned + Clone>(
     }
 }
 
+/// The key of a figure's cell: what it is, the sampler's spec and content
+/// digest, N, the realizations and their seed, then what else it depends on.
+fn figure_key(
+    what: &str,
+    (spec, digest): (String, Option<u64>),
+    (n, m, seed): (usize, usize, u64),
+    rest: String,
+) -> String {
+    format!(
+        "figure {what} | {spec} | digest={digest:?} | N={n} | realizations={m} | spectrum_seed={seed} | {rest}"
+    )
+}
+
+/// ` | estimator` in a key, nothing for the default one (the keys from
+/// before there was a choice).
+fn estimator_tag<E: std::fmt::Debug + PartialEq>(e: E, default: E) -> String {
+    if e == default {
+        String::new()
+    } else {
+        format!(" | {e:?}")
+    }
+}
+
 /// The radial mean spectrum of a torus sampler at N (K = 2√N, at least
 /// 16), from the realizations the recipe's predictions use (so the
 /// optimizing samplers' sets come from the cache), by the exact kernel.
@@ -165,16 +188,11 @@ pub fn torus_profile_by(
     let s = build_sampler(name, recipe.dim, recipe.shift)?;
     let k = (2.0 * (n as f64).sqrt()).ceil().max(16.0) as u64;
     let m = recipe.spectrum_realizations.max(1);
-    // The exact kernel's key has no estimator (the keys before there was a choice).
-    let by = match estimator {
-        Estimator::Exact => String::new(),
-        e => format!(" | {e:?}"),
-    };
-    let key = format!(
-        "figure spectrum | {} | digest={:?} | N={n} | realizations={m} | spectrum_seed={} | K={k}{by}",
-        s.spec(),
-        s.content_digest(n)?,
-        recipe.spectrum_seed
+    let key = figure_key(
+        "spectrum",
+        (s.spec(), s.content_digest(n)?),
+        (n, m, recipe.spectrum_seed),
+        format!("K={k}{}", estimator_tag(estimator, Estimator::Exact)),
     );
     kept(recipe, key, || {
         let grid = mean_periodogram_est(s.as_ref(), n, m, recipe.spectrum_seed, k, estimator)?;
@@ -262,15 +280,14 @@ pub fn sphere_profile_by(
     } else {
         recipe.spectrum_realizations.max(1)
     };
-    let by = match estimator {
-        AngularEstimator::Auto => String::new(),
-        e => format!(" | {e:?}"),
-    };
-    let key = format!(
-        "figure angular spectrum | {} | digest={:?} | N={n} | realizations={m} | spectrum_seed={} | lmax={lmax}{by}",
-        s.spec(),
-        s.content_digest(n)?,
-        recipe.spectrum_seed
+    let key = figure_key(
+        "angular spectrum",
+        (s.spec(), s.content_digest(n)?),
+        (n, m, recipe.spectrum_seed),
+        format!(
+            "lmax={lmax}{}",
+            estimator_tag(estimator, AngularEstimator::Auto)
+        ),
     );
     kept(recipe, key, || {
         let a = mean_angular_spectrum(s.as_ref(), n, m, recipe.spectrum_seed, lmax, estimator)?;

@@ -365,6 +365,15 @@ struct Tables {
     edge_k: Vec<u32>,
 }
 
+/// Degree l's coefficients a, b and v (see [`Tables`]).
+#[derive(Clone, Copy)]
+struct Degree<'a> {
+    l: usize,
+    a: &'a [f64],
+    b: &'a [f64],
+    v: &'a [f64],
+}
+
 /// Where degree l's coefficients start: degrees 0..l take l + 2 slots each.
 fn offset(l: usize) -> usize {
     l * (l + 3) / 2
@@ -432,9 +441,14 @@ impl Tables {
     }
 
     /// a, b and v of degree l.
-    fn degree(&self, l: usize) -> (&[f64], &[f64], &[f64]) {
+    fn degree(&self, l: usize) -> Degree<'_> {
         let r = offset(l)..offset(l) + l + 2;
-        (&self.a[r.clone()], &self.b[r.clone()], &self.v[r])
+        Degree {
+            l,
+            a: &self.a[r.clone()],
+            b: &self.b[r.clone()],
+            v: &self.v[r],
+        }
     }
 
     /// The edge column of block k at degree l.
@@ -457,13 +471,13 @@ fn convert(tab: &Tables, t: &TSums, lmax: usize, s_re: &mut [f64], s_im: &mut [f
     for k in 0..(lmax + 1).div_ceil(LANES) {
         let m0 = k * LANES;
         for l in m0..=lmax {
-            let (a, b, v) = tab.degree(l);
+            let deg = tab.degree(l);
             let (mant, ks) = tab.edge(k, l);
             let rows = LANES.min(l + 1 - m0);
             let (ar, ai) = if ks[..rows].iter().any(|&e| e > 0) {
-                rows_scaled(mant, ks, m0, l, a, b, v, t)
+                rows_scaled(mant, ks, m0, deg, t)
             } else {
-                rows_block(mant, m0, l, a, b, v, t)
+                rows_block(mant, m0, deg, t)
             };
             for j in 0..rows {
                 let m = m0 + j;
@@ -519,29 +533,21 @@ impl EdgeColumn {
 /// in the same order, f64::mul_add included (fused where the CPU has FMA,
 /// libm's correctly rounded fma elsewhere, only slower), so the bits do not
 /// depend on the CPU or on the block's width.
-fn rows_block(
-    start: &[f64],
-    m0: usize,
-    l: usize,
-    a: &[f64],
-    b: &[f64],
-    v: &[f64],
-    t: &TSums,
-) -> ([f64; LANES], [f64; LANES]) {
+fn rows_block(start: &[f64], m0: usize, deg: Degree, t: &TSums) -> ([f64; LANES], [f64; LANES]) {
     #[cfg(target_arch = "x86_64")]
     {
         use std::arch::is_x86_feature_detected as has;
         if has!("avx512f") && has!("fma") {
             // SAFETY: the CPU has AVX-512F and FMA (checked just above),
             // the only requirements of `rows_block_avx512`.
-            return unsafe { rows_block_avx512(start, m0, l, a, b, v, t) };
+            return unsafe { rows_block_avx512(start, m0, deg, t) };
         }
         if has!("avx2") && has!("fma") {
             // SAFETY: as above, for AVX2 and FMA.
-            return unsafe { rows_block_avx2(start, m0, l, a, b, v, t) };
+            return unsafe { rows_block_avx2(start, m0, deg, t) };
         }
     }
-    rows_halves(start, m0, l, a, b, v, t)
+    rows_halves(start, m0, deg, t)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -549,13 +555,10 @@ fn rows_block(
 unsafe fn rows_block_avx512(
     start: &[f64],
     m0: usize,
-    l: usize,
-    a: &[f64],
-    b: &[f64],
-    v: &[f64],
+    deg: Degree,
     t: &TSums,
 ) -> ([f64; LANES], [f64; LANES]) {
-    rows_run::<LANES>(start, m0, 0, l, a, b, v, t)
+    rows_run::<LANES>(start, m0, 0, deg, t)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -563,29 +566,18 @@ unsafe fn rows_block_avx512(
 unsafe fn rows_block_avx2(
     start: &[f64],
     m0: usize,
-    l: usize,
-    a: &[f64],
-    b: &[f64],
-    v: &[f64],
+    deg: Degree,
     t: &TSums,
 ) -> ([f64; LANES], [f64; LANES]) {
-    rows_halves(start, m0, l, a, b, v, t)
+    rows_halves(start, m0, deg, t)
 }
 
 /// The block as two runs of HALF rows.
 #[inline(always)]
-fn rows_halves(
-    start: &[f64],
-    m0: usize,
-    l: usize,
-    a: &[f64],
-    b: &[f64],
-    v: &[f64],
-    t: &TSums,
-) -> ([f64; LANES], [f64; LANES]) {
+fn rows_halves(start: &[f64], m0: usize, deg: Degree, t: &TSums) -> ([f64; LANES], [f64; LANES]) {
     let (mut ar, mut ai) = ([0.0; LANES], [0.0; LANES]);
     for h in [0, HALF] {
-        let (r, i) = rows_run::<HALF>(&start[h..h + HALF], m0, h, l, a, b, v, t);
+        let (r, i) = rows_run::<HALF>(&start[h..h + HALF], m0, h, deg, t);
         ar[h..h + HALF].copy_from_slice(&r);
         ai[h..h + HALF].copy_from_slice(&i);
     }
@@ -596,17 +588,14 @@ fn rows_halves(
 /// Δ_{m,n−1} = 2m·a_n·Δ_{mn} − b_n·Δ_{m,n+1} as fma(2m·a_n, Δ_{mn}, −b_n·Δ_{m,n+1}),
 /// and the sum's terms as fma(Δ_{mn}·v_n, T, acc) ([`rows_scaled`] runs the same).
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
 fn rows_run<const B: usize>(
     start: &[f64],
     m0: usize,
     lane0: usize,
-    l: usize,
-    a: &[f64],
-    b: &[f64],
-    v: &[f64],
+    deg: Degree,
     t: &TSums,
 ) -> ([f64; B], [f64; B]) {
+    let Degree { l, a, b, v } = deg;
     let mut x1 = [0.0; B];
     x1.copy_from_slice(&start[..B]);
     let mut x2 = [0.0; B];
@@ -652,17 +641,14 @@ fn rows_run<const B: usize>(
 /// starting at mantissa·2^{−256k} runs on the mantissa, and each time it
 /// exceeds 2^{256} the two running values are scaled down and k drops by one;
 /// a value is mantissa·2^{−256k} (0 below 2^{−768}, far below any term that counts).
-#[allow(clippy::too_many_arguments)]
 fn rows_scaled(
     mant: &[f64],
     ks: &[u32],
     m0: usize,
-    l: usize,
-    a: &[f64],
-    b: &[f64],
-    v: &[f64],
+    deg: Degree,
     t: &TSums,
 ) -> ([f64; LANES], [f64; LANES]) {
+    let Degree { l, a, b, v } = deg;
     let big = 2f64.powi(STEP);
     let small = 2f64.powi(-STEP);
     let unscale = [1.0, small, small * small, 0.0];
