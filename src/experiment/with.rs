@@ -412,10 +412,24 @@ pub fn origin_text(a: &Added) -> String {
     }
 }
 
-/// "N = [..], 1000 trials" with the skipped N and a clamp of the trials said.
+/// "N = [..], 1000 trials" with the skipped N, a clamp of the trials and
+/// the N where the recipe's budget of points ([`Recipe::max_points`]) left
+/// fewer trials said.
 pub fn runs_text(a: &Added, s: &Study) -> String {
     let ns: Vec<usize> = s.rows.iter().map(|r| r.measured.n).collect();
     let mut t = format!("N = {ns:?}, {} trials", a.trials);
+    let fewer: Vec<String> = s
+        .rows
+        .iter()
+        .filter(|r| r.measured.trials < a.trials)
+        .map(|r| format!("{} at N = {}", r.measured.trials, r.measured.n))
+        .collect();
+    if !fewer.is_empty() {
+        t.push_str(&format!(
+            " ({} under the budget of points per N)",
+            fewer.join(", ")
+        ));
+    }
     if a.trials < a.recipe_trials {
         t.push_str(&format!(
             " (the recipe's {}: it holds {} realizations)",
@@ -540,6 +554,36 @@ mod tests {
         )
         .unwrap();
         assert_eq!(r.trials, 5);
+    }
+
+    /// Under a budget of points the text names the N with fewer trials:
+    /// 6400 points leave 400 trials at N = 16 and 100 at 64 (hand values).
+    #[test]
+    fn the_runs_text_names_the_n_a_budget_trims() {
+        let s = torus_sampler("jittered", 2).unwrap();
+        let recipe = Recipe {
+            n: vec![16, 64],
+            trials: 400,
+            max_points: Some(6400),
+            predict: crate::experiment::PredictMode::None,
+            ..Recipe::default()
+        };
+        let f = crate::integrand::torus_integrand("disk", 2).unwrap();
+        let study = run_study_with(s.as_ref(), f.as_ref(), &recipe, &Progress::new(false)).unwrap();
+        let a = Added {
+            index: 0,
+            spec: "seven".into(),
+            label: "seven".into(),
+            external: None,
+            trials: 400,
+            recipe_trials: 400,
+            skipped: Vec::new(),
+        };
+        let text = runs_text(&a, &study);
+        assert!(
+            text.starts_with("N = [16, 64], 400 trials (100 at N = 64 under the budget"),
+            "{text}"
+        );
     }
 
     #[test]
