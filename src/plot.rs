@@ -134,8 +134,20 @@ pub fn write_svg_grid(
     width: u32,
     height: u32,
 ) -> Result<()> {
-    let svg = svg_grid(charts, cols, path, width, height)?;
-    crate::io::output::write_file(path, svg)
+    write_grid(charts, cols, path, (width, height), Axes::LogLog)
+}
+
+/// Draws `charts` on `axes` and writes the SVG file.
+fn write_grid(
+    charts: &[Chart],
+    cols: usize,
+    path: &Path,
+    size: (u32, u32),
+    axes: Axes,
+) -> Result<()> {
+    let mut text = String::new();
+    draw_grid(charts, cols, path, size, axes, &mut text)?;
+    crate::io::output::write_file(path, text)
 }
 
 /// The SVG text of [`write_svg_grid`]; `path` names the file in errors.
@@ -167,9 +179,7 @@ pub fn write_svg_grid_linear(
     width: u32,
     height: u32,
 ) -> Result<()> {
-    let mut text = String::new();
-    draw_grid(charts, cols, path, (width, height), Axes::Linear, &mut text)?;
-    crate::io::output::write_file(path, text)
+    write_grid(charts, cols, path, (width, height), Axes::Linear)
 }
 
 /// The range [min(0, lo), hi + 5%] of the finite values (None if none).

@@ -173,43 +173,22 @@ pub fn run(a: Args) -> Result<()> {
             let p = plan(&a, domain, n)?;
             check_pcf_work(n, a.source.realizations, Param::Realizations)?;
             check_memory(n, a.source.realizations, &p)?;
-            let mut sets = Vec::with_capacity(a.source.realizations);
-            let spec_name = match domain {
+            let (seed, m) = (a.source.seed, a.source.realizations);
+            match domain {
                 PcfDomain::Torus => {
                     let s = build_sampler(spec, 2, false)?;
                     s.check_n(n)?;
-                    s.prepare_points(n, a.source.seed, a.source.realizations)?;
-                    for r in 0..a.source.realizations {
-                        sets.push(TorusPoints::realization(
-                            s.as_ref(),
-                            n,
-                            a.source.seed,
-                            r as u64,
-                        )?);
-                    }
-                    s.spec()
+                    (s.spec(), TorusPoints::realizations(s.as_ref(), n, seed, m)?)
                 }
                 PcfDomain::Sphere => {
                     let s = sphere_sampler(spec, false, false)?;
                     SpherePoints::check_points(s.as_ref(), n)?;
-                    SpherePoints::prepare_points(
-                        s.as_ref(),
-                        n,
-                        a.source.seed,
-                        a.source.realizations,
-                    )?;
-                    for r in 0..a.source.realizations {
-                        sets.push(SpherePoints::realization(
-                            s.as_ref(),
-                            n,
-                            a.source.seed,
-                            r as u64,
-                        )?);
-                    }
-                    s.spec()
+                    (
+                        s.spec(),
+                        SpherePoints::realizations(s.as_ref(), n, seed, m)?,
+                    )
                 }
-            };
-            (spec_name, sets)
+            }
         }
         (None, Some(path)) => {
             let torus = domain == PcfDomain::Torus;

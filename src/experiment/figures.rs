@@ -231,10 +231,7 @@ pub fn torus_pcf_panel(spec: &str, title: &str, n: usize, recipe: &Recipe) -> Re
         recipe.spectrum_seed
     );
     let points: Vec<(f64, f64)> = kept(recipe, key, || {
-        s.prepare(n, recipe.spectrum_seed, m)?;
-        let sets = (0..m as u64)
-            .map(|r| s.realization(n, recipe.spectrum_seed, r))
-            .collect::<Result<Vec<_>>>()?;
+        let sets = TorusPoints::realizations(s.as_ref(), n, recipe.spectrum_seed, m)?;
         let pcf = pcf_of(&sets, &plan)?;
         Ok(pcf.r.iter().map(|r| r / spacing).zip(pcf.g).collect())
     })?;

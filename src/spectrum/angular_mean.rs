@@ -237,6 +237,13 @@ pub trait SpherePoints: Sync {
     fn prepare_points(&self, _n: usize, _seed: u64, _m: usize) -> Result<()> {
         Ok(())
     }
+    /// Realizations 0..m of N points under `seed`, prepared first, in order.
+    fn realizations(&self, n: usize, seed: u64, m: usize) -> Result<Vec<PointSet>> {
+        self.prepare_points(n, seed, m)?;
+        (0..m as u64)
+            .map(|r| self.realization(n, seed, r))
+            .collect()
+    }
 }
 
 /// The mean angular spectrum over realizations 0..m of `sampler` at N = n.

@@ -35,6 +35,13 @@ pub trait TorusPoints: Sync {
     fn prepare_points(&self, _n: usize, _seed: u64, _m: usize) -> Result<()> {
         Ok(())
     }
+    /// Realizations 0..m of N points under `seed`, prepared first, in order.
+    fn realizations(&self, n: usize, seed: u64, m: usize) -> Result<Vec<PointSet>> {
+        self.prepare_points(n, seed, m)?;
+        (0..m as u64)
+            .map(|r| self.realization(n, seed, r))
+            .collect()
+    }
 }
 
 /// The mean periodogram ⟨P_S(ω)⟩ on ‖ω‖∞ ≤ k over realizations 0..m of `sampler`
