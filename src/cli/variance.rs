@@ -41,7 +41,8 @@ pub enum Format {
 /// most 90 on H²); samplers are rotated unless --no-rotate; the prediction
 /// uses white noise's exact spectrum or a spectrum measured from
 /// --spectrum-realizations realizations (one for fixed patterns) up to --lmax
-/// (default 4⌈√N⌉ + 16).
+/// (default 4⌈√N⌉ + 16, for fixed patterns 8⌈√N⌉ + 16, doubled once where
+/// the truncation estimate there exceeds 10% of the predicted variance).
 ///
 /// --integrand image[:path=FILE] (torus) and envmap[:path=FILE] (sphere,
 /// hemisphere) are the Rec. 709 luminance of a Radiance .hdr or OpenEXR file
@@ -142,7 +143,7 @@ pub struct Args {
     /// Do not homogenize on the sphere or hemisphere: run the sampler without the random rotation.
     #[arg(long)]
     no_rotate: bool,
-    /// Largest degree of measured angular spectra (sphere, hemisphere); default 4*ceil(sqrt(N)) + 16.
+    /// Largest degree of measured angular spectra (sphere, hemisphere); default 4*ceil(sqrt(N)) + 16 (8*ceil(sqrt(N)) + 16 for fixed patterns), doubled once where the truncation estimate exceeds 10% of the variance.
     #[arg(long)]
     lmax: Option<usize>,
     /// Where the predicted variance's spectrum comes from.

@@ -24,8 +24,10 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 /// The format of a cell file; changed whenever a row's content or the
-/// file's layout changes. 2: the header line with the checksum.
-const CELL_FORMAT: u32 = 2;
+/// file's layout changes. 2: the header line with the checksum; 3: the
+/// sphere's truncation estimate by weighted block means and its degree
+/// doubled where that estimate is not trusted (issue 17).
+const CELL_FORMAT: u32 = 3;
 
 /// A folder of finished cells.
 #[derive(Debug, Clone)]

@@ -10,6 +10,7 @@ use crate::integrand::{TorusIntegrand, torus_integrand};
 use crate::sampler::sphere::{SphereDomain, SphereSampler, sphere_sampler};
 use crate::sampler::{NestedScramble, Shifted, TorusSampler, torus_sampler};
 use crate::spectrum::angular::AngularEstimator;
+use crate::spectrum::angular_fast::FAST_TOLERANCE;
 use crate::spectrum::angular_mean::{MAX_LMAX, check_angular_budget, mean_angular_spectrum};
 use crate::spectrum::angular_model::{MeasuredAngular, WhiteAngular};
 use crate::spectrum::mean::{check_grid, check_mean_budget, mean_periodogram_with};
@@ -529,6 +530,39 @@ pub fn sphere_lmax(recipe: &Recipe, n: usize, deterministic: bool) -> usize {
         .min(MAX_LMAX)
 }
 
+/// The degree a measured S–24 prediction is made again at when its
+/// truncation estimate at `lmax` is not trusted (above 10% of the
+/// variance, [`Prediction::trusted`]): 2·lmax, once, where the recipe leaves
+/// the degree to the study ([`sphere_lmax`]), the doubled degree is one the
+/// fast estimator's grid holds (so its cost stays that of a few spectra at
+/// lmax) and the m spectra to it fit the memory budget; None otherwise.
+/// One realization of a fixed pattern, or a spectrum still short of its
+/// plateau at lmax, is where this helps (CCVT's at N = 3072 on the
+/// environment map: 14% at L = 240, 0.7% at 480).
+pub fn raised_lmax(
+    recipe: &Recipe,
+    n: usize,
+    m: usize,
+    lmax: usize,
+    p: &Prediction,
+) -> Option<usize> {
+    if recipe.spectrum_lmax.is_some() || p.trusted() {
+        return None;
+    }
+    let raised = (2 * lmax).min(MAX_LMAX);
+    let fits = crate::spectrum::angular_fast::check_fast(raised, FAST_TOLERANCE).is_ok()
+        && check_angular_budget(
+            n,
+            m,
+            raised,
+            AngularEstimator::Auto,
+            true,
+            Param::SpectrumRealizations,
+        )
+        .is_ok();
+    (raised > lmax && fits).then_some(raised)
+}
+
 /// [`mean_angular_spectrum`], memoized in the process by (the sampler's
 /// stream tag and spec, N, realizations, seed, lmax): the studies of one
 /// sampler on several integrands (the cap, the environment map) need the
@@ -654,9 +688,23 @@ pub fn run_sphere_study_with(
                                 sampler.external(),
                             )?
                         };
-                        let spectrum =
-                            memo_angular_spectrum(sampler, n, m, recipe.spectrum_seed, lmax)?;
-                        Some(predict_sphere(&MeasuredAngular::new(spectrum), f, n, lmax)?)
+                        let at = |l| -> Result<_> {
+                            let spectrum =
+                                memo_angular_spectrum(sampler, n, m, recipe.spectrum_seed, l)?;
+                            predict_sphere(&MeasuredAngular::new(spectrum), f, n, l)
+                        };
+                        let p = at(lmax)?;
+                        Some(match raised_lmax(recipe, n, m, lmax, &p) {
+                            Some(l) => {
+                                progress.note(&format!(
+                                    "{label}: N = {n}, truncation estimate {:.0}% of the \
+                                     variance at L = {lmax}: measuring to L = {l}",
+                                    100.0 * p.truncation_bound / p.variance.abs()
+                                ));
+                                at(l)?
+                            }
+                            None => p,
+                        })
                     }
                 })
             })?;

@@ -10,7 +10,9 @@
 //! = the model's lmax (or, for white noise, nothing at all: G = 0). Beyond L
 //! a measured P̆_S is taken flat at its plateau (see
 //! [`MeasuredAngular`](crate::spectrum::angular_model::MeasuredAngular)),
-//! and the truncation bound is (c/N)·sup_{l>L}|P̆_S − plateau|·tail_F(L).
+//! and the truncation bound is (c/N)·g·tail_F(L), g the model's bound on the
+//! weighted mean deviation from the plateau beyond L
+//! ([`AngularModel::bound_beyond`]) and tail_F(L) = Σ_{l>L}(2l+1)P_F(l).
 
 use super::{Moments, Prediction};
 use crate::domain::SphereDomain;
@@ -76,12 +78,18 @@ pub fn predict_sphere(
         }
         m.mean_se()
     });
-    let g = model.bound_beyond(l);
-    let bound = if g == 0.0 {
-        0.0
-    } else {
-        c * g * f.tail_bound(l)
-    };
+    let weights: Vec<f64> = pf
+        .iter()
+        .enumerate()
+        .map(|(d, p)| (2 * d + 1) as f64 * p)
+        .collect();
+    let g = model.bound_beyond(&weights);
+    // The tail Σ_{l>L}(2l+1)P_F(l): exactly E − partial (E is exact), up to
+    // its rounding, or the integrand's own bound where that is smaller.
+    let tail = f
+        .tail_bound(l)
+        .min((energy - partial).max(0.0) + 1e-12 * energy.abs());
+    let bound = if g == 0.0 { 0.0 } else { c * g * tail };
     Ok(Prediction {
         variance,
         max_freq: l as u64,

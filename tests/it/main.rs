@@ -45,6 +45,7 @@ mod spectrum_image;
 mod sph_harm;
 mod sphere;
 mod sphere_integrands;
+mod sphere_truncation;
 mod step;
 mod theory;
 mod trial_budget;
