@@ -87,6 +87,12 @@ fn angular(c: &mut Criterion) {
             &pts,
             |b, p| b.iter(|| black_box(fast(p, l, FAST_TOLERANCE).unwrap())),
         );
+        // At the peers' 1e-10, where the plan at σ = 1.5 is the cheaper.
+        g.bench_with_input(
+            BenchmarkId::new("fast-1e-10", format!("N{n}-L{l}")),
+            &pts,
+            |b, p| b.iter(|| black_box(fast(p, l, 1e-10).unwrap())),
+        );
     }
     g.finish();
 }

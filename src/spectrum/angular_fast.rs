@@ -39,6 +39,13 @@
 //! (powers of 2^{−256}) and the rows that start below 2^{−1000} run scaled until
 //! they grow into range. Cost per degree: the (l+1)² steps of the rows.
 //!
+//! The plan is σ = 2's, or where ε allows one (ε above about 1e-11: not the
+//! default 1e-12) a plan at σ = 1.5 with a wider kernel, on (1.5/2)² of the
+//! cells, whichever a cost model (spreading N·w² against the FFT passes'
+//! n²·log2 n², weighed as measured) says is cheaper for the N at hand: at
+//! ε = 1e-10, 17–25% less time at N = 4096 to 49152 (benches/README.md).
+//! Both meet the same guarantee, so the bound below holds for either.
+//!
 //! ## Error bound
 //!
 //! The NUFFT guarantees |G̃(a, b) − G(a, b)| ≤ ε·N for every (a, b) (see
@@ -76,7 +83,7 @@
 // The kernels loop over lanes by index, the form LLVM vectorizes.
 #![allow(clippy::needless_range_loop)]
 
-use super::nufft::{Nufft, SIGMA, check_tolerance, fine_size, paper_width};
+use super::nufft::{LOW_SIGMA, Nufft, SIGMA, check_tolerance, fine_size, paper_width};
 use crate::domain::PointSet;
 use crate::error::{Error, Param, Result};
 use crate::special::legendre::column_offset;
@@ -153,7 +160,8 @@ pub fn check_fast(lmax: usize, tolerance: f64) -> Result<()> {
 }
 
 /// The peak bytes of one fast spectrum of N points to degree L: the NUFFT's
-/// fine grid and its compensation (2n² doubles), its two FFT stages
+/// fine grid and its compensation (2n² doubles, and (1.5/2)² of that again
+/// for the σ = 1.5 plan a thread may keep beside it), its two FFT stages
 /// (2n(L+1) complex), its (2L+1)² sums, the T arrays (2(L+1)(L+9) doubles),
 /// the 2-D points and the spreader's buffers (per point 16 + 8 + 16w bytes),
 /// and the conversion's tables ([`Tables::bytes`]).
@@ -161,7 +169,9 @@ pub fn workspace_bytes(n: usize, lmax: usize, tolerance: f64) -> f64 {
     let fine = fine_estimate(lmax, tolerance);
     let l1 = lmax as f64 + 1.0;
     let w = (paper_width(tolerance) + 2) as f64;
-    16.0 * fine * fine
+    // A thread may hold the σ = 1.5 plan's grids beside σ = 2's.
+    let low = (LOW_SIGMA / SIGMA).powi(2);
+    16.0 * fine * fine * (1.0 + low)
         + 32.0 * fine * l1
         + 16.0 * (2.0 * l1 - 1.0).powi(2)
         + 16.0 * l1 * (l1 + LANES as f64)
@@ -188,9 +198,35 @@ pub fn evaluations(n: usize, lmax: usize, tolerance: f64) -> f64 {
 /// size is in [`workspace_bytes`]).
 struct Workspace {
     key: (usize, u64),
+    /// The σ = 2 plan, and the σ = 1.5 plan where its kernel reaches ε
+    /// (None where it does not: at ε = 1e-12, the default, it never does,
+    /// so the default's results are σ = 2's). Buffers are allocated on a
+    /// plan's first transform.
     nufft: Nufft,
+    low: Option<Nufft>,
     t: TSums,
     tables: Tables,
+}
+
+/// The model's weight of one cell·log2(cells) of the fine grid's FFT passes
+/// (with their transposes and zeroing) against one spreading term: 0.25 ns
+/// against 2.7 ns in a profile at N = 49152, L = 904, ε = 1e-10 (perf, one
+/// thread, σ = 2).
+const FFT_PER_CELL: f64 = 0.1;
+
+/// The model cost of spreading `points` points and transforming with `plan`.
+fn plan_cost(plan: &Nufft, points: usize) -> f64 {
+    let (w, n) = (plan.width() as f64, plan.fine_size() as f64);
+    let cells = n * n;
+    points as f64 * w * w + FFT_PER_CELL * cells * cells.log2()
+}
+
+/// The cheaper of a workspace's plans for `points` points ([`plan_cost`]).
+fn plan_for<'a>(nufft: &'a mut Nufft, low: &'a mut Option<Nufft>, points: usize) -> &'a mut Nufft {
+    match low {
+        Some(low) if plan_cost(low, points) < plan_cost(nufft, points) => low,
+        _ => nufft,
+    }
 }
 
 thread_local! {
@@ -265,12 +301,13 @@ pub fn harmonic_sums(points: &PointSet, lmax: usize, tolerance: f64) -> Result<H
             *slot = Some(Workspace {
                 key,
                 nufft: Nufft::new(2, lmax as u64, tolerance)?,
+                low: Nufft::with_upsampling(2, lmax as u64, tolerance, LOW_SIGMA).ok(),
                 t: TSums::with_degree(lmax),
                 tables: Tables::new(lmax),
             });
         }
         let ws = slot.as_mut().expect("just set");
-        ws.t.fill(&mut ws.nufft, &torus, lmax);
+        ws.t.fill(plan_for(&mut ws.nufft, &mut ws.low, n), &torus, lmax);
         convert(&ws.tables, &ws.t, lmax, &mut re, &mut im);
         Ok(())
     })?;
@@ -695,6 +732,35 @@ fn rows_scaled(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The plan the model picks, and its cost against σ = 2's.
+    fn picked(points: usize, lmax: usize, tol: f64) -> (bool, f64) {
+        let mut two = Nufft::new(2, lmax as u64, tol).unwrap();
+        let mut low = Nufft::with_upsampling(2, lmax as u64, tol, LOW_SIGMA).ok();
+        let base = plan_cost(&two, points);
+        let p = plan_for(&mut two, &mut low, points);
+        let is_low = p.fine_size() < fine_size(lmax as u64, 2);
+        (is_low, plan_cost(p, points) / base)
+    }
+
+    #[test]
+    fn the_smaller_grid_is_taken_where_the_fft_dominates() {
+        // The cases tests/it/angular_fast.rs runs at σ = 1.5, and the peers'
+        // (model cost 0.98, 0.70, 0.87 and 0.72 of σ = 2's).
+        for (n, l, tol) in [
+            (4096, 128, 1e-10),
+            (4096, 272, 1e-10),
+            (4096, 128, 1e-6),
+            (49152, 904, 1e-10),
+        ] {
+            let (low, ratio) = picked(n, l, tol);
+            assert!(low && ratio < 1.0, "N = {n}, L = {l}, ε = {tol:e}: {ratio}");
+        }
+        // Many points on a small grid: spreading dominates, σ = 2 stays.
+        assert!(!picked(1 << 20, 32, 1e-10).0);
+        // ε = 1e-12 has no σ = 1.5 plan.
+        assert!(!picked(49152, 904, 1e-12).0);
+    }
 
     /// Δ^l by the same recurrences, stored whole (for the tests below).
     fn delta(l: usize) -> Vec<Vec<f64>> {

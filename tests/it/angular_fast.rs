@@ -96,6 +96,18 @@ fn bound_holds_for_white_noise_over_n_and_l() {
         // at least 1e-6 of it (N coincident points would reach it).
         assert!(r > 1e-6, "ε = {tol:e}: error/bound {r:e}");
     }
+    // Where the plan at σ = 1.5 is the cheaper (N = 4096 at L = 128 and 272,
+    // ε = 1e-10 and 1e-6: 0.7 to 0.98 of σ = 2's cost by the model), the bound
+    // holds the same; clustered points too.
+    for (n, lmax, tol) in [(4096, 128, 1e-10), (4096, 272, 1e-10), (4096, 128, 1e-6)] {
+        check("white, σ = 1.5", &white(n, 3), lmax, tol);
+    }
+    check(
+        "clustered, σ = 1.5",
+        &clustered(3000, 1.1, 0.4, 1e-3),
+        128,
+        1e-10,
+    );
 }
 
 #[test]

@@ -362,3 +362,56 @@ fn the_per_point_error_leaves_room_for_rounding() {
         }
     }
 }
+
+/// Plans at σ = 1.5 (`Nufft::with_upsampling`) keep the same guarantee
+/// against the direct sums, white and coincident points, on a fine grid of
+/// about (1.5/2)² of σ = 2's cells; below about 1e-11 no width up to 16
+/// reaches ε there and the plan says so with the tolerance's name.
+#[test]
+fn low_upsampling_plans_keep_the_guarantee_on_a_smaller_grid() {
+    use mcvar::spectrum::nufft::LOW_SIGMA;
+    for (d, n, k) in [
+        (1usize, 1000usize, 64u64),
+        (2, 1000, 64),
+        (2, 16384, 8),
+        (2, 10, 128),
+    ] {
+        let pts = white(d, n);
+        let exact = sums_naive(&pts, k);
+        for tol in [1e-3, 1e-6, 1e-9, 1e-10] {
+            let mut low = Nufft::with_upsampling(d, k, tol, LOW_SIGMA).unwrap();
+            let two = Nufft::new(d, k, tol).unwrap();
+            let err = sums_error(&low.fourier_sums(&pts), &exact, n);
+            assert!(err <= tol, "d={d} N={n} K={k} ε={tol:e}: error {err:e}");
+            let ratio = (low.fine_size() as f64 / two.fine_size() as f64).powi(2);
+            assert!(
+                ratio < 0.75,
+                "K={k}: {} vs {}",
+                low.fine_size(),
+                two.fine_size()
+            );
+            assert!(low.width() >= two.width());
+        }
+    }
+    let one = PointSet {
+        dim: 2,
+        coords: vec![0.0, 0.123456789],
+    };
+    let exact: Vec<[f64; 2]> = sums_naive(&one, 64)
+        .iter()
+        .map(|s| [s[0] * 5000.0, s[1] * 5000.0])
+        .collect();
+    let pts = PointSet {
+        dim: 2,
+        coords: [0.0, 0.123456789].repeat(5000),
+    };
+    let mut low = Nufft::with_upsampling(2, 64, 1e-10, LOW_SIGMA).unwrap();
+    assert!(sums_error(&low.fourier_sums(&pts), &exact, 5000) <= 1e-10);
+    // So the fast angular estimator's default ε = 1e-12 always runs at σ = 2.
+    for k in [16u64, 64, 272, 904, 2048] {
+        let e = Nufft::with_upsampling(2, k, 1e-12, LOW_SIGMA)
+            .err()
+            .expect("1e-12 at σ = 1.5");
+        assert_eq!(invalid(e).0, Param::Tolerance);
+    }
+}

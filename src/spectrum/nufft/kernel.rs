@@ -9,6 +9,11 @@ use std::f64::consts::{PI, TAU};
 
 /// The upsampling factor σ: the fine grid has at least σ(2K+1) points per axis.
 pub const SIGMA: f64 = 2.0;
+/// The smaller factor a plan may be made with ([`super::Nufft::with_upsampling`]):
+/// (1.5/2)² = 0.56 of σ = 2's cells, for a kernel about 1.22 times wider at
+/// equal ε (FINUFFT's w ≈ ln(10/ε)/(π√(1 − 1/σ)): √(1/2)/√(1/3)), so it
+/// pays where the FFT outweighs the spreading.
+pub const LOW_SIGMA: f64 = 1.5;
 /// The widest kernel tried.
 pub(super) const MAX_WIDTH: usize = 16;
 /// Offsets per fine cell at which the per-point error is measured.
@@ -31,9 +36,25 @@ pub fn beta(width: usize) -> f64 {
     per * width as f64
 }
 
+/// β for width w at upsampling σ: [`beta`] at σ = 2, else FINUFFT's
+/// 0.97·π(1 − 1/(2σ))·w (its `setup_spreader`; at σ = 2 that is 2.285·w,
+/// near the paper's 2.30·w).
+pub fn beta_at(width: usize, sigma: f64) -> f64 {
+    if sigma == SIGMA {
+        beta(width)
+    } else {
+        0.97 * PI * (1.0 - 1.0 / (2.0 * sigma)) * width as f64
+    }
+}
+
 /// The fine grid size: the smallest even 2·3·5-smooth n ≥ max(σ(2K+1), 2w).
 pub fn fine_size(k: u64, width: usize) -> usize {
-    let lo = ((SIGMA * (2 * k + 1) as f64).ceil() as usize).max(2 * width);
+    fine_size_at(k, width, SIGMA)
+}
+
+/// [`fine_size`] at upsampling σ.
+pub fn fine_size_at(k: u64, width: usize, sigma: f64) -> usize {
+    let lo = ((sigma * (2 * k + 1) as f64).ceil() as usize).max(2 * width);
     (lo..)
         .find(|&n| {
             let mut m = n;
@@ -64,11 +85,11 @@ pub(super) struct Kernel {
 const DEGREE_PAD: usize = 3;
 
 impl Kernel {
-    /// The kernel of width w for frequencies up to K; `(z, q)` is the
-    /// Gauss–Legendre rule for c(ω).
-    pub(super) fn new(k: usize, w: usize, (z, q): &(Vec<f64>, Vec<f64>)) -> Self {
-        let n = fine_size(k as u64, w);
-        let beta = beta(w);
+    /// The kernel of width w for frequencies up to K at upsampling σ; `(z, q)`
+    /// is the Gauss–Legendre rule for c(ω).
+    pub(super) fn new(k: usize, w: usize, sigma: f64, (z, q): &(Vec<f64>, Vec<f64>)) -> Self {
+        let n = fine_size_at(k as u64, w, sigma);
+        let beta = beta_at(w, sigma);
         // c(ω) = 2/(w Σ_q q_j φ(z_j) cos(πωwz_j/n)), the cosines for all ω at
         // once from the phase recurrence of the exact kernel.
         let mut integral = vec![0.0; k + 1];
@@ -286,7 +307,7 @@ mod tests {
         // Horner weights against φ itself, to far below each width's aliasing error.
         let rule = gauss_legendre(4 * MAX_WIDTH + 40);
         for w in [4usize, 8, 11, 15] {
-            let kernel = Kernel::new(16, w, &rule);
+            let kernel = Kernel::new(16, w, SIGMA, &rule);
             let mut out = vec![0.0; w];
             let mut worst: f64 = 0.0;
             for s in 0..200 {
@@ -316,7 +337,10 @@ mod tests {
         // φ's edge term e^{−β}√(1 − z²)·β converges algebraically: 104 nodes
         // put c(ω) far below each width's aliasing error 3·10^{1−w}.
         for w in [5usize, 8, 11, 16] {
-            let (a, b) = (Kernel::new(64, w, &coarse), Kernel::new(64, w, &fine));
+            let (a, b) = (
+                Kernel::new(64, w, SIGMA, &coarse),
+                Kernel::new(64, w, SIGMA, &fine),
+            );
             let limit = 10f64.powi(-(w as i32) - 2).max(1e-14);
             for (x, y) in a.corr.iter().zip(&b.corr) {
                 assert!((x / y - 1.0).abs() < limit, "w = {w}: {x} vs {y}");

@@ -98,5 +98,5 @@ mod kernel;
 mod plan;
 mod spread;
 
-pub use kernel::{SIGMA, beta, fine_size, paper_width};
+pub use kernel::{LOW_SIGMA, SIGMA, beta, beta_at, fine_size, fine_size_at, paper_width};
 pub use plan::{MAX_FINE_GRID, MAX_TOLERANCE, MIN_TOLERANCE, Nufft, check_tolerance};

@@ -3,7 +3,9 @@
 //! step 3) and the periodogram (step 4). After Barnett, Magland &
 //! af Klinteberg 2019, \[Barnett2019\].
 
-use super::kernel::{Kernel, MAX_WIDTH, paper_width};
+#[cfg(doc)]
+use super::kernel::LOW_SIGMA;
+use super::kernel::{Kernel, MAX_WIDTH, SIGMA, paper_width};
 use super::spread::{Spreader, bin_order, spread};
 use crate::domain::PointSet;
 use crate::error::{Error, Param, Result};
@@ -80,9 +82,18 @@ pub struct Nufft {
 
 impl Nufft {
     /// A plan for dimension `dim` ≥ 1, largest frequency `k` ≥ 1 and
-    /// tolerance ε ∈ [1e-12, 1e-3]. Errors name `--tolerance`, `--max-freq`
-    /// or `--dim`; a fine grid over [`MAX_FINE_GRID`] is a `--max-freq` error.
+    /// tolerance ε ∈ [1e-12, 1e-3], at upsampling σ = 2. Errors name
+    /// `--tolerance`, `--max-freq` or `--dim`; a fine grid over
+    /// [`MAX_FINE_GRID`] is a `--max-freq` error.
     pub fn new(dim: usize, k: u64, tolerance: f64) -> Result<Self> {
+        Self::with_upsampling(dim, k, tolerance, SIGMA)
+    }
+
+    /// [`Nufft::new`] at upsampling σ ([`SIGMA`] or [`LOW_SIGMA`]): the
+    /// kernel widens from the paper's width for ε until its measured
+    /// per-point error meets ε, as at σ = 2, and a `--tolerance` error says
+    /// when no width up to 16 does (at σ = 1.5, ε below about 1e-11).
+    pub fn with_upsampling(dim: usize, k: u64, tolerance: f64, sigma: f64) -> Result<Self> {
         check_tolerance(tolerance)?;
         if dim == 0 {
             return Err(Error::param(Param::Dim, 0, "at least 1"));
@@ -95,7 +106,7 @@ impl Nufft {
         static RULE: OnceLock<(Vec<f64>, Vec<f64>)> = OnceLock::new();
         let rule = RULE.get_or_init(|| gauss_legendre(4 * MAX_WIDTH + 40));
         let (kernel, bound, amp) = loop {
-            let kernel = Kernel::new(ku, w, rule);
+            let kernel = Kernel::new(ku, w, sigma, rule);
             let (eta, amp) = kernel.per_point_error();
             let bound = (1.0 + eta).powi(dim as i32) - 1.0;
             if bound * SAMPLING_MARGIN <= ALIASING_SHARE * tolerance {
