@@ -10,7 +10,7 @@ use crate::integrand::{TorusIntegrand, torus_integrand};
 use crate::sampler::sphere::{SphereDomain, SphereSampler, sphere_sampler};
 use crate::sampler::{NestedScramble, Shifted, TorusSampler, torus_sampler};
 use crate::spectrum::angular::AngularEstimator;
-use crate::spectrum::angular_fast::FAST_TOLERANCE;
+use crate::spectrum::angular_fast::{FAST_TOLERANCE, check_fast};
 use crate::spectrum::angular_mean::{MAX_LMAX, check_angular_budget, mean_angular_spectrum};
 use crate::spectrum::angular_model::{MeasuredAngular, WhiteAngular};
 use crate::spectrum::mean::{check_grid, check_mean_budget, mean_periodogram_with};
@@ -550,7 +550,7 @@ pub fn raised_lmax(
         return None;
     }
     let raised = (2 * lmax).min(MAX_LMAX);
-    let fits = crate::spectrum::angular_fast::check_fast(raised, FAST_TOLERANCE).is_ok()
+    let fits = check_fast(raised, FAST_TOLERANCE).is_ok()
         && check_angular_budget(
             n,
             m,

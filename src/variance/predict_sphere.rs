@@ -52,13 +52,15 @@ pub fn predict_sphere(
     let energy = f.spectral_energy();
     // Beyond L, P̆_S is taken at its plateau p̄: the rest of the correction is
     // (1 − p̄)·Σ_{l>L}(2l+1)P_F(l) = (1 − p̄)(E − Σ_{l≤L}(2l+1)P_F(l)).
-    let partial: f64 = pf
+    // w_l = (2l+1)P_F(l), the weights S–24 gives the spectrum.
+    let weights: Vec<f64> = pf
         .iter()
         .enumerate()
-        .skip(1)
         .map(|(d, p)| (2 * d + 1) as f64 * p)
-        .sum();
-    let beyond = (1.0 - model.plateau()) * (energy - partial).max(0.0);
+        .collect();
+    let partial: f64 = weights.iter().skip(1).sum();
+    let rest = (energy - partial).max(0.0);
+    let beyond = (1.0 - model.plateau()) * rest;
     let correction = correction + beyond;
     let variance = c * (energy - correction);
     // S–24 is linear in P̆_S: the mean of per-realization predictions, whose
@@ -78,17 +80,10 @@ pub fn predict_sphere(
         }
         m.mean_se()
     });
-    let weights: Vec<f64> = pf
-        .iter()
-        .enumerate()
-        .map(|(d, p)| (2 * d + 1) as f64 * p)
-        .collect();
     let g = model.bound_beyond(&weights);
     // The tail Σ_{l>L}(2l+1)P_F(l): exactly E − partial (E is exact), up to
     // its rounding, or the integrand's own bound where that is smaller.
-    let tail = f
-        .tail_bound(l)
-        .min((energy - partial).max(0.0) + 1e-12 * energy.abs());
+    let tail = f.tail_bound(l).min(rest + 1e-12 * energy.abs());
     let bound = if g == 0.0 { 0.0 } else { c * g * tail };
     Ok(Prediction {
         variance,
