@@ -23,8 +23,12 @@
 //! with T_m(n) = Σ_k t_m(nθ_k) e^{−imφ_k}, which are half-sums of
 //! G(a, b) = Σ_k e^{−i(aθ_k + bφ_k)}: T_m(n) = (G(n, m) + G(−n, m))/2 for
 //! even m, (G(−n, m) − G(n, m))/(2i) for odd m. G on |a|, |b| ≤ L is the type-1
-//! NUFFT ([`Nufft::fourier_sums`]) of the 2-D points (θ_k/2π, φ_k/2π) on the
-//! torus: the doubled sphere, θ ∈ [0, 2π), of which the points fill the half θ ≤ π.
+//! NUFFT of the 2-D points (θ_k/2π, φ_k/2π) on the torus: the doubled sphere,
+//! θ ∈ [0, 2π), of which the points fill the half θ ≤ π. Only the folded sums
+//! H(n, m) = G(n, m) + (−1)^m G(−n, m) = 2T_m(n) (even m), −2i·T_m(n) (odd m), n ≥ 0,
+//! are needed, the sums of the points with their images (2π − θ, φ + π) on
+//! the doubled sphere; [`Nufft::for_each_folded_sum`] takes them from the
+//! fine grid with half the θ-axis FFTs and output of the full G.
 //!
 //! (F3) **Δ^l by the recurrences of Trapani & Navaza** (Acta Cryst. A62:262, 2006,
 //! eqs. 9–11), degree by degree, 0 ≤ m, n ≤ l: the edge column
@@ -37,7 +41,9 @@
 //! (`f64::mul_add`: the same bits on every CPU). Δ^l_{ll} = 2^{−l} underflows past
 //! l ≈ 1020, so the edge column is carried with an extended exponent
 //! (powers of 2^{−256}) and the rows that start below 2^{−1000} run scaled until
-//! they grow into range. Cost per degree: the (l+1)² steps of the rows.
+//! they grow into range. The rows run scaled so that a step is one multiply
+//! and one fused multiply-subtract (see [`Tables`]). Cost per degree: the
+//! (l+1)² steps of the rows.
 //!
 //! The plan is σ = 2's, or where ε allows one (ε above about 1e-11: not the
 //! default 1e-12) a plan at σ = 1.5 with a wider kernel, on (1.5/2)² of the
@@ -161,7 +167,8 @@ pub fn check_fast(lmax: usize, tolerance: f64) -> Result<()> {
 
 /// The peak bytes of one fast spectrum of N points to degree L: the NUFFT's
 /// fine grid and its compensation (2n² doubles, and (1.5/2)² of that again
-/// for the σ = 1.5 plan a thread may keep beside it), its two FFT stages
+/// for the σ = 1.5 plan a thread may keep beside it) and the crowd count's
+/// (n²/2 bytes), its two FFT stages
 /// (2n(L+1) complex), its (2L+1)² sums, the T arrays (2(L+1)(L+9) doubles),
 /// the 2-D points and the spreader's buffers (per point 16 + 8 + 16w bytes),
 /// and the conversion's tables ([`Tables::bytes`]).
@@ -172,6 +179,7 @@ pub fn workspace_bytes(n: usize, lmax: usize, tolerance: f64) -> f64 {
     // A thread may hold the σ = 1.5 plan's grids beside σ = 2's.
     let low = (LOW_SIGMA / SIGMA).powi(2);
     16.0 * fine * fine * (1.0 + low)
+        + 0.5 * fine * fine * (1.0 + low)
         + 32.0 * fine * l1
         + 16.0 * (2.0 * l1 - 1.0).powi(2)
         + 16.0 * l1 * (l1 + LANES as f64)
@@ -307,7 +315,7 @@ pub fn harmonic_sums(points: &PointSet, lmax: usize, tolerance: f64) -> Result<H
             });
         }
         let ws = slot.as_mut().expect("just set");
-        ws.t.fill(plan_for(&mut ws.nufft, &mut ws.low, n), &torus, lmax);
+        ws.t.fill(plan_for(&mut ws.nufft, &mut ws.low, n), &torus);
         convert(&ws.tables, &ws.t, lmax, &mut re, &mut im);
         Ok(())
     })?;
@@ -340,44 +348,23 @@ impl TSums {
         }
     }
 
-    /// T_m(n) from the NUFFT's G(a, b), b = m ≥ 0, in one pass over its
-    /// output: G(n, m) and G(−n, m) are added into their T with weight ½
-    /// (the sine's 1/i applied on the way), n = 0 once.
-    fn fill(&mut self, nufft: &mut Nufft, torus: &PointSet, lmax: usize) {
+    /// T_m(n) from the NUFFT's folded sums H(n, m) = G(n, m) + (−1)^m G(−n, m)
+    /// ([`Nufft::for_each_folded_sum`]): T_m(n) = H/2 for even m and
+    /// i·H/2 for odd m (F2), in one pass over its output; every T_m(n) of
+    /// m ≤ L is written (H(0, m) = 0 for odd m), the padding lanes m > L
+    /// stay 0 from the allocation.
+    fn fill(&mut self, nufft: &mut Nufft, torus: &PointSet) {
         debug_assert!(!torus.is_empty(), "every T is written by a nonempty set");
-        // No zeroing pass (13 MB at L = 904): rows come in order from
-        // a = −L, so each T_m(n), n ≥ 1, is first reached at a = −n and
-        // assigned there, then completed at a = +n; T_m(0) of even m is
-        // assigned at a = 0. T_m(0) of odd m is never reached and stays 0
-        // from the allocation, as do the padding lanes m > L.
         let stride = self.stride;
         let (re, im) = (&mut self.re, &mut self.im);
-        nufft.for_each_fourier_sum_at(torus, |row, m, gr, gi| {
-            let a = row as i64 - lmax as i64;
-            let n = a.unsigned_abs() as usize;
+        nufft.for_each_folded_sum(torus, |n, m, hr, hi| {
             let i = (m / LANES) * stride + n * LANES + m % LANES;
-            let first = a <= 0;
             if m.is_multiple_of(2) {
-                // (G(n, m) + G(−n, m))/2.
-                let h = if n == 0 { 1.0 } else { 0.5 };
-                if first {
-                    re[i] = h * gr;
-                    im[i] = h * gi;
-                } else {
-                    re[i] += h * gr;
-                    im[i] += h * gi;
-                }
-            } else if n > 0 {
-                // (G(−n, m) − G(n, m))/(2i): the term of sign s = ±1 for a = ∓n
-                // adds s·(Im G, −Re G)/2.
-                let s = if a < 0 { 0.5 } else { -0.5 };
-                if first {
-                    re[i] = s * gi;
-                    im[i] = -(s * gr);
-                } else {
-                    re[i] += s * gi;
-                    im[i] -= s * gr;
-                }
+                re[i] = 0.5 * hr;
+                im[i] = 0.5 * hi;
+            } else {
+                re[i] = -0.5 * hi;
+                im[i] = 0.5 * hr;
             }
         });
     }
@@ -385,15 +372,26 @@ impl TSums {
 
 /// What the conversion F1–F3 needs at degree L that does not depend on the
 /// points, made once per (thread, L) and kept in its [`Workspace`]: per
-/// degree l the recurrence's coefficients a_n = 1/√((l−n+1)(l+n)) and
-/// b_n = √((l−n)(l+n+1)/((l−n+1)(l+n))), the weights v_n = ε_n Δ^l_{0n}
-/// (n ≡ l mod 2, 0 otherwise) and λ_l; per block of orders and degree the
-/// edge column Δ^l_{ml} (mantissa and extended exponent).
+/// degree l the scaled recurrence's coefficients c_n and weights v_n s_n
+/// (below) and λ_l; per block of orders and degree the edge column
+/// Δ^l_{ml} (mantissa and extended exponent).
+///
+/// **The scaled recurrence.** F3's row step is
+/// Δ_{m,n−1} = 2m·a_n·Δ_{mn} − b_n·Δ_{m,n+1} with a_n = 1/√((l−n+1)(l+n)) and
+/// b_n = √((l−n)(l+n+1)/((l−n+1)(l+n))). In y_n = Δ_{mn}/s_n with s_l = s_{l−1} = 1
+/// and s_{n−1} = b_n s_{n+1} (n < l; b_l = 0 and Δ_{m,l+1} = 0 make the first step
+/// y_{l−1} = m·2a_l·y_l) it becomes
+///
+///   y_{n−1} = m·c_n·y_n − y_{n+1},  c_n = 2a_n s_n / s_{n−1},
+///
+/// one multiply and one fused multiply-subtract per step (the unscaled form
+/// takes a third operation, b_n·Δ_{m,n+1}), and F2's sum takes the weights
+/// v_n s_n with v_n = ε_n Δ^l_{0n} (n ≡ l mod 2, 0 otherwise). The scales are
+/// products of b's over every other n, within l^{±1/2} of 1 (no range to lose).
 struct Tables {
     lmax: usize,
-    /// a, b and v of degree l at [offset(l)..offset(l) + l + 2].
-    a: Vec<f64>,
-    b: Vec<f64>,
+    /// c and v·s of degree l at [offset(l)..offset(l) + l + 2].
+    c: Vec<f64>,
     v: Vec<f64>,
     lambda: Vec<f64>,
     /// Edge mantissas and exponents of block k at degree l at
@@ -402,12 +400,11 @@ struct Tables {
     edge_k: Vec<u32>,
 }
 
-/// Degree l's coefficients a, b and v (see [`Tables`]).
+/// Degree l's coefficients c and v·s (see [`Tables`]).
 #[derive(Clone, Copy)]
 struct Degree<'a> {
     l: usize,
-    a: &'a [f64],
-    b: &'a [f64],
+    c: &'a [f64],
     v: &'a [f64],
 }
 
@@ -421,13 +418,19 @@ impl Tables {
     fn bytes(lmax: usize) -> f64 {
         let l1 = lmax as f64 + 1.0;
         let blocks = (lmax + 1).div_ceil(LANES) as f64;
-        3.0 * 8.0 * (offset(lmax + 1) as f64) + 8.0 * l1 + 12.0 * blocks * l1 * LANES as f64
+        2.0 * 8.0 * (offset(lmax + 1) as f64) + 32.0 * l1 + 12.0 * blocks * l1 * LANES as f64
     }
 
     fn new(lmax: usize) -> Self {
         let blocks = (lmax + 1).div_ceil(LANES);
         let len = offset(lmax + 1);
-        let (mut a, mut b, mut v) = (vec![0.0; len], vec![0.0; len], vec![0.0; len]);
+        let (mut c, mut v) = (vec![0.0; len], vec![0.0; len]);
+        // a_n, b_n and s_n of the degree at hand.
+        let (mut a, mut b, mut sc) = (
+            vec![0.0; lmax + 2],
+            vec![0.0; lmax + 2],
+            vec![0.0; lmax + 2],
+        );
         let mut lambda = vec![0.0; lmax + 1];
         let mut edge_mant = vec![0.0; blocks * (lmax + 1) * LANES];
         let mut edge_k = vec![0u32; blocks * (lmax + 1) * LANES];
@@ -441,18 +444,29 @@ impl Tables {
             for nn in 1..=l {
                 let nf = nn as f64;
                 let d = (lf - nf + 1.0) * (lf + nf);
-                a[o + nn] = 1.0 / d.sqrt();
-                b[o + nn] = ((lf - nf) * (lf + nf + 1.0) / d).sqrt();
+                a[nn] = 1.0 / d.sqrt();
+                b[nn] = ((lf - nf) * (lf + nf + 1.0) / d).sqrt();
+            }
+            // The scales: s_l = s_{l−1} = 1, s_{n−1} = b_n s_{n+1}; then c_n.
+            sc[l] = 1.0;
+            if l >= 1 {
+                sc[l - 1] = 1.0;
+            }
+            for nn in (1..l).rev() {
+                sc[nn - 1] = b[nn] * sc[nn + 1];
+            }
+            for nn in 1..=l {
+                c[o + nn] = 2.0 * a[nn] * sc[nn] / sc[nn - 1];
             }
             // Row 0: Δ^l_{0,n−2} = −b_{n−1} Δ^l_{0,n}; v_n = ε_n Δ^l_{0n} for n ≡ l (2).
             let mut d0 = edge.mant[0];
             let mut nn = l;
             loop {
-                v[o + nn] = if nn == 0 { d0 } else { 2.0 * d0 };
+                v[o + nn] = if nn == 0 { d0 } else { 2.0 * d0 } * sc[nn];
                 if nn < 2 {
                     break;
                 }
-                d0 *= -b[o + nn - 1];
+                d0 *= -b[nn - 1];
                 nn -= 2;
             }
             lambda[l] = ((2 * l + 1) as f64 / (4.0 * PI)).sqrt();
@@ -468,8 +482,7 @@ impl Tables {
         }
         Tables {
             lmax,
-            a,
-            b,
+            c,
             v,
             lambda,
             edge_mant,
@@ -482,8 +495,7 @@ impl Tables {
         let r = offset(l)..offset(l) + l + 2;
         Degree {
             l,
-            a: &self.a[r.clone()],
-            b: &self.b[r.clone()],
+            c: &self.c[r.clone()],
             v: &self.v[r],
         }
     }
@@ -622,8 +634,8 @@ fn rows_halves(start: &[f64], m0: usize, deg: Degree, t: &TSums) -> ([f64; LANES
 }
 
 /// B rows m0 + lane0.. of Δ^l, unscaled, each consumed by its sum of F2:
-/// Δ_{m,n−1} = 2m·a_n·Δ_{mn} − b_n·Δ_{m,n+1} as fma(2m·a_n, Δ_{mn}, −b_n·Δ_{m,n+1}),
-/// and the sum's terms as fma(Δ_{mn}·v_n, T, acc) ([`rows_scaled`] runs the same).
+/// the scaled y_{n−1} = m·c_n·y_n − y_{n+1} of [`Tables`] as fma(m·c_n, y_n, −y_{n+1}),
+/// and the sum's terms as fma(y_n·v_n s_n, T, acc) ([`rows_scaled`] runs the same).
 #[inline(always)]
 fn rows_run<const B: usize>(
     start: &[f64],
@@ -632,13 +644,13 @@ fn rows_run<const B: usize>(
     deg: Degree,
     t: &TSums,
 ) -> ([f64; B], [f64; B]) {
-    let Degree { l, a, b, v } = deg;
+    let Degree { l, c, v } = deg;
     let mut x1 = [0.0; B];
     x1.copy_from_slice(&start[..B]);
     let mut x2 = [0.0; B];
     let mut tw = [0.0; B];
     for j in 0..B {
-        tw[j] = 2.0 * (m0 + lane0 + j) as f64;
+        tw[j] = (m0 + lane0 + j) as f64;
     }
     let (mut ar, mut ai) = ([0.0; B], [0.0; B]);
     let blk = (m0 / LANES) * t.stride + lane0;
@@ -654,17 +666,17 @@ fn rows_run<const B: usize>(
     // that no value is copied (the copies spill to the stack and stall).
     let mut nn = l;
     while nn >= 2 {
-        let (a1, b1) = (a[nn], b[nn]);
+        let c1 = c[nn];
         for j in 0..B {
-            // Δ_{m,nn−1} into x2 (x2 held Δ_{m,nn+1}).
-            x2[j] = (tw[j] * a1).mul_add(x1[j], -(b1 * x2[j]));
+            // y_{nn−1} into x2 (x2 held y_{nn+1}).
+            x2[j] = (tw[j] * c1).mul_add(x1[j], -x2[j]);
         }
-        let (a2, b2, vv) = (a[nn - 1], b[nn - 1], v[nn - 2]);
+        let (c2, vv) = (c[nn - 1], v[nn - 2]);
         let base = blk + (nn - 2) * LANES;
         let (tr, ti) = (&t.re[base..base + B], &t.im[base..base + B]);
         for j in 0..B {
-            // Δ_{m,nn−2} into x1 (x1 held Δ_{m,nn}).
-            x1[j] = (tw[j] * a2).mul_add(x2[j], -(b2 * x1[j]));
+            // y_{nn−2} into x1 (x1 held y_{nn}).
+            x1[j] = (tw[j] * c2).mul_add(x2[j], -x1[j]);
             let p = x1[j] * vv;
             ar[j] = p.mul_add(tr[j], ar[j]);
             ai[j] = p.mul_add(ti[j], ai[j]);
@@ -685,7 +697,7 @@ fn rows_scaled(
     deg: Degree,
     t: &TSums,
 ) -> ([f64; LANES], [f64; LANES]) {
-    let Degree { l, a, b, v } = deg;
+    let Degree { l, c, v } = deg;
     let big = 2f64.powi(STEP);
     let small = 2f64.powi(-STEP);
     let unscale = [1.0, small, small * small, 0.0];
@@ -693,7 +705,7 @@ fn rows_scaled(
     let stride = t.stride;
     for j in 0..LANES.min(l + 1 - m0) {
         let m = m0 + j;
-        let tw = 2.0 * m as f64;
+        let tw = m as f64;
         let mut x1 = mant[j];
         let mut k = ks[j] as usize;
         let mut x2 = 0.0;
@@ -713,7 +725,7 @@ fn rows_scaled(
         add(l, value(x1, k));
         for nn in (1..=l).rev() {
             // The operations of `rows_run`, so that an unscaled row gives its bits.
-            let mut x0 = (tw * a[nn]).mul_add(x1, -(b[nn] * x2));
+            let mut x0 = (tw * c[nn]).mul_add(x1, -x2);
             if k > 0 && x0.abs() > big {
                 x0 *= small;
                 x1 *= small;

@@ -415,3 +415,78 @@ fn low_upsampling_plans_keep_the_guarantee_on_a_smaller_grid() {
         assert_eq!(invalid(e).0, Param::Tolerance);
     }
 }
+
+/// The folded sums H(a, b) = S(a, b) + (−1)^b S(−a, b), 0 ≤ a, b ≤ K, are the
+/// sums of the points with their images (−x₀, x₁ + ½): checked against
+/// [`sums_naive`] of that doubled set (the oracle, ~1e-15·N) within the
+/// guarantee 2εN, at both upsamplings, for K + 1 even and odd (the last
+/// column unpaired), clustered points at x₀ = 0 and ½ (where a point and its
+/// image share cells) and coincident points (the worst case).
+#[test]
+fn folded_sums_are_the_sums_of_the_points_and_their_images() {
+    let mut state = 0x5eed_f01du64;
+    let mut u = || {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let sets: Vec<(&str, PointSet)> = vec![
+        ("white", white(2, 300)),
+        ("edges", {
+            let mut c = Vec::new();
+            for i in 0..200 {
+                let x0 = [0.0, 0.5, 1e-9, 0.5 - 1e-9, 1.0 - 1e-12][i % 5];
+                c.extend([x0 + 1e-4 * u(), u()]);
+            }
+            PointSet { dim: 2, coords: c }
+        }),
+        (
+            "coincident",
+            PointSet {
+                dim: 2,
+                coords: [0.123, 0.877].repeat(500),
+            },
+        ),
+    ];
+    for (k, tol, sigma) in [
+        (9u64, 1e-12, mcvar::spectrum::nufft::SIGMA),
+        (12, 1e-6, mcvar::spectrum::nufft::SIGMA),
+        (13, 1e-9, mcvar::spectrum::nufft::LOW_SIGMA),
+        (16, 1e-10, mcvar::spectrum::nufft::LOW_SIGMA),
+    ] {
+        let mut plan = Nufft::with_upsampling(2, k, tol, sigma).unwrap();
+        for (name, pts) in &sets {
+            let mut doubled = pts.coords.clone();
+            for p in pts.points() {
+                doubled.extend([-p[0], p[1] + 0.5]);
+            }
+            let exact = sums_naive(
+                &PointSet {
+                    dim: 2,
+                    coords: doubled,
+                },
+                k,
+            );
+            let side = 2 * k as usize + 1;
+            let mut worst: f64 = 0.0;
+            let mut calls = 0;
+            plan.for_each_folded_sum(pts, |a, b, re, im| {
+                let e = exact[(a + k as usize) * side + b + k as usize];
+                worst = worst.max((re - e[0]).hypot(im - e[1]));
+                calls += 1;
+            });
+            assert_eq!(calls, (k as usize + 1).pow(2), "{name}");
+            let n = pts.len() as f64;
+            println!(
+                "folded {name} K={k} ε={tol:e} σ={sigma}: |H~ − H|/N = {:.2e}",
+                worst / n
+            );
+            assert!(
+                worst <= 2.0 * tol * n,
+                "{name} K={k} ε={tol:e}: {}",
+                worst / n
+            );
+        }
+    }
+}

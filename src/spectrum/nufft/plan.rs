@@ -6,7 +6,7 @@
 #[cfg(doc)]
 use super::kernel::LOW_SIGMA;
 use super::kernel::{Kernel, MAX_WIDTH, SIGMA, paper_width};
-use super::spread::{Spreader, bin_order, spread};
+use super::spread::{Spreader, bin_order, crowd, spread};
 use crate::domain::PointSet;
 use crate::error::{Error, Param, Result};
 use crate::special::quadrature::gauss_legendre;
@@ -168,9 +168,10 @@ impl Nufft {
 
     /// The bytes of this workspace once it has run on `points`-point sets
     /// (an estimate for the memory budget): the fine grid n^d and its
-    /// compensation (doubles), the two FFT stages of n^{d−1}·(K+1) complex
-    /// values, the FFT batch (BATCH·n complex), the spreader's per-point
-    /// buffers (an index, a key and d·w weights) and the kernel's tables.
+    /// compensation (doubles), the crowd count's two grids of (n/4)^d u32,
+    /// the two FFT stages of n^{d−1}·(K+1) complex values, the FFT batch
+    /// (BATCH·n complex), the spreader's per-point buffers (an index, a key
+    /// and d·w weights) and the kernel's tables.
     pub fn workspace_bytes(&self, points: usize) -> f64 {
         let n = self.kernel.n as f64;
         let d = self.dim as i32;
@@ -178,6 +179,7 @@ impl Nufft {
         let stage = n.powi(d - 1) * (self.k + 1) as f64;
         let w = self.kernel.w as f64;
         8.0 * 2.0 * cells
+            + 8.0 * (n / 4.0).ceil().powi(d)
             + 16.0 * 2.0 * stage
             + 16.0 * BATCH as f64 * n
             + points as f64 * (8.0 + 8.0 * self.dim as f64 * w)
@@ -194,9 +196,12 @@ impl Nufft {
         self.k as u64
     }
 
-    /// Whether sets of `n` points are spread with Kahan-compensated sums:
-    /// when plain summation's worst case, n·u·(max_ω c(ω)Σ_tφ_t)^d relative
-    /// to N (n coincident points), could exceed 5% of ε.
+    /// Whether spreading in which a fine cell receives up to `n` points is
+    /// Kahan-compensated: when plain summation's worst case,
+    /// n·u·(max_ω c(ω)Σ_tφ_t)^d relative to N, could exceed 5% of ε. A set is
+    /// spread compensated when this holds for its bound on the points near
+    /// any one cell (N when all coincide; far fewer for spread-out points),
+    /// so `compensated(N)` is whether a set of N points may be.
     pub fn compensated(&self, n: usize) -> bool {
         n as f64 * f64::EPSILON * 0.5 * self.amp > ROUNDING_SHARE * self.tolerance
     }
@@ -286,29 +291,96 @@ impl Nufft {
         self.for_each_sum(|idx, _, _, s| f(idx, s.re, s.im));
     }
 
-    /// [`Nufft::for_each_fourier_sum`] with the index split: calls
-    /// `f(row, ω_d, re, im)`, `row` the [SpectrumGrid] row of the first d − 1
-    /// frequencies (ω_i + K, the first axis slowest) and ω_d = 0..=K, in the
-    /// same order; the caller needs no division to find them.
-    pub fn for_each_fourier_sum_at(
+    /// The sums of a 2-D point set folded across axis 0 with a half-period
+    /// shift on axis 1, H(a, b) = S(a, b) + (−1)^b S(−a, b) for 0 ≤ a, b ≤ K:
+    /// the Fourier sums of the points together with their images
+    /// (−x₀, x₁ + ½), which is what the doubled sphere needs
+    /// ([`angular_fast`](crate::spectrum::angular_fast)). Calls `f(a, b, re, im)`
+    /// row by row (a slowest), in a fixed order; nothing for an empty set.
+    /// |H̃ − H| ≤ 2εN (two sums of the guarantee above).
+    ///
+    /// The fold is taken on the fine grid after the last axis's FFT: a
+    /// column b (a function of the grid index t on axis 0) folds to
+    /// u(t) = B_b(t) + (−1)^b B_b(−t), even in t for even b and odd for odd b,
+    /// and the transform of u is H(·, b)/c. An even and an odd column share
+    /// one complex FFT: z = u_even + u_odd has Z(a) = U(a) + V(a) and
+    /// Z(−a) = U(a) − V(a). So axis 0 takes (K+1)/2 FFTs of length n where
+    /// [`Nufft::fourier_sums`] takes K + 1, and keeps K + 1 rows, not 2K + 1.
+    pub fn for_each_folded_sum(
         &mut self,
         points: &PointSet,
         mut f: impl FnMut(usize, usize, f64, f64),
     ) {
-        assert_eq!(points.dim, self.dim, "point dimension");
+        assert_eq!(self.dim, 2, "the fold is defined in 2-D");
+        assert_eq!(points.dim, 2, "point dimension");
         if points.is_empty() {
             return;
         }
-        self.transform(points);
-        self.for_each_sum(|_, row, om, s| f(row, om, s.re, s.im));
+        if self.spread_points(points) {
+            self.spread::<true>(points);
+        } else {
+            self.spread::<false>(points);
+        }
+        self.fft_last_axis();
+        self.fft_first_axis_folded();
+        let keep = self.k + 1;
+        let corr = &self.kernel.corr;
+        for a in 0..keep {
+            let c = corr[a];
+            let row = &self.stage2[a * keep..(a + 1) * keep];
+            for (b, (&h, &co)) in row.iter().zip(corr).enumerate() {
+                let s = h * (c * co);
+                f(a, b, s.re, s.im);
+            }
+        }
+    }
+
+    /// Axis 0 of [`Nufft::for_each_folded_sum`]: `self.stage` ([n] × [K+1])
+    /// to H/c in `self.stage2` ([K+1] × [K+1]), column pairs (b, b + 1) of
+    /// even b, BATCH pairs per batched FFT.
+    #[inline(never)]
+    fn fft_first_axis_folded(&mut self) {
+        let (n, keep) = (self.kernel.n, self.k + 1);
+        self.stage2.resize(keep * keep, Complex64::default());
+        let zero = Complex64::default();
+        for b0 in (0..keep).step_by(2 * BATCH) {
+            let cols = (2 * BATCH).min(keep - b0);
+            let pairs = cols.div_ceil(2);
+            for t in 0..=n / 2 {
+                let t2 = (n - t) % n;
+                let r1 = &self.stage[t * keep + b0..][..cols];
+                let r2 = &self.stage[t2 * keep + b0..][..cols];
+                for p in 0..pairs {
+                    let u = r1[2 * p] + r2[2 * p];
+                    let v = if 2 * p + 1 < cols {
+                        r1[2 * p + 1] - r2[2 * p + 1]
+                    } else {
+                        zero
+                    };
+                    self.batch[p * n + t] = u + v;
+                    self.batch[p * n + t2] = u - v;
+                }
+            }
+            self.fft
+                .process_with_scratch(&mut self.batch[..pairs * n], &mut self.scratch);
+            for a in 0..keep {
+                let dst = &mut self.stage2[a * keep + b0..][..cols];
+                for p in 0..pairs {
+                    let z = &self.batch[p * n..(p + 1) * n];
+                    let (zp, zm) = (z[a], z[(n - a) % n]);
+                    dst[2 * p] = (zp + zm) * 0.5;
+                    if 2 * p + 1 < cols {
+                        dst[2 * p + 1] = (zp - zm) * 0.5;
+                    }
+                }
+            }
+        }
     }
 
     /// Steps 1–2: spread, then the pruned FFT into `self.stage`, laid out as
     /// [2K+1]^{d−1} × [K+1] (ω_i + K on the first axes, ω_d on the last).
     fn transform(&mut self, points: &PointSet) {
-        // Recursive summation into one cell errs by up to (m − 1)·u relative
-        // for m contributions, m ≤ N (all points in one place).
-        if self.compensated(points.len()) {
+        if self.spread_points(points) {
             self.spread::<true>(points);
         } else {
             self.spread::<false>(points);
@@ -346,6 +418,18 @@ impl Nufft {
         }
     }
 
+    /// Sorts the points into bins for step 1 and says whether it must be
+    /// compensated: whether [`Nufft::compensated`] holds for the most points
+    /// any one fine cell receives ([`crowd`], a bound from the bins; N when
+    /// points coincide), as recursive summation errs by m·u at most for m
+    /// terms in a cell.
+    fn spread_points(&mut self, points: &PointSet) -> bool {
+        let (n, w) = (self.kernel.n, self.kernel.w);
+        bin_order(points, n, &mut self.spreader);
+        let m = crowd(points, n, w, &mut self.spreader) as usize;
+        self.compensated(m)
+    }
+
     /// Step 1: the fine grid b(l) (N2); with `COMP`, Kahan-compensated.
     /// Only the slabs the last spreading left dirty are zeroed first.
     fn spread<const COMP: bool>(&mut self, points: &PointSet) {
@@ -357,7 +441,6 @@ impl Nufft {
             zero_dirty(&mut self.comp, &mut self.comp_dirty, cells, slab);
         }
         let touched = touched_slabs(points, n, self.kernel.w);
-        bin_order(points, self.kernel.n, &mut self.spreader);
         spread::<COMP>(
             &self.kernel,
             points,
@@ -561,6 +644,80 @@ mod tests {
                 });
                 assert_eq!(g, near || 2 * w + 1 >= n, "n={n} w={w} slab {i}");
             }
+        }
+    }
+
+    /// The crowd bound holds every fine cell's true count of contributing
+    /// points (each point's stencil from the kernel's own `weights`, brute
+    /// force over the grid), is N for coincident points, and is far below N
+    /// for points spread over the torus (so it can fail in either direction).
+    #[test]
+    fn the_crowd_bound_holds_every_cells_count() {
+        let mut state = 5;
+        for (k, tol, count, lo, hi) in [
+            (24u64, 1e-12, 400, 0.0, 1.0),
+            (24, 1e-6, 400, 0.45, 0.55),
+            (40, 1e-9, 2000, 0.0, 1.0),
+            (7, 1e-3, 50, 0.99, 1.0),
+        ] {
+            let mut plan = Nufft::new(2, k, tol).unwrap();
+            let (n, w) = (plan.kernel.n, plan.kernel.w);
+            for coincident in [false, true] {
+                let mut p = band(count, lo, hi, &mut state);
+                if coincident {
+                    let first = [p.coords[0], p.coords[1]];
+                    p.coords = first.repeat(count);
+                }
+                let mut hits = vec![0u64; n * n];
+                let mut out = vec![0.0; w];
+                for q in p.points() {
+                    let l0 = plan.kernel.weights(q[0].rem_euclid(1.0), &mut out);
+                    let l1 = plan.kernel.weights(q[1].rem_euclid(1.0), &mut out);
+                    for i in 0..w {
+                        for j in 0..w {
+                            hits[(l0 + i) % n * n + (l1 + j) % n] += 1;
+                        }
+                    }
+                }
+                let truth = hits.into_iter().max().unwrap();
+                bin_order(&p, n, &mut plan.spreader);
+                let bound = crowd(&p, n, w, &mut plan.spreader);
+                assert!(bound >= truth, "K={k}: bound {bound} < true {truth}");
+                if coincident {
+                    assert_eq!(bound, count as u64, "K={k}");
+                } else if hi - lo == 1.0 {
+                    assert!(
+                        bound <= 4 * truth && bound < count as u64 / 4,
+                        "K={k}: {bound} vs {truth}"
+                    );
+                }
+            }
+        }
+    }
+
+    /// A plan that spreads one set plainly and the next compensated (the
+    /// crowd decides per set) gives the bits of fresh plans each time.
+    #[test]
+    fn plans_switching_between_plain_and_compensated_equal_fresh_plans() {
+        let tol = 1e-9;
+        let mut state = 3;
+        let spread_out = band(3000, 0.0, 1.0, &mut state);
+        let coincident = PointSet {
+            dim: 2,
+            coords: [0.3, 0.7].repeat(200_000),
+        };
+        let mut reused = Nufft::new(2, 24, tol).unwrap();
+        assert!(
+            !reused.spread_points(&spread_out),
+            "plain for spread-out points"
+        );
+        assert!(
+            reused.spread_points(&coincident),
+            "compensated for coincident points"
+        );
+        for set in [&spread_out, &coincident, &spread_out, &coincident] {
+            let fresh = Nufft::new(2, 24, tol).unwrap().fourier_sums(set);
+            assert_eq!(reused.fourier_sums(set), fresh);
         }
     }
 

@@ -37,6 +37,9 @@ pub(super) struct Spreader {
     outer_o: Vec<usize>,
     tmp_w: Vec<f64>,
     tmp_o: Vec<usize>,
+    /// The crowd count and its sliding sums ([`crowd`]).
+    crowd: Vec<u32>,
+    crowd_next: Vec<u32>,
 }
 
 /// Step 1 for width W: adds every point's stencil (N2) to `fine`, in point
@@ -169,6 +172,79 @@ pub(super) fn bin_order(points: &PointSet, n: usize, sp: &mut Spreader) {
         sp.order[*slot as usize] = j as u32;
         *slot += 1;
     }
+}
+
+/// Fine cells per cell of the crowd count, per axis.
+const CROWD_CELL: usize = 4;
+
+/// An upper bound on the points that add to any one fine cell: a point at x
+/// adds to the w cells from ⌈n·x − w/2⌉ on each axis, so a cell q receives
+/// only from points whose fine cell is within r = ⌊w/2⌋ + 1 of q on every
+/// axis. The points are counted on a grid of CROWD_CELL^d fine cells, and the
+/// bound is the largest count in a periodic box of ⌈(2r+1)/CROWD_CELL⌉ + 1
+/// of those cells per axis, which holds any such neighbourhood (separable
+/// sliding sums, O((n/CROWD_CELL)^d)). It is N when the points coincide and of
+/// order (w+3)^d·N/n^d, plus its fluctuation, when they are spread out.
+pub(super) fn crowd(points: &PointSet, n: usize, w: usize, sp: &mut Spreader) -> u64 {
+    debug_assert_eq!(sp.order.len(), points.len(), "after bin_order");
+    let d = points.dim;
+    let len = n.div_ceil(CROWD_CELL);
+    let total = len.pow(d as u32);
+    let counts = &mut sp.crowd;
+    counts.clear();
+    counts.resize(total, 0);
+    // In bin order (after `bin_order`), so that the increments stay local.
+    for &j in &sp.order {
+        let p = &points.coords[j as usize * d..(j as usize + 1) * d];
+        let mut key = 0;
+        for &x in p {
+            let cell = ((unit(x) * n as f64) as usize).min(n - 1);
+            key = key * len + cell / CROWD_CELL;
+        }
+        counts[key] += 1;
+    }
+    let win = ((2 * (w / 2 + 1) + 1).div_ceil(CROWD_CELL) + 1).min(len);
+    let next = &mut sp.crowd_next;
+    next.clear();
+    next.resize(total, 0);
+    // Axis i: `inner` cells per step along it (the lines of it side by
+    // side, so that each step is a contiguous sweep), `outer` such slabs.
+    let mut sums = Vec::new();
+    let mut inner = 1;
+    for _ in 0..d {
+        let outer = total / (len * inner);
+        for o in 0..outer {
+            if inner == 1 {
+                // The contiguous axis: one running sum.
+                let line = &counts[o * len..(o + 1) * len];
+                let mut s: u32 = (0..win).map(|j| line[j % len]).sum();
+                for (j, out) in next[o * len..(o + 1) * len].iter_mut().enumerate() {
+                    *out = s;
+                    s = s + line[(j + win) % len] - line[j];
+                }
+                continue;
+            }
+            let line = |j: usize| (o * len + j % len) * inner;
+            // The windows [j, j + win) along the axis, wrapped.
+            sums.clear();
+            sums.resize(inner, 0u32);
+            for j in 0..win {
+                for (s, &c) in sums.iter_mut().zip(&counts[line(j)..][..inner]) {
+                    *s += c;
+                }
+            }
+            for j in 0..len {
+                let (add, sub) = (line(j + win), line(j));
+                next[sub..sub + inner].copy_from_slice(&sums);
+                for r in 0..inner {
+                    sums[r] = sums[r] + counts[add + r] - counts[sub + r];
+                }
+            }
+        }
+        std::mem::swap(counts, next);
+        inner *= len;
+    }
+    counts.iter().copied().max().unwrap_or(0) as u64
 }
 
 /// s += y as a Kahan sum with compensation c (the value is s − c).
