@@ -241,52 +241,74 @@ thread_local! {
     static WORKSPACE: RefCell<Option<Workspace>> = const { RefCell::new(None) };
 }
 
-/// P̃_S(l), l = 0..=L, with its bound F5 (see the module doc).
+/// P̃_S(l), l = 0..=L, with its bound F5 (see the module doc). The sums are
+/// consumed as they come ([`for_each_sum`]), not stored: for each l they
+/// come in ascending m, the order of the sums below.
 pub fn fast(points: &PointSet, lmax: usize, tolerance: f64) -> Result<FastSpectrum> {
     let n = points.len();
-    let sums = harmonic_sums(points, lmax, tolerance)?;
+    let (mut sq, mut abs) = (vec![0.0; lmax + 1], vec![0.0; lmax + 1]);
+    for_each_sum(points, lmax, tolerance, |l, m, re, im| {
+        let w = if m == 0 { 1.0 } else { 2.0 };
+        let a2 = re * re + im * im;
+        sq[l] += w * a2;
+        abs[l] += w * a2.sqrt();
+    })?;
     let mut power = vec![0.0; lmax + 1];
     let mut bound = vec![0.0; lmax + 1];
     if n == 0 {
         return Ok(FastSpectrum { power, bound });
     }
+    let e = sums_bound(n, lmax, tolerance);
     for l in 0..=lmax {
-        let (mut sq, mut abs) = (0.0, 0.0);
-        for m in 0..=l {
-            let i = column_offset(lmax, m) + l - m;
-            let w = if m == 0 { 1.0 } else { 2.0 };
-            let a2 = sums.re[i] * sums.re[i] + sums.im[i] * sums.im[i];
-            sq += w * a2;
-            abs += w * a2.sqrt();
-        }
         let f = 4.0 * PI / (n as f64 * (2 * l + 1) as f64);
-        let e = sums.bound[l];
-        power[l] = f * sq;
-        bound[l] = f * e * (2.0 * abs + (2 * l + 1) as f64 * e);
+        power[l] = f * sq[l];
+        bound[l] = f * e[l] * (2.0 * abs[l] + (2 * l + 1) as f64 * e[l]);
     }
     Ok(FastSpectrum { power, bound })
 }
 
 /// The harmonic sums S̃_lm, 0 ≤ m ≤ l ≤ L, with the bound F4.
 pub fn harmonic_sums(points: &PointSet, lmax: usize, tolerance: f64) -> Result<HarmonicSums> {
-    assert_eq!(points.dim, 3, "unit vectors");
-    check_fast(lmax, tolerance)?;
-    let n = points.len();
     let size = (lmax + 1) * (lmax + 2) / 2;
     let (mut re, mut im) = (vec![0.0; size], vec![0.0; size]);
-    let bound: Vec<f64> = (0..=lmax)
+    for_each_sum(points, lmax, tolerance, |l, m, r, i| {
+        let at = column_offset(lmax, m) + l - m;
+        re[at] = r;
+        im[at] = i;
+    })?;
+    Ok(HarmonicSums {
+        lmax,
+        re,
+        im,
+        bound: sums_bound(points.len(), lmax, tolerance),
+    })
+}
+
+/// e_l of F4 for N points, l = 0..=L.
+fn sums_bound(n: usize, lmax: usize, tolerance: f64) -> Vec<f64> {
+    (0..=lmax)
         .map(|l| {
             let lambda = ((2 * l + 1) as f64 / (4.0 * PI)).sqrt();
             lambda * n as f64 * (tolerance + ROUNDING_PER_DEGREE * (l + 2) as f64)
         })
-        .collect();
+        .collect()
+}
+
+/// F1–F3 on the points: calls `emit(l, m, Re S̃_lm, Im S̃_lm)` for every
+/// 0 ≤ m ≤ l ≤ L, block of orders by block, the block's degrees in turn
+/// ([`convert`]), so for each l in ascending m; nothing for an empty set.
+/// Checks (L, ε) first.
+fn for_each_sum(
+    points: &PointSet,
+    lmax: usize,
+    tolerance: f64,
+    emit: impl FnMut(usize, usize, f64, f64),
+) -> Result<()> {
+    assert_eq!(points.dim, 3, "unit vectors");
+    check_fast(lmax, tolerance)?;
+    let n = points.len();
     if n == 0 {
-        return Ok(HarmonicSums {
-            lmax,
-            re,
-            im,
-            bound,
-        });
+        return Ok(());
     }
     // The points on the doubled sphere's torus: (θ/2π, φ/2π).
     let mut flat = Vec::with_capacity(2 * n);
@@ -316,14 +338,8 @@ pub fn harmonic_sums(points: &PointSet, lmax: usize, tolerance: f64) -> Result<H
         }
         let ws = slot.as_mut().expect("just set");
         ws.t.fill(plan_for(&mut ws.nufft, &mut ws.low, n), &torus);
-        convert(&ws.tables, &ws.t, lmax, &mut re, &mut im);
+        convert(&ws.tables, &ws.t, lmax, emit);
         Ok(())
-    })?;
-    Ok(HarmonicSums {
-        lmax,
-        re,
-        im,
-        bound,
     })
 }
 
@@ -515,7 +531,7 @@ impl Tables {
 /// sums (2·32·(L + 1) doubles, 0.46 MB at L = 904) stay in cache while every
 /// degree reads them (degree by degree, all of T, 13 MB there, streamed
 /// from memory at each l: half of the time went to waiting for it).
-fn convert(tab: &Tables, t: &TSums, lmax: usize, s_re: &mut [f64], s_im: &mut [f64]) {
+fn convert(tab: &Tables, t: &TSums, lmax: usize, mut emit: impl FnMut(usize, usize, f64, f64)) {
     debug_assert_eq!(tab.lmax, lmax);
     for k in 0..(lmax + 1).div_ceil(LANES) {
         let m0 = k * LANES;
@@ -530,10 +546,8 @@ fn convert(tab: &Tables, t: &TSums, lmax: usize, s_re: &mut [f64], s_im: &mut [f
             };
             for j in 0..rows {
                 let m = m0 + j;
-                let i = column_offset(lmax, m) + l - m;
                 let f = sign(l, m) * tab.lambda[l];
-                s_re[i] = f * ar[j];
-                s_im[i] = f * ai[j];
+                emit(l, m, f * ar[j], f * ai[j]);
             }
         }
     }
