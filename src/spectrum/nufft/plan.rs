@@ -77,6 +77,9 @@ pub struct Nufft {
     /// θ ≤ π, half the slabs.
     dirty: Vec<bool>,
     comp_dirty: Vec<bool>,
+    /// Whether the last spreading was compensated: the grid's values are
+    /// then `fine − comp`, taken as the last axis's FFT reads them.
+    with_comp: bool,
     spreader: Spreader,
 }
 
@@ -149,6 +152,7 @@ impl Nufft {
             comp: Vec::new(),
             dirty: Vec::new(),
             comp_dirty: Vec::new(),
+            with_comp: false,
             spreader: Spreader::default(),
             kernel: Arc::new(kernel),
         })
@@ -449,14 +453,9 @@ impl Nufft {
             &mut self.spreader,
         );
         if COMP {
-            for (s, _) in touched.iter().enumerate().filter(|(_, t)| **t) {
-                let range = s * slab..(s + 1) * slab;
-                for (f, c) in self.fine[range.clone()].iter_mut().zip(&self.comp[range]) {
-                    *f -= c;
-                }
-            }
             self.comp_dirty.clone_from(&touched);
         }
+        self.with_comp = COMP;
         self.dirty = touched;
     }
 
@@ -490,10 +489,25 @@ impl Nufft {
                 let r = 2 * pairs[p0 + b];
                 let re = &self.fine[r * n..(r + 1) * n];
                 let slot = &mut self.batch[b * n..(b + 1) * n];
+                // A compensated grid's value is fine − comp (comp is 0
+                // outside the slabs it touched).
                 if r + 1 < rows {
                     let im = &self.fine[(r + 1) * n..(r + 2) * n];
-                    for ((s, &a), &c) in slot.iter_mut().zip(re).zip(im) {
-                        *s = Complex64::new(a, c);
+                    if self.with_comp {
+                        let cr = &self.comp[r * n..(r + 1) * n];
+                        let ci = &self.comp[(r + 1) * n..(r + 2) * n];
+                        for (t, s) in slot.iter_mut().enumerate() {
+                            *s = Complex64::new(re[t] - cr[t], im[t] - ci[t]);
+                        }
+                    } else {
+                        for ((s, &a), &c) in slot.iter_mut().zip(re).zip(im) {
+                            *s = Complex64::new(a, c);
+                        }
+                    }
+                } else if self.with_comp {
+                    let cr = &self.comp[r * n..(r + 1) * n];
+                    for (t, s) in slot.iter_mut().enumerate() {
+                        *s = Complex64::new(re[t] - cr[t], 0.0);
                     }
                 } else {
                     for (s, &a) in slot.iter_mut().zip(re) {
