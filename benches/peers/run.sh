@@ -36,7 +36,19 @@ for n in 4096 16384 49152; do
         while read -r name secs err _; do
             printf "%-8s %-6s %-5s %-22s %12s %12s\n" sphere "$n" "$l" "$name" "$secs" "$err"
         done
-done
+done | tee "$WORK/sphere.txt"
+# Equal accuracy: for each ducc0 tolerance, mcvar's fastest fast spectrum whose
+# measured error is no larger than ducc0's there.
+echo "# equal accuracy on the sphere: per ducc0 row, mcvar's fastest fast row with max-rel-err <= ducc0's"
+awk '$4 ~ /^mcvar-fast/ { t[$2, ++k[$2]] = $5; e[$2, k[$2]] = $6; nm[$2, k[$2]] = $4 }
+     $4 ~ /^ducc0/ { d[++nd] = $0 }
+     END { for (i = 1; i <= nd; i++) {
+             split(d[i], f, " "); best = ""; bt = 1e300
+             for (j = 1; j <= k[f[2]]; j++)
+                 if (e[f[2], j] + 0 <= f[6] + 0 && t[f[2], j] + 0 < bt) { bt = t[f[2], j]; best = nm[f[2], j] }
+             if (best == "") printf "sphere   %-6s %-22s err %s: no mcvar row as accurate\n", f[2], f[4], f[6]
+             else printf "sphere   %-6s %-22s err %s: %s %.6f s, mcvar/ducc0 = %.2f\n", f[2], f[4], f[6], best, bt, bt / f[5] } }' \
+    "$WORK/sphere.txt"
 n=16384; k=128
 "$MCVAR" sample --sampler white --n "$n" --dim 2 --realizations 1 --seed 2015 --format npy > "$WORK/t$n.npy" 2>/dev/null
 { "$TIMES" torus "$WORK/t$n.npy" "$k" "$WORK/t$n"
