@@ -424,20 +424,14 @@ fn low_upsampling_plans_keep_the_guarantee_on_a_smaller_grid() {
 /// image share cells) and coincident points (the worst case).
 #[test]
 fn folded_sums_are_the_sums_of_the_points_and_their_images() {
-    let mut state = 0x5eed_f01du64;
-    let mut u = || {
-        state = state
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (state >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let jitter = white(2, 200);
     let sets: Vec<(&str, PointSet)> = vec![
         ("white", white(2, 300)),
         ("edges", {
             let mut c = Vec::new();
-            for i in 0..200 {
+            for (i, q) in jitter.points().enumerate() {
                 let x0 = [0.0, 0.5, 1e-9, 0.5 - 1e-9, 1.0 - 1e-12][i % 5];
-                c.extend([x0 + 1e-4 * u(), u()]);
+                c.extend([x0 + 1e-4 * q[0], q[1]]);
             }
             PointSet { dim: 2, coords: c }
         }),

@@ -320,12 +320,7 @@ impl Nufft {
         if points.is_empty() {
             return;
         }
-        if self.spread_points(points) {
-            self.spread::<true>(points);
-        } else {
-            self.spread::<false>(points);
-        }
-        self.fft_last_axis();
+        self.spread_and_last_axis(points);
         self.fft_first_axis_folded();
         let keep = self.k + 1;
         let corr = &self.kernel.corr;
@@ -384,12 +379,7 @@ impl Nufft {
     /// Steps 1–2: spread, then the pruned FFT into `self.stage`, laid out as
     /// [2K+1]^{d−1} × [K+1] (ω_i + K on the first axes, ω_d on the last).
     fn transform(&mut self, points: &PointSet) {
-        if self.spread_points(points) {
-            self.spread::<true>(points);
-        } else {
-            self.spread::<false>(points);
-        }
-        self.fft_last_axis();
+        self.spread_and_last_axis(points);
         let n = self.kernel.n;
         let (d, k) = (self.dim, self.k);
         let m = 2 * k + 1;
@@ -420,6 +410,17 @@ impl Nufft {
             }
             std::mem::swap(&mut self.stage, &mut self.stage2);
         }
+    }
+
+    /// Step 1, compensated where [`Nufft::spread_points`] says so, then the
+    /// last axis of step 2: what every transform starts with.
+    fn spread_and_last_axis(&mut self, points: &PointSet) {
+        if self.spread_points(points) {
+            self.spread::<true>(points);
+        } else {
+            self.spread::<false>(points);
+        }
+        self.fft_last_axis();
     }
 
     /// Sorts the points into bins for step 1 and says whether it must be
