@@ -41,9 +41,12 @@
 //! (`f64::mul_add`: the same bits on every CPU). Δ^l_{ll} = 2^{−l} underflows past
 //! l ≈ 1020, so the edge column is carried with an extended exponent
 //! (powers of 2^{−256}) and the rows that start below 2^{−1000} run scaled until
-//! they grow into range. The rows run scaled so that a step is one multiply
-//! and one fused multiply-subtract (see [`Tables`]). Cost per degree: the
-//! (l+1)² steps of the rows.
+//! they grow into range. The rows step two values of n at a time, over the
+//! n ≡ l (mod 2) that F2 sums, by a two-step form of the recurrence scaled
+//! so that a step is two fused multiply-adds (see [`Tables`]), and the rows
+//! of up to 16 degrees of one parity run together, tile by tile of n, so
+//! that they share their reads of T (see [`convert`]). Cost per degree: the
+//! (l+1)·l/2 two-steps of the rows.
 //!
 //! The plan is σ = 2's, or where ε allows one (ε above about 1e-11: not the
 //! default 1e-12) a plan at σ = 1.5 with a wider kernel, on (1.5/2)² of the
@@ -100,10 +103,14 @@ use std::f64::consts::{PI, TAU};
 pub const FAST_TOLERANCE: f64 = 1e-12;
 /// Rows of Δ^l (orders m) per block of the T layout and of the kernel: 32,
 /// four AVX-512 vectors, so that four independent recurrences hide each
-/// other's latency (AVX2 runs a block as two halves of [`HALF`]).
+/// other's latency (AVX2 runs a block as four runs of [`HALF`]).
 const LANES: usize = 32;
-/// Rows per run of the AVX2 and portable kernels: four 4-lane vectors.
-const HALF: usize = LANES / 2;
+/// Rows per run of the AVX2 and portable kernels: two 4-lane vectors (with
+/// their states and sums they fill AVX2's 16 registers; four spilled).
+const HALF: usize = LANES / 4;
+/// The pitch of T's rows (n) in a block: LANES plus a cache line, so that
+/// rows two apart do not fall in the same few sets of L1.
+const PITCH: usize = LANES + 8;
 /// The extended exponent's step: values are carried as mantissa · 2^{−256k}.
 const STEP: i32 = 256;
 /// An edge value is rescaled when its mantissa falls below 2^{−1000}
@@ -169,7 +176,7 @@ pub fn check_fast(lmax: usize, tolerance: f64) -> Result<()> {
 /// fine grid and its compensation (2n² doubles, and (1.5/2)² of that again
 /// for the σ = 1.5 plan a thread may keep beside it) and the crowd count's
 /// (n²/2 bytes), its two FFT stages
-/// (2n(L+1) complex), its (2L+1)² sums, the T arrays (2(L+1)(L+9) doubles),
+/// (2n(L+1) complex), its (2L+1)² sums, the T arrays (2(L+1)(L+33)·PITCH/LANES doubles),
 /// the 2-D points and the spreader's buffers (per point 16 + 8 + 16w bytes),
 /// and the conversion's tables ([`Tables::bytes`]).
 pub fn workspace_bytes(n: usize, lmax: usize, tolerance: f64) -> f64 {
@@ -182,7 +189,7 @@ pub fn workspace_bytes(n: usize, lmax: usize, tolerance: f64) -> f64 {
         + 0.5 * fine * fine * (1.0 + low)
         + 32.0 * fine * l1
         + 16.0 * (2.0 * l1 - 1.0).powi(2)
-        + 16.0 * l1 * (l1 + LANES as f64)
+        + 16.0 * l1 * (l1 + LANES as f64) * (PITCH as f64 / LANES as f64)
         + n as f64 * (24.0 + 16.0 * w)
         + 64.0 * l1
         + Tables::bytes(lmax)
@@ -343,11 +350,12 @@ fn for_each_sum(
     })
 }
 
-/// T_m(n) of F2, laid out by lane block of orders: [m / LANES][n][m % LANES],
-/// so that a block's rows of Δ read their T in one contiguous sweep (a
-/// [n][m] layout strides by a whole row per step and is memory-bound).
+/// T_m(n) of F2, laid out by lane block of orders: [m / LANES][n][m % LANES]
+/// with rows n [`PITCH`] apart, so that a block's rows of Δ read their T in
+/// one sweep (a [n][m] layout strides by a whole row per step and is
+/// memory-bound).
 struct TSums {
-    /// (L + 1)·LANES: the length of one block.
+    /// (L + 1)·PITCH: the length of one block.
     stride: usize,
     re: Vec<f64>,
     im: Vec<f64>,
@@ -356,7 +364,7 @@ struct TSums {
 impl TSums {
     fn with_degree(lmax: usize) -> Self {
         let blocks = (lmax + 1).div_ceil(LANES);
-        let stride = (lmax + 1) * LANES;
+        let stride = (lmax + 1) * PITCH;
         TSums {
             stride,
             re: vec![0.0; blocks * stride],
@@ -374,7 +382,7 @@ impl TSums {
         let stride = self.stride;
         let (re, im) = (&mut self.re, &mut self.im);
         nufft.for_each_folded_sum(torus, |n, m, hr, hi| {
-            let i = (m / LANES) * stride + n * LANES + m % LANES;
+            let i = (m / LANES) * stride + n * PITCH + m % LANES;
             if m.is_multiple_of(2) {
                 re[i] = 0.5 * hr;
                 im[i] = 0.5 * hi;
@@ -388,27 +396,41 @@ impl TSums {
 
 /// What the conversion F1–F3 needs at degree L that does not depend on the
 /// points, made once per (thread, L) and kept in its [`Workspace`]: per
-/// degree l the scaled recurrence's coefficients c_n and weights v_n s_n
-/// (below) and λ_l; per block of orders and degree the edge column
+/// degree l the two-step recurrence's coefficients α_n, β_n and weights
+/// v_n t_n (below) and λ_l; per block of orders and degree the edge column
 /// Δ^l_{ml} (mantissa and extended exponent).
 ///
-/// **The scaled recurrence.** F3's row step is
-/// Δ_{m,n−1} = 2m·a_n·Δ_{mn} − b_n·Δ_{m,n+1} with a_n = 1/√((l−n+1)(l+n)) and
-/// b_n = √((l−n)(l+n+1)/((l−n+1)(l+n))). In y_n = Δ_{mn}/s_n with s_l = s_{l−1} = 1
-/// and s_{n−1} = b_n s_{n+1} (n < l; b_l = 0 and Δ_{m,l+1} = 0 make the first step
-/// y_{l−1} = m·2a_l·y_l) it becomes
+/// **The two-step recurrence.** F3's row step (row m of Δ^l) is
+/// Δ_{n−1} = m·A_n·Δ_n − b_n·Δ_{n+1} with A_n = 2/√((l−n+1)(l+n)) and
+/// b_n = √((l−n)(l+n+1)/((l−n+1)(l+n))), b_l = 0. F2's sum needs only the
+/// n ≡ l (mod 2). Two steps, with m·Δ_{n+1} = (Δ_n + b_{n+1}Δ_{n+2})/A_{n+1}
+/// (the step at n + 1 solved for its middle term, at every m, 0 included), give
 ///
-///   y_{n−1} = m·c_n·y_n − y_{n+1},  c_n = 2a_n s_n / s_{n−1},
+///   Δ_{n−2} = (m²·P_n − Q_n)·Δ_n − R_n·Δ_{n+2},
+///   P_n = A_{n−1}A_n,  Q_n = b_{n−1} + A_{n−1}b_n/A_{n+1},  R_n = A_{n−1}b_n b_{n+1}/A_{n+1},
 ///
-/// one multiply and one fused multiply-subtract per step (the unscaled form
-/// takes a third operation, b_n·Δ_{m,n+1}), and F2's sum takes the weights
-/// v_n s_n with v_n = ε_n Δ^l_{0n} (n ≡ l mod 2, 0 otherwise). The scales are
-/// products of b's over every other n, within l^{±1/2} of 1 (no range to lose).
+/// for 2 ≤ n ≤ l − 2, and at n = l, where b_l = 0 and Δ_{l+1} = 0,
+/// Q_l = b_{l−1} and R_l = 0. In w_n = Δ_n/t_n with t_l = t_{l−2} = 1 and
+/// t_{n−2} = R_n·t_{n+2} it becomes
+///
+///   w_{n−2} = (m²·α_n − β_n)·w_n − w_{n+2},  α_n = P_n t_n/t_{n−2},  β_n = Q_n t_n/t_{n−2}:
+///
+/// two fused multiply-adds per two degrees of n, where the one-step form
+/// took two multiplies and two fused multiply-subtracts, and F2's sum takes
+/// the weights v_n t_n with v_n = ε_n Δ^l_{0n}. The t_n telescope (the b's
+/// pair up into products over every n, the A's into a ratio), so they stay
+/// within a factor l^{±1} of 1: no range to lose. `tests` check the rows
+/// against the one-step recurrence and against orthonormality.
 struct Tables {
     lmax: usize,
-    /// c and v·s of degree l at [offset(l)..offset(l) + l + 2].
-    c: Vec<f64>,
-    v: Vec<f64>,
+    /// Where degree l's entries start in `alpha`, `beta` and `weight`:
+    /// l/2 + 1 entries, entry j for n = l − 2j.
+    start: Vec<usize>,
+    /// α_n, β_n of the step from n = l − 2j to n − 2 (entry j < l/2).
+    alpha: Vec<f64>,
+    beta: Vec<f64>,
+    /// v_n t_n at n = l − 2j.
+    weight: Vec<f64>,
     lambda: Vec<f64>,
     /// Edge mantissas and exponents of block k at degree l at
     /// [(k·(L + 1) + l)·LANES..][..LANES].
@@ -416,33 +438,35 @@ struct Tables {
     edge_k: Vec<u32>,
 }
 
-/// Degree l's coefficients c and v·s (see [`Tables`]).
+/// Degree l's coefficients α, β and weights v·t by entry j, n = l − 2j (see [`Tables`]).
 #[derive(Clone, Copy)]
 struct Degree<'a> {
     l: usize,
-    c: &'a [f64],
-    v: &'a [f64],
-}
-
-/// Where degree l's coefficients start: degrees 0..l take l + 2 slots each.
-fn offset(l: usize) -> usize {
-    l * (l + 3) / 2
+    alpha: &'a [f64],
+    beta: &'a [f64],
+    weight: &'a [f64],
 }
 
 impl Tables {
-    /// The bytes of the tables at degree L (in [`workspace_bytes`]).
+    /// The bytes of the tables at degree L (in [`workspace_bytes`]): three
+    /// arrays of Σ_l (l/2 + 1) ≤ (L + 1)(L + 4)/4 doubles, the starts and λ, and the edges.
     fn bytes(lmax: usize) -> f64 {
         let l1 = lmax as f64 + 1.0;
         let blocks = (lmax + 1).div_ceil(LANES) as f64;
-        2.0 * 8.0 * (offset(lmax + 1) as f64) + 32.0 * l1 + 12.0 * blocks * l1 * LANES as f64
+        3.0 * 8.0 * l1 * (l1 + 3.0) / 4.0 + 16.0 * (l1 + 1.0) + 12.0 * blocks * l1 * LANES as f64
     }
 
     fn new(lmax: usize) -> Self {
         let blocks = (lmax + 1).div_ceil(LANES);
-        let len = offset(lmax + 1);
-        let (mut c, mut v) = (vec![0.0; len], vec![0.0; len]);
-        // a_n, b_n and s_n of the degree at hand.
-        let (mut a, mut b, mut sc) = (
+        let mut start = Vec::with_capacity(lmax + 2);
+        start.push(0);
+        for l in 0..=lmax {
+            start.push(start[l] + l / 2 + 1);
+        }
+        let len = start[lmax + 1];
+        let (mut alpha, mut beta, mut weight) = (vec![0.0; len], vec![0.0; len], vec![0.0; len]);
+        // A_n, b_n and t_n of the degree at hand.
+        let (mut a, mut b, mut t) = (
             vec![0.0; lmax + 2],
             vec![0.0; lmax + 2],
             vec![0.0; lmax + 2],
@@ -455,35 +479,44 @@ impl Tables {
             if l > 0 {
                 edge.advance(l);
             }
-            let o = offset(l);
+            let o = start[l];
             let lf = l as f64;
             for nn in 1..=l {
                 let nf = nn as f64;
                 let d = (lf - nf + 1.0) * (lf + nf);
-                a[nn] = 1.0 / d.sqrt();
+                a[nn] = 2.0 / d.sqrt();
                 b[nn] = ((lf - nf) * (lf + nf + 1.0) / d).sqrt();
             }
-            // The scales: s_l = s_{l−1} = 1, s_{n−1} = b_n s_{n+1}; then c_n.
-            sc[l] = 1.0;
-            if l >= 1 {
-                sc[l - 1] = 1.0;
+            // The scales t_l = t_{l−2} = 1, t_{n−2} = R_n t_{n+2}, and the steps' α, β.
+            t[l] = 1.0;
+            let mut nn = l;
+            let mut j = 0;
+            while nn >= 2 {
+                let (p, q) = if nn == l {
+                    t[l - 2] = 1.0;
+                    (a[l - 1] * a[l], b[l - 1])
+                } else {
+                    t[nn - 2] = a[nn - 1] * b[nn] * b[nn + 1] / a[nn + 1] * t[nn + 2];
+                    (a[nn - 1] * a[nn], b[nn - 1] + a[nn - 1] * b[nn] / a[nn + 1])
+                };
+                let ratio = t[nn] / t[nn - 2];
+                alpha[o + j] = p * ratio;
+                beta[o + j] = q * ratio;
+                nn -= 2;
+                j += 1;
             }
-            for nn in (1..l).rev() {
-                sc[nn - 1] = b[nn] * sc[nn + 1];
-            }
-            for nn in 1..=l {
-                c[o + nn] = 2.0 * a[nn] * sc[nn] / sc[nn - 1];
-            }
-            // Row 0: Δ^l_{0,n−2} = −b_{n−1} Δ^l_{0,n}; v_n = ε_n Δ^l_{0n} for n ≡ l (2).
+            // Row 0: Δ^l_{0,n−2} = −b_{n−1} Δ^l_{0,n}; the weight ε_n Δ^l_{0n} t_n.
             let mut d0 = edge.mant[0];
             let mut nn = l;
+            let mut j = 0;
             loop {
-                v[o + nn] = if nn == 0 { d0 } else { 2.0 * d0 } * sc[nn];
+                weight[o + j] = if nn == 0 { d0 } else { 2.0 * d0 } * t[nn];
                 if nn < 2 {
                     break;
                 }
                 d0 *= -b[nn - 1];
                 nn -= 2;
+                j += 1;
             }
             lambda[l] = ((2 * l + 1) as f64 / (4.0 * PI)).sqrt();
             for k in 0..blocks {
@@ -498,21 +531,24 @@ impl Tables {
         }
         Tables {
             lmax,
-            c,
-            v,
+            start,
+            alpha,
+            beta,
+            weight,
             lambda,
             edge_mant,
             edge_k,
         }
     }
 
-    /// a, b and v of degree l.
+    /// α, β and v·t of degree l.
     fn degree(&self, l: usize) -> Degree<'_> {
-        let r = offset(l)..offset(l) + l + 2;
+        let r = self.start[l]..self.start[l + 1];
         Degree {
             l,
-            c: &self.c[r.clone()],
-            v: &self.v[r],
+            alpha: &self.alpha[r.clone()],
+            beta: &self.beta[r.clone()],
+            weight: &self.weight[r],
         }
     }
 
@@ -527,28 +563,82 @@ impl Tables {
 }
 
 /// F1–F3: S_lm = σ_lm λ_l Σ_{n ≡ l (2)} ε_n Δ^l_{mn} Δ^l_{0n} T_m(n), block
-/// of orders by block, each block's degrees l ≥ m0 in turn: the block's T
-/// sums (2·32·(L + 1) doubles, 0.46 MB at L = 904) stay in cache while every
-/// degree reads them (degree by degree, all of T, 13 MB there, streamed
-/// from memory at each l: half of the time went to waiting for it).
+/// of orders by block, and in each block its degrees l ≥ m0 in groups of
+/// up to [`GROUP`] of one parity, which read the same rows of T: the group's
+/// rows run over n together, a tile of [`TILE`] values of n at a time, so
+/// that each tile of T (a few kB) is read from memory once per group and
+/// from L1 by each of its rows (degree by degree, each degree read half of
+/// the block's T, 0.46 MB at L = 904, from L2: 45% of the conversion's time
+/// went to waiting for it). Each row runs its own operations in its own
+/// order, so the grouping changes no bit.
 fn convert(tab: &Tables, t: &TSums, lmax: usize, mut emit: impl FnMut(usize, usize, f64, f64)) {
     debug_assert_eq!(tab.lmax, lmax);
+    let mut out = GroupSums::default();
+    let mut group = [0usize; GROUP];
     for k in 0..(lmax + 1).div_ceil(LANES) {
         let m0 = k * LANES;
-        for l in m0..=lmax {
-            let deg = tab.degree(l);
-            let (mant, ks) = tab.edge(k, l);
-            let rows = LANES.min(l + 1 - m0);
-            let (ar, ai) = if ks[..rows].iter().any(|&e| e > 0) {
-                rows_scaled(mant, ks, m0, deg, t)
-            } else {
-                rows_block(mant, m0, deg, t)
-            };
-            for j in 0..rows {
-                let m = m0 + j;
-                let f = sign(l, m) * tab.lambda[l];
-                emit(l, m, f * ar[j], f * ai[j]);
+        for parity in 0..2 {
+            let mut l = m0 + (m0 + parity) % 2;
+            while l <= lmax {
+                // The group: the next same-parity degrees whose rows run
+                // unscaled; a row with an extended exponent runs alone.
+                let mut g = 0;
+                while g < GROUP && l <= lmax {
+                    let (mant, ks) = tab.edge(k, l);
+                    let rows = LANES.min(l + 1 - m0);
+                    if ks[..rows].iter().any(|&e| e > 0) {
+                        let (ar, ai) = rows_scaled(mant, ks, m0, tab.degree(l), t);
+                        emit_block(tab, l, m0, &ar, &ai, &mut emit);
+                    } else {
+                        group[g] = l;
+                        g += 1;
+                    }
+                    l += 2;
+                }
+                if g > 0 {
+                    rows_block(tab, k, &group[..g], t, &mut out);
+                    for (d, &l) in group[..g].iter().enumerate() {
+                        emit_block(tab, l, m0, &out.re[d], &out.im[d], &mut emit);
+                    }
+                }
             }
+        }
+    }
+}
+
+/// Emits the block's rows m0.. of degree l (those with m ≤ l), signed and scaled by σ_lm λ_l.
+fn emit_block(
+    tab: &Tables,
+    l: usize,
+    m0: usize,
+    ar: &[f64; LANES],
+    ai: &[f64; LANES],
+    emit: &mut impl FnMut(usize, usize, f64, f64),
+) {
+    for j in 0..LANES.min(l + 1 - m0) {
+        let m = m0 + j;
+        let f = sign(l, m) * tab.lambda[l];
+        emit(l, m, f * ar[j], f * ai[j]);
+    }
+}
+
+/// Degrees per group of [`convert`].
+const GROUP: usize = 16;
+/// Values of n per tile of [`convert`]: TILE/2 rows of T of one parity,
+/// 8 kB of T per 8 lanes, 32 kB per block.
+const TILE: usize = 128;
+
+/// The sums of a group's rows, by degree of the group and lane.
+struct GroupSums {
+    re: [[f64; LANES]; GROUP],
+    im: [[f64; LANES]; GROUP],
+}
+
+impl Default for GroupSums {
+    fn default() -> Self {
+        GroupSums {
+            re: [[0.0; LANES]; GROUP],
+            im: [[0.0; LANES]; GROUP],
         }
     }
 }
@@ -589,115 +679,197 @@ impl EdgeColumn {
     }
 }
 
-/// LANES rows m0.. of Δ^l, unscaled, each consumed by its sum of F2, on
-/// the widest vector unit the CPU has: AVX-512 runs the block at once (four
-/// 8-lane vectors), AVX2 as two halves of 16 (four 4-lane vectors each),
-/// others as halves in portable code. Every row runs the same operations
-/// in the same order, f64::mul_add included (fused where the CPU has FMA,
-/// libm's correctly rounded fma elsewhere, only slower), so the bits do not
-/// depend on the CPU or on the block's width.
-fn rows_block(start: &[f64], m0: usize, deg: Degree, t: &TSums) -> ([f64; LANES], [f64; LANES]) {
+/// The block k's rows of the group's degrees (ascending, one parity, every
+/// row unscaled), each consumed by its sum of F2, on the widest vector unit
+/// the CPU has: AVX-512 runs the block's 32 rows at once (four 8-lane
+/// vectors), AVX2 as four runs of [`HALF`] (two 4-lane vectors each, which
+/// with their states and sums fill its 16 registers), others as those runs
+/// in portable code. Every row runs the same operations in the same order,
+/// f64::mul_add included (fused where the CPU has FMA, libm's correctly
+/// rounded fma elsewhere, only slower), so the bits do not depend on the CPU
+/// or on the run's width.
+fn rows_block(tab: &Tables, k: usize, group: &[usize], t: &TSums, out: &mut GroupSums) {
     #[cfg(target_arch = "x86_64")]
     {
         use std::arch::is_x86_feature_detected as has;
         if has!("avx512f") && has!("fma") {
             // SAFETY: the CPU has AVX-512F and FMA (checked just above),
             // the only requirements of `rows_block_avx512`.
-            return unsafe { rows_block_avx512(start, m0, deg, t) };
+            return unsafe { rows_block_avx512(tab, k, group, t, out) };
         }
         if has!("avx2") && has!("fma") {
             // SAFETY: as above, for AVX2 and FMA.
-            return unsafe { rows_block_avx2(start, m0, deg, t) };
+            return unsafe { rows_block_avx2(tab, k, group, t, out) };
         }
     }
-    rows_halves(start, m0, deg, t)
+    rows_halves(tab, k, group, t, out)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,fma")]
 unsafe fn rows_block_avx512(
-    start: &[f64],
-    m0: usize,
-    deg: Degree,
+    tab: &Tables,
+    k: usize,
+    group: &[usize],
     t: &TSums,
-) -> ([f64; LANES], [f64; LANES]) {
-    rows_run::<LANES>(start, m0, 0, deg, t)
+    out: &mut GroupSums,
+) {
+    rows_run::<LANES>(tab, k, 0, group, t, out)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn rows_block_avx2(
-    start: &[f64],
-    m0: usize,
-    deg: Degree,
-    t: &TSums,
-) -> ([f64; LANES], [f64; LANES]) {
-    rows_halves(start, m0, deg, t)
+unsafe fn rows_block_avx2(tab: &Tables, k: usize, group: &[usize], t: &TSums, out: &mut GroupSums) {
+    rows_halves(tab, k, group, t, out)
 }
 
-/// The block as two runs of HALF rows.
+/// The block as runs of HALF rows.
 #[inline(always)]
-fn rows_halves(start: &[f64], m0: usize, deg: Degree, t: &TSums) -> ([f64; LANES], [f64; LANES]) {
-    let (mut ar, mut ai) = ([0.0; LANES], [0.0; LANES]);
-    for h in [0, HALF] {
-        let (r, i) = rows_run::<HALF>(&start[h..h + HALF], m0, h, deg, t);
-        ar[h..h + HALF].copy_from_slice(&r);
-        ai[h..h + HALF].copy_from_slice(&i);
+fn rows_halves(tab: &Tables, k: usize, group: &[usize], t: &TSums, out: &mut GroupSums) {
+    for h in (0..LANES).step_by(HALF) {
+        rows_run::<HALF>(tab, k, h, group, t, out);
     }
-    (ar, ai)
 }
 
-/// B rows m0 + lane0.. of Δ^l, unscaled, each consumed by its sum of F2:
-/// the scaled y_{n−1} = m·c_n·y_n − y_{n+1} of [`Tables`] as fma(m·c_n, y_n, −y_{n+1}),
-/// and the sum's terms as fma(y_n·v_n s_n, T, acc) ([`rows_scaled`] runs the same).
+/// The state of one row of [`rows_run`] between tiles: the last two values
+/// w (x1 the latest), the sums, and the next step.
+#[derive(Clone, Copy)]
+struct Row<const B: usize> {
+    x1: [f64; B],
+    x2: [f64; B],
+    ar: [f64; B],
+    ai: [f64; B],
+    next: usize,
+}
+
+/// B rows m0 + lane0.. (m0 = k·LANES) of Δ^l for each degree l of the
+/// group, each consumed by its sum of F2, written to `out` at lanes
+/// lane0..: the two-step w_{n−2} = (m²α_n − β_n)·w_n − w_{n+2} of
+/// [`Tables`] as fma(fma(m², α, −β), w_n, −w_{n+2}), and the sum's terms as
+/// fma(w_n·v_n t_n, T, acc) ([`rows_scaled`] runs the same). The rows run
+/// tile by tile of n (see [`convert`]), each row's state kept in a [`Row`]
+/// between tiles.
 #[inline(always)]
 fn rows_run<const B: usize>(
-    start: &[f64],
-    m0: usize,
+    tab: &Tables,
+    k: usize,
     lane0: usize,
-    deg: Degree,
+    group: &[usize],
     t: &TSums,
-) -> ([f64; B], [f64; B]) {
-    let Degree { l, c, v } = deg;
-    let mut x1 = [0.0; B];
-    x1.copy_from_slice(&start[..B]);
-    let mut x2 = [0.0; B];
-    let mut tw = [0.0; B];
+    out: &mut GroupSums,
+) {
+    let m0 = k * LANES;
+    let mut m2 = [0.0; B];
     for j in 0..B {
-        tw[j] = (m0 + lane0 + j) as f64;
+        let m = (m0 + lane0 + j) as f64;
+        m2[j] = m * m;
     }
-    let (mut ar, mut ai) = ([0.0; B], [0.0; B]);
-    let blk = (m0 / LANES) * t.stride + lane0;
-    {
-        let (tr, ti) = (&t.re[blk + l * LANES..][..B], &t.im[blk + l * LANES..][..B]);
-        for j in 0..B {
-            let p = x1[j] * v[l];
-            ar[j] = p.mul_add(tr[j], ar[j]);
-            ai[j] = p.mul_add(ti[j], ai[j]);
+    let blk = k * t.stride + lane0;
+    let zero = Row {
+        x1: [0.0; B],
+        x2: [0.0; B],
+        ar: [0.0; B],
+        ai: [0.0; B],
+        next: 0,
+    };
+    let mut rows = [zero; GROUP];
+    for (row, &l) in rows.iter_mut().zip(group) {
+        row.x1.copy_from_slice(&tab.edge(k, l).0[lane0..lane0 + B]);
+        let at = blk + l * PITCH;
+        let w = tab.degree(l).weight[0];
+        let (tr, ti) = (&t.re[at..at + B], &t.im[at..at + B]);
+        let (tr, ti) = (tr.try_into().expect("B"), ti.try_into().expect("B"));
+        accumulate(&row.x1, w, tr, ti, &mut row.ar, &mut row.ai);
+    }
+    let top = *group.last().expect("a nonempty group");
+    let mut lo = top;
+    while lo > 0 {
+        lo = lo.saturating_sub(TILE);
+        for (row, &l) in rows.iter_mut().zip(group) {
+            let Degree {
+                l,
+                alpha,
+                beta,
+                weight,
+            } = tab.degree(l);
+            // Steps j produce n = l − 2(j + 1); this tile's are those with n ≥ lo.
+            let stop = (l.saturating_sub(lo) / 2).min(l / 2);
+            let Row {
+                mut x1,
+                mut x2,
+                mut ar,
+                mut ai,
+                next: mut j,
+            } = *row;
+            if j < stop {
+                // Every T row this tile reads, n = l − 2(j + 1) down to l − 2·stop ≥ 0,
+                // lies within blk + l·LANES + B.
+                assert!(blk + l * PITCH + B <= t.re.len().min(t.im.len()));
+                let (re, im) = (t.re.as_ptr(), t.im.as_ptr());
+                let mut i = blk + (l - 2 * (j + 1)) * PITCH;
+                // SAFETY (every `row_at` below): i indexes a row n ≥ 0 above,
+                // so i + B ≤ the length asserted.
+                let row_at = |p: *const f64, i: usize| unsafe { &*(p.add(i) as *const [f64; B]) };
+                let (al, be, we) = (&alpha[j..stop], &beta[j..stop], &weight[j + 1..=stop]);
+                // Two steps per pass with the roles of x1 and x2 swapped in
+                // between, so that no value is copied (the copies spill to the
+                // stack and stall).
+                let (a2, b2, w2) = (al.chunks_exact(2), be.chunks_exact(2), we.chunks_exact(2));
+                for ((a, b), w) in a2.zip(b2).zip(w2) {
+                    // w_{n−2} into x2 (x2 held w_{n+2}), then w_{n−4} into x1 (x1 held w_n).
+                    step(&mut x2, &x1, &m2, a[0], b[0]);
+                    accumulate(&x2, w[0], row_at(re, i), row_at(im, i), &mut ar, &mut ai);
+                    step(&mut x1, &x2, &m2, a[1], b[1]);
+                    let i2 = i - 2 * PITCH;
+                    accumulate(&x1, w[1], row_at(re, i2), row_at(im, i2), &mut ar, &mut ai);
+                    i = i2.saturating_sub(2 * PITCH);
+                }
+                if al.len() % 2 == 1 {
+                    let q = al.len() - 1;
+                    step(&mut x2, &x1, &m2, al[q], be[q]);
+                    accumulate(&x2, we[q], row_at(re, i), row_at(im, i), &mut ar, &mut ai);
+                    std::mem::swap(&mut x1, &mut x2);
+                }
+                j = stop;
+            }
+            *row = Row {
+                x1,
+                x2,
+                ar,
+                ai,
+                next: j,
+            };
         }
     }
-    // Two steps per pass with the roles of x1 and x2 swapped in between, so
-    // that no value is copied (the copies spill to the stack and stall).
-    let mut nn = l;
-    while nn >= 2 {
-        let c1 = c[nn];
-        for j in 0..B {
-            // y_{nn−1} into x2 (x2 held y_{nn+1}).
-            x2[j] = (tw[j] * c1).mul_add(x1[j], -x2[j]);
-        }
-        let (c2, vv) = (c[nn - 1], v[nn - 2]);
-        let base = blk + (nn - 2) * LANES;
-        let (tr, ti) = (&t.re[base..base + B], &t.im[base..base + B]);
-        for j in 0..B {
-            // y_{nn−2} into x1 (x1 held y_{nn}).
-            x1[j] = (tw[j] * c2).mul_add(x2[j], -x1[j]);
-            let p = x1[j] * vv;
-            ar[j] = p.mul_add(tr[j], ar[j]);
-            ai[j] = p.mul_add(ti[j], ai[j]);
-        }
-        nn -= 2;
+    for (d, row) in rows.iter().take(group.len()).enumerate() {
+        out.re[d][lane0..lane0 + B].copy_from_slice(&row.ar);
+        out.im[d][lane0..lane0 + B].copy_from_slice(&row.ai);
     }
-    (ar, ai)
+}
+
+/// One step of [`rows_run`]: prev ← (m²α − β)·cur − prev, lane by lane.
+#[inline(always)]
+fn step<const B: usize>(prev: &mut [f64; B], cur: &[f64; B], m2: &[f64; B], a: f64, b: f64) {
+    for q in 0..B {
+        prev[q] = m2[q].mul_add(a, -b).mul_add(cur[q], -prev[q]);
+    }
+}
+
+/// One term of F2's sums in [`rows_run`]: acc += (x·wv)·T, lane by lane.
+#[inline(always)]
+fn accumulate<const B: usize>(
+    x: &[f64; B],
+    wv: f64,
+    tr: &[f64; B],
+    ti: &[f64; B],
+    ar: &mut [f64; B],
+    ai: &mut [f64; B],
+) {
+    for q in 0..B {
+        let p = x[q] * wv;
+        ar[q] = p.mul_add(tr[q], ar[q]);
+        ai[q] = p.mul_add(ti[q], ai[q]);
+    }
 }
 
 /// The rows m0..m0+LANES of Δ^l one at a time with the extended exponent: a row
@@ -711,17 +883,22 @@ fn rows_scaled(
     deg: Degree,
     t: &TSums,
 ) -> ([f64; LANES], [f64; LANES]) {
-    let Degree { l, c, v } = deg;
+    let Degree {
+        l,
+        alpha,
+        beta,
+        weight,
+    } = deg;
     let big = 2f64.powi(STEP);
     let small = 2f64.powi(-STEP);
     let unscale = [1.0, small, small * small, 0.0];
     let (mut ar, mut ai) = ([0.0; LANES], [0.0; LANES]);
     let stride = t.stride;
-    for j in 0..LANES.min(l + 1 - m0) {
-        let m = m0 + j;
-        let tw = m as f64;
-        let mut x1 = mant[j];
-        let mut k = ks[j] as usize;
+    for q in 0..LANES.min(l + 1 - m0) {
+        let m = m0 + q;
+        let m2 = (m * m) as f64;
+        let mut x1 = mant[q];
+        let mut k = ks[q] as usize;
         let mut x2 = 0.0;
         let value = |x: f64, k: usize| {
             if k < unscale.len() {
@@ -730,16 +907,16 @@ fn rows_scaled(
                 0.0
             }
         };
-        let mut add = |nn: usize, d: f64| {
-            let p = d * v[nn];
-            let i = (m / LANES) * stride + nn * LANES + m % LANES;
-            ar[j] = p.mul_add(t.re[i], ar[j]);
-            ai[j] = p.mul_add(t.im[i], ai[j]);
+        let mut add = |j: usize, d: f64| {
+            let p = d * weight[j];
+            let i = (m / LANES) * stride + (l - 2 * j) * PITCH + m % LANES;
+            ar[q] = p.mul_add(t.re[i], ar[q]);
+            ai[q] = p.mul_add(t.im[i], ai[q]);
         };
-        add(l, value(x1, k));
-        for nn in (1..=l).rev() {
+        add(0, value(x1, k));
+        for j in 0..l / 2 {
             // The operations of `rows_run`, so that an unscaled row gives its bits.
-            let mut x0 = (tw * c[nn]).mul_add(x1, -x2);
+            let mut x0 = m2.mul_add(alpha[j], -beta[j]).mul_add(x1, -x2);
             if k > 0 && x0.abs() > big {
                 x0 *= small;
                 x1 *= small;
@@ -747,9 +924,7 @@ fn rows_scaled(
             }
             x2 = x1;
             x1 = x0;
-            if (l - (nn - 1)).is_multiple_of(2) {
-                add(nn - 1, value(x0, k));
-            }
+            add(j + 1, value(x0, k));
         }
     }
     (ar, ai)
@@ -811,6 +986,77 @@ mod tests {
             }
         }
         out
+    }
+
+    // The two-step recurrence of `Tables` against the one-step recurrence
+    // (`delta`, unscaled, every n): each term's coefficient w_n·(v_n t_n)
+    // must be ε_n Δ^l_{mn} Δ^l_{0n}, relative to the largest |ε_n Δ_{0n}|,
+    // over every n ≡ l of rows that start unscaled (l ≤ 1000 for every m).
+    #[test]
+    fn two_step_rows_equal_the_one_step_recurrence() {
+        let lmax = 1000;
+        let tab = Tables::new(lmax);
+        for l in [2usize, 3, 4, 17, 128, 301, 1000] {
+            let d = delta(l);
+            let Degree {
+                alpha,
+                beta,
+                weight,
+                ..
+            } = tab.degree(l);
+            let scale = (0..=l).map(|n| 2.0 * d[0][n].abs()).fold(0.0, f64::max);
+            for m in [0, 1, 2, l / 3, l / 2 + 1, l - 1, l] {
+                let (mant, ks) = tab.edge(m / LANES, l);
+                assert_eq!(ks[m % LANES], 0, "l {l} m {m} starts unscaled");
+                let m2 = (m * m) as f64;
+                let (mut x1, mut x2) = (mant[m % LANES], 0.0);
+                for j in 0..=l / 2 {
+                    if j > 0 {
+                        let x0 = m2.mul_add(alpha[j - 1], -beta[j - 1]).mul_add(x1, -x2);
+                        x2 = x1;
+                        x1 = x0;
+                    }
+                    let n = l - 2 * j;
+                    let e = if n == 0 { 1.0 } else { 2.0 };
+                    let want = e * d[m][n] * d[0][n];
+                    let got = x1 * weight[j];
+                    assert!(
+                        (got - want).abs() <= 1e-12 * scale,
+                        "l {l} m {m} n {n}: {got} vs {want}"
+                    );
+                }
+            }
+        }
+    }
+
+    // Grouping degrees and tiling n (`convert`) change no bit: a group's
+    // sums equal each degree's run alone, with group and tile boundaries
+    // crossed (L = 600, blocks 0 and 2, groups of up to 16 over 250 values of n).
+    #[test]
+    fn grouped_rows_give_the_bits_of_single_rows() {
+        let lmax = 600;
+        let tab = Tables::new(lmax);
+        let mut t = TSums::with_degree(lmax);
+        for (i, (r, im)) in t.re.iter_mut().zip(t.im.iter_mut()).enumerate() {
+            *r = ((i as f64) * 0.618).sin();
+            *im = ((i as f64) * 0.414).cos();
+        }
+        for k in [0usize, 2] {
+            let m0 = k * LANES;
+            for first in [m0, m0 + 1, 300, 581] {
+                let group: Vec<usize> = (first..=lmax).step_by(2).take(GROUP).collect();
+                let mut together = GroupSums::default();
+                rows_block(&tab, k, &group, &t, &mut together);
+                for (d, &l) in group.iter().enumerate() {
+                    let mut alone = GroupSums::default();
+                    rows_block(&tab, k, &[l], &t, &mut alone);
+                    for j in 0..LANES.min(l + 1 - m0) {
+                        assert_eq!(together.re[d][j].to_bits(), alone.re[0][j].to_bits());
+                        assert_eq!(together.im[d][j].to_bits(), alone.im[0][j].to_bits());
+                    }
+                }
+            }
+        }
     }
 
     // Δ^1 = d^1(π/2) in closed form (Varshalovich et al., Quantum Theory of
