@@ -222,6 +222,27 @@ pub(super) fn weights_w<const W: usize>(kernel: &Kernel, x: f64) -> ([f64; W], u
     (v[0], l[0])
 }
 
+/// The stencil of a point at x ∈ [0, 1) on a fine axis of n cells: its
+/// first cell ⌈n·x − w/2⌉ (mod n) and the offset v = 2(⌈f⌉ − f) − 1 at which
+/// the weights are evaluated (what [`weights_m`] and the crowd count use).
+#[inline(always)]
+pub(super) fn stencil(n: usize, w: usize, x: f64) -> (usize, f64) {
+    let f = x * n as f64 - 0.5 * w as f64;
+    // ⌈f⌉ without a libm call: truncation is ⌈f⌉ for f < 0 and ⌊f⌋ for f ≥ 0.
+    let tr = f as i64;
+    let l = tr + i64::from(f > tr as f64);
+    let v = 2.0 * (l as f64 - f) - 1.0;
+    let n = n as i64;
+    let l0 = if l < 0 {
+        l + n
+    } else if l >= n {
+        l - n
+    } else {
+        l
+    };
+    (l0 as usize, v)
+}
+
 /// [`weights_w`] for M coordinates at once, interleaved so that the M Horner
 /// recurrences overlap; each lane computes exactly what `weights_w` does.
 #[inline(always)]
@@ -231,20 +252,8 @@ pub(super) fn weights_m<const W: usize, const M: usize>(
 ) -> ([[f64; W]; M], [usize; M]) {
     let mut v = [0.0; M];
     let mut l0 = [0usize; M];
-    let n = kernel.n as i64;
     for j in 0..M {
-        let f = xs[j] * kernel.n as f64 - 0.5 * W as f64;
-        // ⌈f⌉ without a libm call: truncation is ⌈f⌉ for f < 0 and ⌊f⌋ for f ≥ 0.
-        let tr = f as i64;
-        let l = tr + i64::from(f > tr as f64);
-        v[j] = 2.0 * (l as f64 - f) - 1.0;
-        l0[j] = if l < 0 {
-            l + n
-        } else if l >= n {
-            l - n
-        } else {
-            l
-        } as usize;
+        (l0[j], v[j]) = stencil(kernel.n, W, xs[j]);
     }
     let mut chunks = kernel.horner.chunks_exact(W).rev();
     let top: &[f64; W] = chunks

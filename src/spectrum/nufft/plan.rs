@@ -6,7 +6,9 @@
 #[cfg(doc)]
 use super::kernel::LOW_SIGMA;
 use super::kernel::{Kernel, MAX_WIDTH, SIGMA, paper_width};
-use super::spread::{Spreader, bin_order, crowd, spread};
+#[cfg(test)]
+use super::spread::crowd;
+use super::spread::{Spreader, bin_order, crowd_within, spread};
 use crate::domain::PointSet;
 use crate::error::{Error, Param, Result};
 use crate::special::quadrature::gauss_legendre;
@@ -208,6 +210,20 @@ impl Nufft {
     /// so `compensated(N)` is whether a set of N points may be.
     pub fn compensated(&self, n: usize) -> bool {
         n as f64 * f64::EPSILON * 0.5 * self.amp > ROUNDING_SHARE * self.tolerance
+    }
+
+    /// The most points a fine cell may receive and still be spread plainly:
+    /// the largest m for which [`Nufft::compensated`] is false.
+    fn plain_limit(&self) -> u64 {
+        let x = ROUNDING_SHARE * self.tolerance / (f64::EPSILON * 0.5 * self.amp);
+        let mut m = x.floor().clamp(0.0, 1e15) as u64;
+        while m > 0 && self.compensated(m as usize) {
+            m -= 1;
+        }
+        while !self.compensated(m as usize + 1) {
+            m += 1;
+        }
+        m
     }
 
     /// The kernel width w in fine grid points.
@@ -425,14 +441,19 @@ impl Nufft {
 
     /// Sorts the points into bins for step 1 and says whether it must be
     /// compensated: whether [`Nufft::compensated`] holds for the most points
-    /// any one fine cell receives ([`crowd`], a bound from the bins; N when
-    /// points coincide), as recursive summation errs by m·u at most for m
-    /// terms in a cell.
+    /// any one fine cell receives, as recursive summation errs by m·u at most
+    /// for m terms in a cell. The count is [`crowd`]'s bound from the bins (N
+    /// when points coincide), made exact by [`crowd_within`] where it would
+    /// compensate (in 2-D; refining at most N/16 boxes): for white noise at
+    /// N = 49152, L = 904, ε = 1e-10 the bound is 32 against a limit of 31,
+    /// and the exact count is below it.
     fn spread_points(&mut self, points: &PointSet) -> bool {
-        let (n, w) = (self.kernel.n, self.kernel.w);
+        let n = self.kernel.n;
         bin_order(points, n, &mut self.spreader);
-        let m = crowd(points, n, w, &mut self.spreader) as usize;
-        self.compensated(m)
+        let budget = (points.len() / 16).max(64);
+        let limit = self.plain_limit();
+        let m = crowd_within(points, &self.kernel, &mut self.spreader, limit, budget);
+        self.compensated(m as usize)
     }
 
     /// Step 1: the fine grid b(l) (N2); with `COMP`, Kahan-compensated.
@@ -698,6 +719,19 @@ mod tests {
                 bin_order(&p, n, &mut plan.spreader);
                 let bound = crowd(&p, n, w, &mut plan.spreader);
                 assert!(bound >= truth, "K={k}: bound {bound} < true {truth}");
+                // The refined count decides exactly on both sides of the
+                // truth, with any limit below the coarse bound (no budget).
+                for limit in [truth.saturating_sub(3), truth - 1, truth, truth + 2, bound] {
+                    let r = crowd_within(&p, &plan.kernel, &mut plan.spreader, limit, usize::MAX);
+                    if limit >= truth {
+                        assert!(
+                            truth <= r && r <= limit,
+                            "K={k} limit {limit}: {r}, true {truth}"
+                        );
+                    } else {
+                        assert!(r > limit, "K={k} limit {limit}: {r}, true {truth}");
+                    }
+                }
                 if coincident {
                     assert_eq!(bound, count as u64, "K={k}");
                 } else if hi - lo == 1.0 {

@@ -5,7 +5,7 @@
 //! so the same bits). After Barnett, Magland & af Klinteberg 2019,
 //! \[Barnett2019\], §3.1.
 
-use super::kernel::{Kernel, weights_m, weights_w};
+use super::kernel::{Kernel, stencil, weights_m, weights_w};
 use crate::domain::PointSet;
 
 /// x mod 1 in [0, 1).
@@ -40,6 +40,10 @@ pub(super) struct Spreader {
     /// The crowd count and its sliding sums ([`crowd`]).
     crowd: Vec<u32>,
     crowd_next: Vec<u32>,
+    /// The points by crowd cell ([`crowd_within`]): where each cell's start
+    /// in `crowd_members`, and the point indices.
+    crowd_start: Vec<u32>,
+    crowd_members: Vec<u32>,
 }
 
 /// Step 1 for width W: adds every point's stencil (N2) to `fine`, in point
@@ -245,6 +249,110 @@ pub(super) fn crowd(points: &PointSet, n: usize, w: usize, sp: &mut Spreader) ->
         inner *= len;
     }
     counts.iter().copied().max().unwrap_or(0) as u64
+}
+
+/// [`crowd`] made exact where it decides, in d = 2: whether some fine cell
+/// receives more than `limit` points. Returns crowd's bound where that is at
+/// most `limit` (or `limit` is 0, or d ≠ 2); otherwise each box of the bound
+/// that counts more than `limit` is refined to the exact counts of the
+/// CROWD_CELL² cells it stands for (every point of the box and one more
+/// crowd cell around it tested against the cells with its own stencil,
+/// [`stencil`]), and the result is the first exact count above `limit`, or
+/// else the largest of the exact counts and the other boxes' bounds. So the
+/// result is at most `limit` exactly when no cell receives more than `limit`
+/// points, and then it bounds every cell's count. Past `budget` refined boxes
+/// it stops and returns crowd's bound (above `limit`): the refinement costs
+/// up to (win + 1)²·CROWD_CELL² tests per box, and a set whose boxes mostly
+/// exceed `limit` is compensated anyway.
+pub(super) fn crowd_within(
+    points: &PointSet,
+    kernel: &Kernel,
+    sp: &mut Spreader,
+    limit: u64,
+    budget: usize,
+) -> u64 {
+    let (n, w) = (kernel.n, kernel.w);
+    let coarse = crowd(points, n, w, sp);
+    if coarse <= limit || limit == 0 || points.dim != 2 {
+        return coarse;
+    }
+    let len = n.div_ceil(CROWD_CELL);
+    let total = len * len;
+    // One crowd cell more than crowd's window, so that a point whose stencil
+    // reaches a cell is in its refined box wherever the last, partial crowd
+    // cell of an axis falls.
+    let win = ((2 * (w / 2 + 1) + 1).div_ceil(CROWD_CELL) + 2).min(len);
+    let r = w / 2 + 1;
+    let cell_of = |x: f64| ((unit(x) * n as f64) as usize).min(n - 1) / CROWD_CELL;
+    // The points by crowd cell (a counting sort; `crowd_next` is the cursor).
+    let start = &mut sp.crowd_start;
+    start.clear();
+    start.resize(total + 1, 0);
+    for p in points.points() {
+        start[cell_of(p[0]) * len + cell_of(p[1]) + 1] += 1;
+    }
+    for b in 0..total {
+        start[b + 1] += start[b];
+    }
+    let cursor = &mut sp.crowd_next;
+    cursor.clear();
+    cursor.extend_from_slice(&start[..total]);
+    let members = &mut sp.crowd_members;
+    members.clear();
+    members.resize(points.len(), 0);
+    for (j, p) in points.points().enumerate() {
+        let b = cell_of(p[0]) * len + cell_of(p[1]);
+        members[cursor[b] as usize] = j as u32;
+        cursor[b] += 1;
+    }
+    let mut best = 0u64;
+    let mut refined = 0;
+    for (bx, &s) in sp.crowd.iter().enumerate() {
+        if u64::from(s) <= limit {
+            best = best.max(u64::from(s));
+            continue;
+        }
+        refined += 1;
+        if refined > budget {
+            return coarse;
+        }
+        // Box (b0, b1) bounds the cells q with ⌊((q − r) mod n)/CROWD_CELL⌋ = b on
+        // each axis, q = (c + r) mod n for c in the crowd cell b; it starts one
+        // crowd cell early here (see `win`).
+        let (b0, b1) = (bx / len, bx % len);
+        let cells = |b: usize| {
+            let lo = b * CROWD_CELL;
+            (lo..(lo + CROWD_CELL).min(n)).map(move |c| (c + r) % n)
+        };
+        let mut count = [[0u64; CROWD_CELL]; CROWD_CELL];
+        for a0 in 0..win {
+            for a1 in 0..win {
+                let blk = ((b0 + len - 1 + a0) % len) * len + (b1 + len - 1 + a1) % len;
+                let (from, to) = (start[blk] as usize, start[blk + 1] as usize);
+                for &j in &members[from..to] {
+                    let p = &points.coords[2 * j as usize..2 * j as usize + 2];
+                    let s0 = stencil(n, w, unit(p[0])).0;
+                    let s1 = stencil(n, w, unit(p[1])).0;
+                    for (i0, q0) in cells(b0).enumerate() {
+                        if (q0 + n - s0) % n >= w {
+                            continue;
+                        }
+                        for (i1, q1) in cells(b1).enumerate() {
+                            if (q1 + n - s1) % n < w {
+                                count[i0][i1] += 1;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        let m = count.iter().flatten().copied().max().unwrap_or(0);
+        if m > limit {
+            return m;
+        }
+        best = best.max(m);
+    }
+    best
 }
 
 /// s += y as a Kahan sum with compensation c (the value is s − c).
