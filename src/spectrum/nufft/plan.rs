@@ -71,14 +71,13 @@ pub struct Nufft {
     batch: Vec<Complex64>,
     /// Kahan compensation of `fine`, when spreading is compensated.
     comp: Vec<f64>,
-    /// Per slab of axis 0 (fine index i_0, n^{d−1} cells): whether `fine`
-    /// (`comp`) may hold nonzeros there, from the last spreading. Only
-    /// those slabs are zeroed before the next, and the last axis's FFT
-    /// skips the rows of clean slabs (their transform is zero). On the
-    /// doubled sphere ([`crate::spectrum::angular_fast`]) the points fill
-    /// θ ≤ π, half the slabs.
+    /// Per slab of axis 0 (fine index i_0, n^{d−1} cells): whether the last
+    /// spreading may have written nonzeros to `fine` (`comp`) there. The
+    /// last axis's FFT skips the rows of clean slabs (their transform is
+    /// zero) and zeroes every row it reads, so the grids are zero again
+    /// before the next spreading. On the doubled sphere
+    /// ([`crate::spectrum::angular_fast`]) the points fill θ ≤ π, half the slabs.
     dirty: Vec<bool>,
-    comp_dirty: Vec<bool>,
     /// Whether the last spreading was compensated: the grid's values are
     /// then `fine − comp`, taken as the last axis's FFT reads them.
     with_comp: bool,
@@ -153,7 +152,6 @@ impl Nufft {
             batch: vec![Complex64::default(); BATCH * n],
             comp: Vec::new(),
             dirty: Vec::new(),
-            comp_dirty: Vec::new(),
             with_comp: false,
             spreader: Spreader::default(),
             kernel: Arc::new(kernel),
@@ -336,7 +334,7 @@ impl Nufft {
         if points.is_empty() {
             return;
         }
-        self.spread_and_last_axis(points);
+        self.spread_and_last_axis(points, false);
         self.fft_first_axis_folded();
         let keep = self.k + 1;
         let corr = &self.kernel.corr;
@@ -358,13 +356,23 @@ impl Nufft {
         let (n, keep) = (self.kernel.n, self.k + 1);
         self.stage2.resize(keep * keep, Complex64::default());
         let zero = Complex64::default();
+        // The rows of quiet pairs were not written ([`Nufft::fft_last_axis`]):
+        // they read as this row of zeros, the values the stage would hold.
+        let zeros = [zero; 2 * BATCH];
+        let quiet: Vec<bool> = (0..n).map(|t| self.quiet_row(t)).collect();
         for b0 in (0..keep).step_by(2 * BATCH) {
             let cols = (2 * BATCH).min(keep - b0);
             let pairs = cols.div_ceil(2);
             for t in 0..=n / 2 {
                 let t2 = (n - t) % n;
-                let r1 = &self.stage[t * keep + b0..][..cols];
-                let r2 = &self.stage[t2 * keep + b0..][..cols];
+                let row = |t: usize| {
+                    if quiet[t] {
+                        &zeros[..cols]
+                    } else {
+                        &self.stage[t * keep + b0..][..cols]
+                    }
+                };
+                let (r1, r2) = (row(t), row(t2));
                 for p in 0..pairs {
                     let u = r1[2 * p] + r2[2 * p];
                     let v = if 2 * p + 1 < cols {
@@ -395,7 +403,7 @@ impl Nufft {
     /// Steps 1–2: spread, then the pruned FFT into `self.stage`, laid out as
     /// [2K+1]^{d−1} × [K+1] (ω_i + K on the first axes, ω_d on the last).
     fn transform(&mut self, points: &PointSet) {
-        self.spread_and_last_axis(points);
+        self.spread_and_last_axis(points, true);
         let n = self.kernel.n;
         let (d, k) = (self.dim, self.k);
         let m = 2 * k + 1;
@@ -430,13 +438,23 @@ impl Nufft {
 
     /// Step 1, compensated where [`Nufft::spread_points`] says so, then the
     /// last axis of step 2: what every transform starts with.
-    fn spread_and_last_axis(&mut self, points: &PointSet) {
+    fn spread_and_last_axis(&mut self, points: &PointSet, write_quiet: bool) {
         if self.spread_points(points) {
             self.spread::<true>(points);
         } else {
             self.spread::<false>(points);
         }
-        self.fft_last_axis();
+        self.fft_last_axis(write_quiet);
+    }
+
+    /// Whether row r of `self.stage` after [`Nufft::fft_last_axis`] is zero
+    /// by construction: its pair of rows lies in clean slabs (d ≥ 2).
+    fn quiet_row(&self, r: usize) -> bool {
+        let rows = self.kernel.n.pow(self.dim as u32 - 1);
+        let per_slab = (rows / self.kernel.n).max(1);
+        let clean = |r: usize| self.dim >= 2 && !self.dirty[r / per_slab];
+        let r = r & !1;
+        clean(r) && (r + 1 >= rows || clean(r + 1))
     }
 
     /// Sorts the points into bins for step 1 and says whether it must be
@@ -457,14 +475,16 @@ impl Nufft {
     }
 
     /// Step 1: the fine grid b(l) (N2); with `COMP`, Kahan-compensated.
-    /// Only the slabs the last spreading left dirty are zeroed first.
+    /// The grids are zero here: allocated so, and zeroed row by row by the
+    /// last axis's FFT of the previous transform ([`Nufft::fft_last_axis`]).
     fn spread<const COMP: bool>(&mut self, points: &PointSet) {
         let n = self.kernel.n;
         let cells = n.pow(self.dim as u32);
-        let slab = cells / n;
-        zero_dirty(&mut self.fine, &mut self.dirty, cells, slab);
-        if COMP {
-            zero_dirty(&mut self.comp, &mut self.comp_dirty, cells, slab);
+        if self.fine.len() != cells {
+            self.fine = vec![0.0; cells];
+        }
+        if COMP && self.comp.len() != cells {
+            self.comp = vec![0.0; cells];
         }
         let touched = touched_slabs(points, n, self.kernel.w);
         spread::<COMP>(
@@ -474,17 +494,18 @@ impl Nufft {
             &mut self.comp,
             &mut self.spreader,
         );
-        if COMP {
-            self.comp_dirty.clone_from(&touched);
-        }
         self.with_comp = COMP;
         self.dirty = touched;
     }
 
     /// Step 2 on the last axis: real rows two to a complex FFT, keeping
-    /// ω_d = 0..=K, into `self.stage` ([n]^{d−1} × [K+1]).
+    /// ω_d = 0..=K, into `self.stage` ([n]^{d−1} × [K+1]). The rows of a
+    /// pair in clean slabs have a zero transform, written as zeros where
+    /// `write_quiet` (else left for the caller to read as zero,
+    /// [`Nufft::quiet_row`]). Every row read is zeroed after it is read (it
+    /// is in cache then), which leaves `fine` and `comp` zero.
     #[inline(never)]
-    fn fft_last_axis(&mut self) {
+    fn fft_last_axis(&mut self, write_quiet: bool) {
         let (d, n, k) = (self.dim, self.kernel.n, self.k);
         let rows = n.pow(d as u32 - 1);
         let keep = k + 1;
@@ -498,7 +519,7 @@ impl Nufft {
             .filter(|&p| {
                 let r = 2 * p;
                 let quiet = clean(r) && (r + 1 >= rows || clean(r + 1));
-                if quiet {
+                if quiet && write_quiet {
                     let end = (r + 2).min(rows);
                     self.stage[r * keep..end * keep].fill(Complex64::default());
                 }
@@ -535,6 +556,12 @@ impl Nufft {
                     for (s, &a) in slot.iter_mut().zip(re) {
                         *s = Complex64::new(a, 0.0);
                     }
+                }
+                // Read: zero the pair for the next spreading.
+                let end = (r + 2).min(rows) * n;
+                self.fine[r * n..end].fill(0.0);
+                if self.with_comp {
+                    self.comp[r * n..end].fill(0.0);
                 }
             }
             self.fft
@@ -582,22 +609,6 @@ impl Nufft {
             for (om, (&b, &co)) in row.iter().zip(corr).enumerate() {
                 f(base + om, r, om, b * (c * co));
             }
-        }
-    }
-}
-
-/// Zeroes the dirty slabs of `grid` (all of it when it is not yet
-/// `cells` long), leaving every flag clean.
-fn zero_dirty(grid: &mut Vec<f64>, dirty: &mut Vec<bool>, cells: usize, slab: usize) {
-    if grid.len() != cells {
-        grid.clear();
-        grid.resize(cells, 0.0);
-        dirty.clear();
-    }
-    for (s, d) in dirty.iter_mut().enumerate() {
-        if *d {
-            grid[s * slab..(s + 1) * slab].fill(0.0);
-            *d = false;
         }
     }
 }
