@@ -448,7 +448,8 @@ impl Nufft {
     }
 
     /// Whether row r of `self.stage` after [`Nufft::fft_last_axis`] is zero
-    /// by construction: its pair of rows lies in clean slabs (d ≥ 2).
+    /// by construction: its pair of rows lies in clean slabs (d ≥ 2; in
+    /// d = 1 the one row is axis 0 itself).
     fn quiet_row(&self, r: usize) -> bool {
         let rows = self.kernel.n.pow(self.dim as u32 - 1);
         let per_slab = (rows / self.kernel.n).max(1);
@@ -510,15 +511,12 @@ impl Nufft {
         let rows = n.pow(d as u32 - 1);
         let keep = k + 1;
         self.stage.resize(rows * keep, Complex64::default());
-        // Rows per slab of axis 0 (in d = 1 the one row is axis 0 itself):
-        // a row pair whose slabs are clean has a zero transform (written as
+        // A row pair whose slabs are clean has a zero transform (written as
         // zeros, not computed).
-        let per_slab = (rows / n).max(1);
-        let clean = |r: usize| d >= 2 && !self.dirty[r / per_slab];
         let pairs: Vec<usize> = (0..rows.div_ceil(2))
             .filter(|&p| {
                 let r = 2 * p;
-                let quiet = clean(r) && (r + 1 >= rows || clean(r + 1));
+                let quiet = self.quiet_row(r);
                 if quiet && write_quiet {
                     let end = (r + 2).min(rows);
                     self.stage[r * keep..end * keep].fill(Complex64::default());

@@ -207,7 +207,7 @@ pub(super) fn crowd(points: &PointSet, n: usize, w: usize, sp: &mut Spreader) ->
         }
         counts[key] += 1;
     }
-    let win = ((2 * (w / 2 + 1) + 1).div_ceil(CROWD_CELL) + 1).min(len);
+    let win = crowd_window(w, len, 0);
     let next = &mut sp.crowd_next;
     next.clear();
     next.resize(total, 0);
@@ -251,6 +251,12 @@ pub(super) fn crowd(points: &PointSet, n: usize, w: usize, sp: &mut Spreader) ->
     counts.iter().copied().max().unwrap_or(0) as u64
 }
 
+/// Crowd cells per axis of [`crowd`]'s boxes at width w, plus `extra`, at
+/// most the `len` cells of an axis: ⌈(2r+1)/CROWD_CELL⌉ + 1 with r = ⌊w/2⌋ + 1.
+fn crowd_window(w: usize, len: usize, extra: usize) -> usize {
+    ((2 * (w / 2 + 1) + 1).div_ceil(CROWD_CELL) + 1 + extra).min(len)
+}
+
 /// [`crowd`] made exact where it decides, in d = 2: whether some fine cell
 /// receives more than `limit` points. Returns crowd's bound where that is at
 /// most `limit` (or `limit` is 0, or d ≠ 2); otherwise each box of the bound
@@ -281,7 +287,7 @@ pub(super) fn crowd_within(
     // One crowd cell more than crowd's window, so that a point whose stencil
     // reaches a cell is in its refined box wherever the last, partial crowd
     // cell of an axis falls.
-    let win = ((2 * (w / 2 + 1) + 1).div_ceil(CROWD_CELL) + 2).min(len);
+    let win = crowd_window(w, len, 1);
     let r = w / 2 + 1;
     let cell_of = |x: f64| ((unit(x) * n as f64) as usize).min(n - 1) / CROWD_CELL;
     // The points by crowd cell (a counting sort; `crowd_next` is the cursor).
