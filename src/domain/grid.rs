@@ -64,8 +64,48 @@ impl TorusGrid {
     /// the outermost rows and columns coincide and are listed twice.
     pub fn near(&self, i: usize, j: usize, reach: usize) -> impl Iterator<Item = usize> + '_ {
         let reach = reach.min(self.k / 2) as isize;
-        (-reach..=reach)
-            .flat_map(move |di| (-reach..=reach).map(move |dj| self.offset(i, j, di, dj)))
+        (-reach..=reach).flat_map(move |di| {
+            let row = self.wrap(i, di) * self.k;
+            (-reach..=reach).map(move |dj| row + self.wrap(j, dj))
+        })
+    }
+
+    /// True when `f` holds for one of the cells of [`TorusGrid::near`]
+    /// (stopping at the first): the same cells in the same order, as plain
+    /// loops. Samplers that test every dart against its neighbourhood call
+    /// this in their innermost loop.
+    #[inline]
+    pub fn any_near(
+        &self,
+        i: usize,
+        j: usize,
+        reach: usize,
+        mut f: impl FnMut(usize) -> bool,
+    ) -> bool {
+        let reach = reach.min(self.k / 2) as isize;
+        for di in -reach..=reach {
+            let row = self.wrap(i, di) * self.k;
+            for dj in -reach..=reach {
+                if f(row + self.wrap(j, dj)) {
+                    return true;
+                }
+            }
+        }
+        false
+    }
+
+    /// (c + d) mod k for a cell index c < k and |d| ≤ k, without the
+    /// division of `rem_euclid`.
+    #[inline]
+    fn wrap(&self, c: usize, d: isize) -> usize {
+        let (k, v) = (self.k as isize, c as isize + d);
+        (if v < 0 {
+            v + k
+        } else if v >= k {
+            v - k
+        } else {
+            v
+        }) as usize
     }
 
     /// The points bucketed by cell.
@@ -189,6 +229,37 @@ mod tests {
                 })
                 .collect();
             assert_eq!(found, brute, "point {a}");
+        }
+    }
+
+    #[test]
+    fn near_lists_the_block_of_cells_modulo_k() {
+        // Oracle: the block of offsets reduced by rem_euclid (`offset`), in
+        // the documented order; any_near stops at the first cell it accepts.
+        for k in 1..=9usize {
+            let g = TorusGrid::new(k);
+            for (i, j) in [(0, 0), (k - 1, 0), (k / 2, k - 1), (k - 1, k - 1)] {
+                for reach in 0..=k + 1 {
+                    let r = reach.min(k / 2) as isize;
+                    let expect: Vec<usize> = (-r..=r)
+                        .flat_map(|di| (-r..=r).map(move |dj| g.offset(i, j, di, dj)))
+                        .collect();
+                    assert_eq!(
+                        g.near(i, j, reach).collect::<Vec<_>>(),
+                        expect,
+                        "k {k} reach {reach}"
+                    );
+                    let target = expect[(expect.len() / 2 + 1).min(expect.len() - 1)];
+                    let mut seen = Vec::new();
+                    assert!(g.any_near(i, j, reach, |c| {
+                        seen.push(c);
+                        c == target
+                    }));
+                    let first = expect.iter().position(|&c| c == target).unwrap();
+                    assert_eq!(seen, expect[..=first], "k {k} reach {reach}");
+                    assert!(!g.any_near(i, j, reach, |c| c >= k * k));
+                }
+            }
         }
     }
 

@@ -208,6 +208,22 @@ pub fn power_cell_with(
     w_max: f64,
     grid: &SiteGrid,
 ) -> Cell {
+    let mut cell = Cell::default();
+    power_cell_into(buffers, i, sites, weights, w_max, grid, &mut cell);
+    cell
+}
+
+/// [`power_cell_with`] written over `out`, whose vectors are reused: FPO
+/// recomputes a dozen cells per move.
+pub fn power_cell_into(
+    buffers: &mut Scratch,
+    i: usize,
+    sites: &[[f64; 2]],
+    weights: Option<&[f64]>,
+    w_max: f64,
+    grid: &SiteGrid,
+    out: &mut Cell,
+) {
     let xi = sites[i];
     let wi = weights.map_or(0.0, |w| w[i]);
     let dw = weights.map_or(0.0, |_| w_max - wi).max(0.0);
@@ -240,9 +256,10 @@ pub fn power_cell_with(
                 if da.abs() != t && db.abs() != t {
                     continue;
                 }
-                let (a, b) = (ci as isize + da, cj as isize + db);
-                let (za, zb) = (a.div_euclid(k) as f64, b.div_euclid(k) as f64);
-                let bucket = &grid.buckets[(a.rem_euclid(k) * k + b.rem_euclid(k)) as usize];
+                let (za, a) = periods(ci as isize + da, k);
+                let (zb, b) = periods(cj as isize + db, k);
+                let (za, zb) = (za as f64, zb as f64);
+                let bucket = &grid.buckets[(a * k + b) as usize];
                 for &j in bucket {
                     let j = j as usize;
                     if j == i && da == 0 && db == 0 {
@@ -290,11 +307,28 @@ pub fn power_cell_with(
         candidates.clear();
         ring(t, candidates);
     }
-    finish(poly)
+    finish(poly, out)
 }
 
-/// Area and centroid by the shoelace formula.
-fn finish(poly: &[([f64; 2], Source)]) -> Cell {
+/// (a div k, a mod k), Euclidean: the period and the bucket of index a.
+/// Rings reach one period past either side for all but the widest cells,
+/// which are answered without a division.
+#[inline]
+fn periods(a: isize, k: isize) -> (isize, isize) {
+    if (0..k).contains(&a) {
+        (0, a)
+    } else if (-k..0).contains(&a) {
+        (-1, a + k)
+    } else if (k..2 * k).contains(&a) {
+        (1, a - k)
+    } else {
+        (a.div_euclid(k), a.rem_euclid(k))
+    }
+}
+
+/// The cell of polygon `poly` into `out`: area and centroid by the
+/// shoelace formula.
+fn finish(poly: &[([f64; 2], Source)], out: &mut Cell) {
     let m = poly.len();
     let (mut a2, mut cx, mut cy) = (0.0, 0.0, 0.0);
     for k in 0..m {
@@ -306,16 +340,16 @@ fn finish(poly: &[([f64; 2], Source)]) -> Cell {
         cy += (p[1] + q[1]) * cross;
     }
     let area = 0.5 * a2;
+    out.vertices.clear();
+    out.labels.clear();
     if m < 3 || area <= 0.0 {
-        return Cell::default();
+        (out.area, out.centroid) = (0.0, [0.0, 0.0]);
+        return;
     }
-    let (vertices, labels) = poly.iter().copied().unzip();
-    Cell {
-        vertices,
-        labels,
-        area,
-        centroid: [cx / (3.0 * a2), cy / (3.0 * a2)],
-    }
+    out.vertices.extend(poly.iter().map(|p| p.0));
+    out.labels.extend(poly.iter().map(|p| p.1));
+    out.area = area;
+    out.centroid = [cx / (3.0 * a2), cy / (3.0 * a2)];
 }
 
 /// Every power cell, in site order (computed in parallel; each cell depends
@@ -339,6 +373,20 @@ mod tests {
     fn random_sites(n: usize, seed: u64) -> Vec<[f64; 2]> {
         let mut r = stream(seed, "pd-test", n as u64, 0);
         (0..n).map(|_| [uniform(&mut r), uniform(&mut r)]).collect()
+    }
+
+    #[test]
+    fn periods_are_euclidean_division() {
+        // Oracle: std's div_euclid and rem_euclid, over five periods.
+        for k in 1..=7isize {
+            for a in -3 * k..3 * k {
+                assert_eq!(
+                    periods(a, k),
+                    (a.div_euclid(k), a.rem_euclid(k)),
+                    "{a} / {k}"
+                );
+            }
+        }
     }
 
     #[test]

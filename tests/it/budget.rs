@@ -66,8 +66,8 @@ fn small_radii_no_longer_allocate_by_cells() {
 
 #[test]
 fn a_small_budget_refuses_what_the_default_accepts() {
-    // N = 4096 at the default rho: 4096·√3/0.49 ≈ 121² cells, 72 bytes each,
-    // ≈ 1.1 MiB for the grid; 1M is below that.
+    // N = 4096 at the default rho: 4096·√3/0.49 ≈ 121² cells, 64 bytes each,
+    // and 32 bytes a point: 1 068 096 bytes ≈ 1.0 MiB; 1M (1 048 576) is below that.
     let args = ["sample", "--sampler", "poisson-disk", "--n", "4096"];
     assert_eq!(mcvar(&args).status.code(), Some(0));
     let mut small: Vec<&str> = args.to_vec();
@@ -77,7 +77,7 @@ fn a_small_budget_refuses_what_the_default_accepts() {
         &small,
         &[
             "poisson-disk:rho = 0.7",
-            "needs about 1.1 MiB",
+            "needs about 1.0 MiB",
             "budget of 1.0 MiB (set by --max-memory)",
         ],
     );
@@ -85,7 +85,7 @@ fn a_small_budget_refuses_what_the_default_accepts() {
         &mcvar_env(&args, &[("MCVAR_MAX_MEMORY", "1M")]),
         &args,
         &[
-            "needs about 1.1 MiB",
+            "needs about 1.0 MiB",
             "budget of 1.0 MiB (set by MCVAR_MAX_MEMORY)",
         ],
     );

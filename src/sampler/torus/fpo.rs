@@ -27,7 +27,9 @@
 //! first is an error naming the δ̄_X reached; N is always exact.
 
 use crate::domain::PointSet;
-use crate::domain::power_diagram::{Cell, SELF_EDGE, Scratch, SiteGrid, power_cell_with};
+use crate::domain::power_diagram::{
+    Cell, SELF_EDGE, Scratch, SiteGrid, power_cell_into, power_cell_with,
+};
 use crate::domain::torus::wrap;
 use crate::error::{Error, Param, Result};
 use crate::rng::{Stream, uniform};
@@ -118,7 +120,16 @@ struct State {
 
 impl State {
     fn recompute(&mut self, j: usize) {
-        self.cells[j] = power_cell_with(&mut self.scratch, j, &self.sites, None, 0.0, &self.grid);
+        let cell = &mut self.cells[j];
+        power_cell_into(
+            &mut self.scratch,
+            j,
+            &self.sites,
+            None,
+            0.0,
+            &self.grid,
+            cell,
+        );
         self.version[j] += 1;
         self.push(j);
     }

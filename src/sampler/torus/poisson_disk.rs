@@ -87,7 +87,7 @@ fn dense(k: usize, limit: usize) -> bool {
 }
 
 /// The peak bytes of the RSA with k cells per axis and `limit` points, an
-/// estimate: dense, the cells (Option<[f64; 2]>, 24 bytes each), the active
+/// estimate: dense, the cells ([f64; 2], NaN when empty: 16 bytes each), the active
 /// list (16 bytes a cell) and the first split's list (capacity twice the
 /// active cells, 32 bytes a cell); sparse, about 4 hash entries of ~48
 /// bytes per point (cells, moved active entries). Both: the points
@@ -95,7 +95,7 @@ fn dense(k: usize, limit: usize) -> bool {
 pub fn memory_estimate(k: usize, limit: usize) -> f64 {
     let points = 32.0 * limit as f64;
     if dense(k, limit) {
-        (k as f64) * (k as f64) * (24.0 + 16.0 + 32.0) + points
+        (k as f64) * (k as f64) * (16.0 + 16.0 + 32.0) + points
     } else {
         limit as f64 * 4.0 * 48.0 + points
     }
@@ -111,19 +111,23 @@ trait Cells {
     fn set(&mut self, c: usize, p: [f64; 2]);
 }
 
-struct DenseCells(Vec<Option<[f64; 2]>>);
+/// Every cell's point, NaN in an empty cell: 16 bytes a cell against an
+/// `Option`'s 24, since a dart's test reads a 5 × 5 block of cells at a
+/// random place (the cache misses are most of RSA's time at large N).
+struct DenseCells(Vec<[f64; 2]>);
 
 impl Cells for DenseCells {
     fn new(k: usize) -> Self {
-        DenseCells(vec![None; k * k])
+        DenseCells(vec![[f64::NAN; 2]; k * k])
     }
     #[inline]
     fn get(&self, c: usize) -> Option<[f64; 2]> {
-        self.0[c]
+        let p = self.0[c];
+        (!p[0].is_nan()).then_some(p)
     }
     #[inline]
     fn set(&mut self, c: usize, p: [f64; 2]) {
-        self.0[c] = Some(p);
+        self.0[c] = p;
     }
 }
 
@@ -224,8 +228,7 @@ impl<C: Cells> Accepted<C> {
     /// Points in the cells within `reach` cells of (i, j), toroidally.
     fn near(&self, i: usize, j: usize, reach: usize, mut f: impl FnMut([f64; 2]) -> bool) -> bool {
         self.grid
-            .near(i, j, reach)
-            .any(|c| self.cells.get(c).is_some_and(&mut f))
+            .any_near(i, j, reach, |c| self.cells.get(c).is_some_and(&mut f))
     }
 
     fn reach(&self) -> usize {

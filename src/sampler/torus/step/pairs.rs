@@ -130,37 +130,119 @@ impl Neighbours {
                 self.rebuild(pts);
             }
         }
-        // Branch-free compaction: every candidate is written, the kept ones advance.
         out.list.resize(self.js.len(), Pair::default());
         out.start.clear();
         out.start.push(0);
-        let cut2 = self.cut * self.cut;
-        let inv = 1.0 / delta_r;
-        let top = nodes as i32 - 1;
+        let bins = Binning {
+            cut2: self.cut * self.cut,
+            inv: 1.0 / delta_r,
+            // 0 ≤ x ≤ inv/√2 < 2^31: the node m = ⌊x⌋ (capped at the
+            // last) is an exact integer in an f64.
+            top: (nodes - 1) as f64,
+        };
         let mut len = 0;
-        for (i, a) in pts.iter().enumerate() {
-            for &j in &self.js[self.start[i]..self.start[i + 1]] {
-                let b = pts[j as usize];
-                let ux = delta(a[0], b[0]);
-                let uy = delta(a[1], b[1]);
-                let d2 = ux * ux + uy * uy;
-                let d = d2.sqrt();
-                let x = d * inv;
-                // x < nodes < 2^31 for the kept pairs; i32 conversions are cheap.
-                let m = (x as i32).min(top);
-                out.list[len] = Pair {
-                    j,
-                    m: m as u32,
-                    frac: x - f64::from(m),
-                    ux: ux / d,
-                    uy: uy / d,
-                };
-                len += ((d2 < cut2) & (d2 > 0.0)) as usize;
+        for (i, &a) in pts.iter().enumerate() {
+            let js = &self.js[self.start[i]..self.start[i + 1]];
+            for chunk in js.chunks(CHUNK) {
+                len = candidates(a, chunk, pts, bins, &mut out.list, len);
             }
             out.start.push(len);
         }
         out.list.truncate(len);
     }
+}
+
+/// Candidates per pass of [`candidates_any`]: a Verlet list holds about 50
+/// per point at the default α.
+const CHUNK: usize = 64;
+
+/// What a pair's fields need: the squared cut-off, 1/Δ and the last node.
+#[derive(Clone, Copy)]
+struct Binning {
+    cut2: f64,
+    inv: f64,
+    top: f64,
+}
+
+/// The pairs (a, pts\[j\]) for j in `js` (at most [`CHUNK`]) that lie within
+/// the cut-off, written to `list` from `len` on; returns the new length. Three
+/// passes: gather the offsets, compute every candidate's fields in a loop
+/// the compiler vectorizes (square roots and divisions, four at a time with
+/// AVX), then a branch-free compaction (every candidate is written, the
+/// kept ones advance). Each field is the one IEEE operation it was in a
+/// single scalar loop, so the pairs are the same bits on any CPU.
+#[inline(always)]
+fn candidates_any(
+    a: [f64; 2],
+    js: &[u32],
+    pts: &[[f64; 2]],
+    bins: Binning,
+    list: &mut [Pair],
+    mut len: usize,
+) -> usize {
+    let n = js.len().min(CHUNK);
+    let (mut ux, mut uy) = ([0.0f64; CHUNK], [0.0f64; CHUNK]);
+    for t in 0..n {
+        [ux[t], uy[t]] = pts[js[t] as usize];
+    }
+    let Binning { cut2, inv, top } = bins;
+    let (mut m, mut frac, mut keep) = ([0.0f64; CHUNK], [0.0f64; CHUNK], [false; CHUNK]);
+    for t in 0..CHUNK {
+        ux[t] = delta(a[0], ux[t]);
+        uy[t] = delta(a[1], uy[t]);
+        let d2 = ux[t] * ux[t] + uy[t] * uy[t];
+        let d = d2.sqrt();
+        let x = d * inv;
+        m[t] = x.trunc().min(top);
+        frac[t] = x - m[t];
+        ux[t] /= d;
+        uy[t] /= d;
+        keep[t] = (d2 < cut2) & (d2 > 0.0);
+    }
+    for t in 0..n {
+        list[len] = Pair {
+            j: js[t],
+            m: m[t] as u32,
+            frac: frac[t],
+            ux: ux[t],
+            uy: uy[t],
+        };
+        len += keep[t] as usize;
+    }
+    len
+}
+
+/// [`candidates_any`] compiled with AVX enabled: the same operations (no
+/// FMA contraction), so the same bits.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+unsafe fn candidates_avx(
+    a: [f64; 2],
+    js: &[u32],
+    pts: &[[f64; 2]],
+    bins: Binning,
+    list: &mut [Pair],
+    len: usize,
+) -> usize {
+    candidates_any(a, js, pts, bins, list, len)
+}
+
+/// [`candidates_any`] on the widest vector unit the CPU has.
+fn candidates(
+    a: [f64; 2],
+    js: &[u32],
+    pts: &[[f64; 2]],
+    bins: Binning,
+    list: &mut [Pair],
+    len: usize,
+) -> usize {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx") {
+        // SAFETY: the CPU supports AVX (checked just above), the only
+        // requirement of `candidates_avx`.
+        return unsafe { candidates_avx(a, js, pts, bins, list, len) };
+    }
+    candidates_any(a, js, pts, bins, list, len)
 }
 
 #[cfg(test)]
@@ -211,5 +293,51 @@ mod tests {
             }
         }
         assert_eq!(found, brute);
+    }
+
+    #[test]
+    fn pair_fields_are_the_bits_of_one_scalar_pass() {
+        // Oracle: each pair's fields computed alone, one IEEE operation at a
+        // time, as the scalar loop before the chunked kernel did. N = 64:
+        // all pairs are candidates (no Verlet list), 63 of them under the
+        // first point, so chunks end inside lists; coincident points are
+        // dropped.
+        let n = 64;
+        let mut pts = white(n, 9);
+        pts[7] = pts[3];
+        let rdf = Rdf::new(DEFAULT_ALPHA, n, &TUNING);
+        let mut nb = Neighbours::new(&pts, rdf.pair_cutoff, 0.0);
+        let mut pairs = Pairs::default();
+        nb.pairs(&pts, rdf.delta, rdf.nodes, &mut pairs);
+        let (cut2, inv) = (rdf.pair_cutoff * rdf.pair_cutoff, 1.0 / rdf.delta);
+        let mut kept = 0;
+        for i in 0..n {
+            let mine = &pairs.list[pairs.start[i]..pairs.start[i + 1]];
+            let mut expect = Vec::new();
+            for j in i + 1..n {
+                let (ux, uy) = (delta(pts[i][0], pts[j][0]), delta(pts[i][1], pts[j][1]));
+                let d2 = ux * ux + uy * uy;
+                if d2 < cut2 && d2 > 0.0 {
+                    let d = d2.sqrt();
+                    let x = d * inv;
+                    let m = (x as i32).min(rdf.nodes as i32 - 1);
+                    let frac = x - f64::from(m);
+                    expect.push((
+                        j as u32,
+                        m as u32,
+                        frac.to_bits(),
+                        (ux / d).to_bits(),
+                        (uy / d).to_bits(),
+                    ));
+                }
+            }
+            let got: Vec<_> = mine
+                .iter()
+                .map(|p| (p.j, p.m, p.frac.to_bits(), p.ux.to_bits(), p.uy.to_bits()))
+                .collect();
+            assert_eq!(got, expect, "pairs of point {i}");
+            kept += got.len();
+        }
+        assert!(kept > 200, "{kept} pairs: too few to test");
     }
 }
