@@ -4,6 +4,7 @@
 # output compared with one process's, and the daemons stopped by their PIDs.
 # Called by .ci/run as root on Debian (it installs slurm-wlm and munge);
 # skipped with a message elsewhere. Usage: tests/slurm/run.sh [path/to/mcvar]
+# (`--install`: only install the packages, as .ci/run does while it builds).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 MCVAR=${1:-target/release/mcvar}
@@ -11,12 +12,13 @@ if [ "$(id -u)" != 0 ] || [ ! -f /etc/debian_version ]; then
     echo "tests/slurm/run.sh: skipped (needs root on Debian to install and start Slurm)"
     exit 0
 fi
-MCVAR=$(realpath "$MCVAR")
 if ! command -v slurmctld >/dev/null || ! command -v munged >/dev/null; then
     export DEBIAN_FRONTEND=noninteractive
     apt-get install -y -q slurm-wlm munge >/dev/null 2>&1 \
         || { apt-get update -q >/dev/null && apt-get install -y -q slurm-wlm munge >/dev/null; }
 fi
+[ "$MCVAR" = --install ] && exit 0
+MCVAR=$(realpath "$MCVAR")
 T=$(mktemp -d /tmp/mcvar-slurm.XXXXXX)
 chmod 755 "$T"
 PIDS=()
