@@ -196,26 +196,22 @@ pub fn power_cell(
     w_max: f64,
     grid: &SiteGrid,
 ) -> Cell {
-    power_cell_with(&mut Scratch::default(), i, sites, weights, w_max, grid)
-}
-
-/// [`power_cell`] with reused buffers.
-pub fn power_cell_with(
-    buffers: &mut Scratch,
-    i: usize,
-    sites: &[[f64; 2]],
-    weights: Option<&[f64]>,
-    w_max: f64,
-    grid: &SiteGrid,
-) -> Cell {
     let mut cell = Cell::default();
-    power_cell_into(buffers, i, sites, weights, w_max, grid, &mut cell);
+    power_cell_with(
+        &mut Scratch::default(),
+        i,
+        sites,
+        weights,
+        w_max,
+        grid,
+        &mut cell,
+    );
     cell
 }
 
-/// [`power_cell_with`] written over `out`, whose vectors are reused: FPO
-/// recomputes a dozen cells per move.
-pub fn power_cell_into(
+/// [`power_cell`] with reused buffers, written over `out` (whose vectors
+/// are reused too: FPO recomputes a dozen cells per move).
+pub fn power_cell_with(
     buffers: &mut Scratch,
     i: usize,
     sites: &[[f64; 2]],
@@ -360,7 +356,9 @@ pub fn power_diagram(sites: &[[f64; 2]], weights: Option<&[f64]>) -> Vec<Cell> {
     (0..sites.len())
         .into_par_iter()
         .map_init(Scratch::default, |b, i| {
-            power_cell_with(b, i, sites, weights, w_max, &grid)
+            let mut cell = Cell::default();
+            power_cell_with(b, i, sites, weights, w_max, &grid, &mut cell);
+            cell
         })
         .collect()
 }

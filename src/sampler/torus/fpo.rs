@@ -27,9 +27,7 @@
 //! first is an error naming the δ̄_X reached; N is always exact.
 
 use crate::domain::PointSet;
-use crate::domain::power_diagram::{
-    Cell, SELF_EDGE, Scratch, SiteGrid, power_cell_into, power_cell_with,
-};
+use crate::domain::power_diagram::{Cell, SELF_EDGE, Scratch, SiteGrid, power_cell_with};
 use crate::domain::torus::wrap;
 use crate::error::{Error, Param, Result};
 use crate::rng::{Stream, uniform};
@@ -121,7 +119,7 @@ struct State {
 impl State {
     fn recompute(&mut self, j: usize) {
         let cell = &mut self.cells[j];
-        power_cell_into(
+        power_cell_with(
             &mut self.scratch,
             j,
             &self.sites,
@@ -235,7 +233,11 @@ impl Fpo {
         let grid = SiteGrid::new(&sites);
         let mut scratch = Scratch::default();
         let cells = (0..n)
-            .map(|i| power_cell_with(&mut scratch, i, &sites, None, 0.0, &grid))
+            .map(|i| {
+                let mut cell = Cell::default();
+                power_cell_with(&mut scratch, i, &sites, None, 0.0, &grid, &mut cell);
+                cell
+            })
             .collect();
         let mut st = State {
             sites,

@@ -143,8 +143,8 @@ impl Neighbours {
         let mut len = 0;
         for (i, &a) in pts.iter().enumerate() {
             let js = &self.js[self.start[i]..self.start[i + 1]];
-            for chunk in js.chunks(CHUNK) {
-                len = candidates(a, chunk, pts, bins, &mut out.list, len);
+            for js in js.chunks(CHUNK) {
+                len = candidates(Chunk { a, js, pts, bins }, &mut out.list, len);
             }
             out.start.push(len);
         }
@@ -164,22 +164,24 @@ struct Binning {
     top: f64,
 }
 
-/// The pairs (a, pts\[j\]) for j in `js` (at most [`CHUNK`]) that lie within
-/// the cut-off, written to `list` from `len` on; returns the new length. Three
+/// The candidates (a, pts\[j\]) for j in `js`, at most [`CHUNK`] of them.
+#[derive(Clone, Copy)]
+struct Chunk<'a> {
+    a: [f64; 2],
+    js: &'a [u32],
+    pts: &'a [[f64; 2]],
+    bins: Binning,
+}
+
+/// The pairs of a [`Chunk`] that lie within the cut-off, written to `list` from `len` on; returns the new length. Three
 /// passes: gather the offsets, compute every candidate's fields in a loop
 /// the compiler vectorizes (square roots and divisions, four at a time with
 /// AVX), then a branch-free compaction (every candidate is written, the
 /// kept ones advance). Each field is the one IEEE operation it was in a
 /// single scalar loop, so the pairs are the same bits on any CPU.
 #[inline(always)]
-fn candidates_any(
-    a: [f64; 2],
-    js: &[u32],
-    pts: &[[f64; 2]],
-    bins: Binning,
-    list: &mut [Pair],
-    mut len: usize,
-) -> usize {
+fn candidates_any(chunk: Chunk<'_>, list: &mut [Pair], mut len: usize) -> usize {
+    let Chunk { a, js, pts, bins } = chunk;
     let n = js.len().min(CHUNK);
     let (mut ux, mut uy) = ([0.0f64; CHUNK], [0.0f64; CHUNK]);
     for t in 0..n {
@@ -216,33 +218,19 @@ fn candidates_any(
 /// FMA contraction), so the same bits.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx")]
-unsafe fn candidates_avx(
-    a: [f64; 2],
-    js: &[u32],
-    pts: &[[f64; 2]],
-    bins: Binning,
-    list: &mut [Pair],
-    len: usize,
-) -> usize {
-    candidates_any(a, js, pts, bins, list, len)
+unsafe fn candidates_avx(chunk: Chunk<'_>, list: &mut [Pair], len: usize) -> usize {
+    candidates_any(chunk, list, len)
 }
 
 /// [`candidates_any`] on the widest vector unit the CPU has.
-fn candidates(
-    a: [f64; 2],
-    js: &[u32],
-    pts: &[[f64; 2]],
-    bins: Binning,
-    list: &mut [Pair],
-    len: usize,
-) -> usize {
+fn candidates(chunk: Chunk<'_>, list: &mut [Pair], len: usize) -> usize {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx") {
         // SAFETY: the CPU supports AVX (checked just above), the only
         // requirement of `candidates_avx`.
-        return unsafe { candidates_avx(a, js, pts, bins, list, len) };
+        return unsafe { candidates_avx(chunk, list, len) };
     }
-    candidates_any(a, js, pts, bins, list, len)
+    candidates_any(chunk, list, len)
 }
 
 #[cfg(test)]
