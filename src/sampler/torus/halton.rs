@@ -74,7 +74,7 @@ pub fn radical_inverse(mut i: u64, b: u64) -> f64 {
 }
 
 /// K(b), the smallest digit count with b^K > 2^52, and b^K (≤ 2^52·b < 2^59).
-pub fn digit_count(b: u64) -> (usize, u64) {
+pub const fn digit_count(b: u64) -> (usize, u64) {
     let (mut k, mut p) = (0, 1u64);
     while p <= 1 << 52 {
         p *= b;
@@ -111,6 +111,7 @@ fn below_from(word: u64, bound: u64) -> u64 {
 
 /// π(d) for the permutation of {0..b−1} at node `node` of key `key`: a
 /// Fisher–Yates shuffle driven by the SplitMix64 sequence from the hash.
+#[inline(always)]
 fn node_digit(key: u64, node: u64, b: u64, d: u64) -> u64 {
     let mut state = key ^ mix64(node);
     if b == 2 {
@@ -133,7 +134,18 @@ fn node_digit(key: u64, node: u64, b: u64, d: u64) -> u64 {
 /// of digit k is (k << 52) | (i mod b^k), injective since i mod b^k < b^k ≤
 /// 2^52 for k < K(b); the tail's node is 2^63 | (i mod b^K).
 pub fn owen_radical_inverse(i: u64, b: u64, key: u64) -> f64 {
-    let (digits, power) = digit_count(b);
+    // Bases 2 and 3 (the 2-D sets) with b and K(b) known to the compiler:
+    // the digit loop's divisions become shifts and multiplications, and the
+    // bits are those of the general case (integer arithmetic only).
+    match b {
+        2 => owen_in(i, 2, key, const { digit_count(2) }),
+        3 => owen_in(i, 3, key, const { digit_count(3) }),
+        _ => owen_in(i, b, key, digit_count(b)),
+    }
+}
+
+#[inline(always)]
+fn owen_in(i: u64, b: u64, key: u64, (digits, power): (usize, u64)) -> f64 {
     let (mut rem, mut prefix, mut weight, mut m) = (i, 0u64, 1u64, 0u64);
     for k in 0..digits {
         let d = rem % b;
@@ -151,7 +163,15 @@ pub fn owen_radical_inverse(i: u64, b: u64, key: u64) -> f64 {
 /// The radical inverse of i in base b with digit k mapped by `perms[k]`
 /// (K(b) permutations), plus `tail`·b^{−K}.
 pub fn permuted_radical_inverse(i: u64, b: u64, perms: &[Vec<u8>], tail: f64) -> f64 {
-    let (digits, power) = digit_count(b);
+    match b {
+        2 => permuted_in(i, 2, perms, tail, const { digit_count(2) }),
+        3 => permuted_in(i, 3, perms, tail, const { digit_count(3) }),
+        _ => permuted_in(i, b, perms, tail, digit_count(b)),
+    }
+}
+
+#[inline(always)]
+fn permuted_in(i: u64, b: u64, perms: &[Vec<u8>], tail: f64, (digits, power): (usize, u64)) -> f64 {
     debug_assert_eq!(perms.len(), digits);
     let (mut rem, mut m) = (i, 0u64);
     for perm in perms {
@@ -347,6 +367,46 @@ mod tests {
             let (k, p) = digit_count(b);
             assert!(p > 1 << 52 && p / b <= 1 << 52, "base {b}");
             assert_eq!(u64::pow(b, k as u32), p);
+        }
+    }
+
+    #[test]
+    fn bases_2_and_3_take_the_bits_of_the_general_digit_loop() {
+        // Oracle: the same digit loops with b hidden from the compiler
+        // (black_box), so that the divisions stay divisions: the
+        // specialized paths must agree bit for bit, small and large i.
+        use std::hint::black_box;
+        let perms: Vec<Vec<u8>> = (0..digit_count(3).0)
+            .map(|k| {
+                if k % 2 == 0 {
+                    vec![2, 0, 1]
+                } else {
+                    vec![1, 2, 0]
+                }
+            })
+            .collect();
+        let perms2: Vec<Vec<u8>> = (0..digit_count(2).0)
+            .map(|k| vec![(k % 2) as u8, 1 - (k % 2) as u8])
+            .collect();
+        for key in [0u64, 0x1234_5678_9abc_def0, u64::MAX] {
+            for i in (0..3000u64).chain([1 << 40, (1 << 52) - 1, 3u64.pow(32) + 7]) {
+                for b in [2u64, 3] {
+                    let hidden = black_box(b);
+                    let general = owen_in(i, hidden, key, digit_count(hidden));
+                    assert_eq!(
+                        owen_radical_inverse(i, b, key).to_bits(),
+                        general.to_bits(),
+                        "b = {b}, i = {i}"
+                    );
+                    let p = if b == 2 { &perms2 } else { &perms };
+                    let general = permuted_in(i, hidden, p, 0.25, digit_count(hidden));
+                    assert_eq!(
+                        permuted_radical_inverse(i, b, p, 0.25).to_bits(),
+                        general.to_bits(),
+                        "b = {b}, i = {i}"
+                    );
+                }
+            }
         }
     }
 
