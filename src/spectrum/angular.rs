@@ -19,8 +19,9 @@
 //!
 //! [`angular_spectrum`] with [`AngularEstimator::Auto`] picks the cheaper of
 //! the two exact ones, or the fast one where the exact sum would cost more
-//! than [`FAST_ABOVE`] terms and four times the fast one's ([`choose`]): from
-//! about N = 12288 with the studies' L = 4⌈√N⌉ + 16. On H² the spectrum is that of the
+//! than [`FAST_ABOVE`] terms and [`FAST_GAIN`] times the fast one's count
+//! ([`choose`]): from N = 768 with L = 8⌈√N⌉ + 16 and from
+//! N = 3072 with the studies' L = 4⌈√N⌉ + 16. On H² the spectrum is that of the
 //! symmetrized set {±s_k}, halved so that white noise on H² is again 1: it
 //! equals P_S(l) of the folded points at even l and vanishes at odd l
 //! (paper/hemisphere.md).
@@ -58,22 +59,30 @@ pub enum AngularEstimator {
 }
 
 /// The exact estimators' operation count above which [`choose`] may take the
-/// fast one: about 0.2 s of the direct sum (1.1 ns per (point, l, m) term
-/// measured at N = 16384, L = 528, `benches/peers/latest.txt`). Below it the
-/// exact sum is cheap and kept; every spectrum of the quick recipes (N ≤ 768,
-/// L ≤ 240: at most 2.2·10^7 terms) stays exact to rounding.
-pub const FAST_ABOVE: f64 = 2e8;
+/// fast one: about 20 ms of the direct sum (1.6–2.9 ns per (point, l, m)
+/// term on one core, measured below). Below it the exact sum is cheap and
+/// kept, exact to rounding: the studies' spectra at N ≤ 768 with
+/// L = 4⌈√N⌉ + 16 and at N ≤ 192 with L = 8⌈√N⌉ + 16.
+pub const FAST_ABOVE: f64 = 1e7;
 
-/// How much fewer operations the fast estimator must need than the exact
-/// one before [`choose`] takes it (its counts, [`super::angular_fast::evaluations`],
-/// are of similar cost per unit: 0.54 ns at the point above).
-pub const FAST_GAIN: f64 = 4.0;
+/// How much smaller than the fast estimator's count
+/// ([`super::angular_fast::evaluations`]) the exact one must be to be kept
+/// above [`FAST_ABOVE`]: one-half, since a unit of the fast count costs a
+/// fifth to a seventh of a direct term and a third of an addition-theorem
+/// term. Measured on one core (`RAYON_NUM_THREADS=1 mcvar spectrum --domain
+/// sphere --sampler white --realizations 40 --estimator direct|addition|fast`,
+/// user seconds over 40): N = 3072, L = 240: direct 145 ms, addition 1.0 s,
+/// fast 7.7 ms (0.32 ns per unit of its 2.4·10^7); N = 768, L = 128: direct
+/// 19 ms, addition 34 ms, fast 1.3 ms. The rule it replaced (4× the other
+/// way, above 2·10^8 terms) kept the direct sum where the fast one was
+/// 20 times faster, which was most of the quick recipe's time on S².
+pub const FAST_GAIN: f64 = 0.5;
 
 /// Operation counts: N·(L+1)(L+2)/2 (point, l, m) terms against N(N−1)/2·L
 /// (pair, l) terms, the cheaper exact one; and the fast estimator at its
 /// default ε = 1e-12 ([`super::angular_fast::FAST_TOLERANCE`]) when the exact
-/// count exceeds [`FAST_ABOVE`] and the fast one is [`FAST_GAIN`] times
-/// smaller (and its NUFFT grid fits). Its result then differs from the exact
+/// count exceeds [`FAST_ABOVE`] and [`FAST_GAIN`] times the fast one's
+/// (and its NUFFT grid fits). Its result then differs from the exact
 /// one by at most its bound F5, of order 10^-12 relative for spread-out
 /// points, far below any statistical error it enters.
 pub fn choose(n: usize, lmax: usize) -> AngularEstimator {

@@ -312,24 +312,24 @@ fn cli_refuses_bad_sphere_estimators() {
 fn auto_takes_the_fast_estimator_only_where_the_exact_sum_is_dear() {
     use mcvar::spectrum::angular::choose;
     let lmax = |n: usize, c: usize| c * (n as f64).sqrt().ceil() as usize + 16;
+    let is_fast = |n: usize, l: usize| matches!(choose(n, l), AngularEstimator::Fast { .. });
+    // Exact where the exact sum is cheap: at most 10^7 terms (N = 768,
+    // L = 128 has 6.4·10^6).
     for n in [12, 48, 192, 768] {
-        for c in [4, 8] {
-            assert!(
-                !matches!(choose(n, lmax(n, c)), AngularEstimator::Fast { .. }),
-                "N = {n}, c = {c}"
-            );
-        }
+        assert!(!is_fast(n, lmax(n, 4)), "N = {n}, L = {}", lmax(n, 4));
     }
-    assert!(!matches!(
-        choose(3072, lmax(3072, 4)),
-        AngularEstimator::Fast { .. }
-    ));
-    for n in [12288, 49152] {
-        assert!(matches!(
-            choose(n, lmax(n, 4)),
-            AngularEstimator::Fast { .. }
-        ));
+    for n in [12, 48, 192] {
+        assert!(!is_fast(n, lmax(n, 8)), "N = {n}, L = {}", lmax(n, 8));
     }
+    // Fast where the exact sum is dear and the fast one is cheaper.
+    assert!(is_fast(768, lmax(768, 8)));
+    for n in [3072, 12288, 49152] {
+        assert!(is_fast(n, lmax(n, 4)), "N = {n}");
+    }
+    // Exact where the fast one's grid is the dear part: few points at a
+    // high degree (N = 100, L = 2048: 10^7 pair terms by the addition
+    // theorem against a 8194² grid).
+    assert!(!is_fast(100, 2048));
     // At N = 12288, L = 460 (white noise): auto against the direct sum.
     let pts = white(12288, 7);
     let (exact, auto) = (
