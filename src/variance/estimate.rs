@@ -12,7 +12,7 @@ use crate::sampler::sphere::{SphereDomain, SphereSampler};
 use rayon::prelude::*;
 use serde::Serialize;
 
-/// Trials per parallel block; blocks are merged in index order.
+/// Trials per block of moments; blocks are merged in index order.
 const BLOCK: usize = 64;
 /// Blocks per wave: bounds the blocks' moments kept at once.
 const WAVE: usize = 1024;
@@ -141,7 +141,8 @@ pub fn check_held(held: Option<usize>, source: Option<String>, trials: usize) ->
 }
 
 /// The shared trial loop: `sum_of_trial(t)` returns Σ_k F(s_k) for trial t;
-/// I_N = µ·sum/N. Blocks of trials run in parallel and merge in index order.
+/// I_N = µ·sum/N. Trials run in parallel; their moments are taken in blocks
+/// and the blocks merged in index order, whatever the threads.
 pub fn measure_with(
     n: usize,
     trials: usize,
@@ -157,24 +158,25 @@ pub fn measure_with(
         ));
     }
     check_trials(n, trials)?;
-    // Blocks run in parallel a wave at a time, and each wave's moments merge
-    // into the total in block order: the same merges, in the same order, as
-    // one pass over all blocks, with memory bounded by a wave.
+    // A wave of blocks at a time: its trials' values are computed in
+    // parallel, one trial a task (the optimizing samplers' 64 trials are one
+    // block, which as a task would run on one thread), then each block's
+    // moments are pushed in trial order and merged into the total in block
+    // order: the same pushes and merges as one pass over all blocks, with
+    // memory bounded by a wave's values.
     let blocks = trials.div_ceil(BLOCK);
     let mut total = Moments::default();
     for wave in (0..blocks).step_by(WAVE) {
-        let moments: Vec<Moments> = (wave..(wave + WAVE).min(blocks))
+        let trial_range = wave * BLOCK..((wave + WAVE) * BLOCK).min(trials);
+        let values: Vec<f64> = trial_range
             .into_par_iter()
-            .map(|b| {
-                let mut m = Moments::default();
-                for t in b * BLOCK..((b + 1) * BLOCK).min(trials) {
-                    let sum = sum_of_trial(t as u64)?;
-                    m.push(mu * sum / n as f64 - exact);
-                }
-                Ok(m)
-            })
+            .map(|t| Ok(mu * sum_of_trial(t as u64)? / n as f64 - exact))
             .collect::<Result<_>>()?;
-        moments.iter().for_each(|b| total.merge(b));
+        for block in values.chunks(BLOCK) {
+            let mut m = Moments::default();
+            block.iter().for_each(|&x| m.push(x));
+            total.merge(&m);
+        }
     }
     let variance = total.variance();
     // Rounding of a sum of N terms of size ≤ |∫F|-ish: a few ε·|∫F|·√N in I_N.
