@@ -50,7 +50,8 @@ use std::path::{Path, PathBuf};
 /// studies. Without it, the paper's scale: N up to 65536 (torus) and 49152
 /// (sphere), 1000 trials under a budget of 2^24 points per N (256 at
 /// 65536, 341 at 49152; the optimizing samplers to 4096 and 3072 under
-/// 2^18: 1000 trials to N = 256, then 256 and 100), Figs. 4 and 5 at the
+/// 2^17: 1000 trials to N = 64, then 512, 128 and 100 on T², and spectra
+/// from 50 realizations), Figs. 4 and 5 at the
 /// paper's N = 16384 and 4096 from 1000 realizations (the optimizing
 /// samplers 16 and 100), the Cornell box at 64 × 64 and N up to 3072. How
 /// long each takes: benches/README.md.

@@ -33,8 +33,8 @@ pub fn quick_recipe() -> Recipe {
 
 /// The full recipe, at the paper's scale: N = 16..65536 in powers of 4,
 /// 1000 trials under a budget of 2^24 points per N (so 256 at N = 65536);
-/// the optimizing samplers N = 16..4096, 1000 trials under 2^18 points
-/// (1000 to N = 256, then 256 and 100), spectra from 100 realizations.
+/// the optimizing samplers N = 16..4096, 1000 trials under 2^17 points
+/// (1000 to N = 64, then 512, 128 and 100), spectra from 50 realizations.
 /// [`Recipe::max_points`] says why; every row carries its trials.
 pub fn full_recipe() -> Recipe {
     Recipe {
@@ -46,7 +46,7 @@ pub fn full_recipe() -> Recipe {
             n: vec![16, 64, 256, 1024, 4096],
             trials: 1000,
             max_points: Some(FULL_SLOW_MAX_POINTS),
-            spectrum_realizations: 100,
+            spectrum_realizations: FULL_SLOW_SPECTRUM_REALIZATIONS,
         }),
         ..Recipe::default()
     }
@@ -58,8 +58,18 @@ pub fn full_recipe() -> Recipe {
 pub const FULL_MAX_POINTS: usize = 1 << 24;
 
 /// The optimizing samplers' budget in the full recipes: FPO and step cost
-/// 1–1.6 s a set at N = 4096 on one core, CCVT 0.36 s at 3072.
-pub const FULL_SLOW_MAX_POINTS: usize = 1 << 18;
+/// 1.7–2.8 s a set at N = 4096 on one core, CCVT 0.36 s at 3072. Under
+/// 2^17 (from 2^18 at 94e7543) their rows have 1000 trials to N = 64, then
+/// 512, 128 and 100 on T² (682, 170 and 100 on S²), each row with its
+/// standard error, as the issue that set the 30-minute goal allows: the
+/// paper itself ran 200 to 1000 trials for its slowest samplers.
+pub const FULL_SLOW_MAX_POINTS: usize = 1 << 17;
+
+/// The optimizing samplers' spectrum realizations in the full recipes
+/// (the others have 100; from 100 at 94e7543): their E–10 / S–24
+/// predictions carry the standard error of the per-realization predictions
+/// in every row.
+pub const FULL_SLOW_SPECTRUM_REALIZATIONS: usize = 50;
 
 /// The figures' scale of the quick run: Figs. 4 and 5 at N = 1024 (T²)
 /// and 768 (S²) from the recipes' spectrum realizations.
@@ -109,7 +119,7 @@ pub fn full_sphere_recipe() -> Recipe {
             n: vec![12, 48, 192, 768, 3072],
             trials: 1000,
             max_points: Some(FULL_SLOW_MAX_POINTS),
-            spectrum_realizations: 100,
+            spectrum_realizations: FULL_SLOW_SPECTRUM_REALIZATIONS,
         }),
         ..Recipe::default()
     }

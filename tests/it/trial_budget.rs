@@ -14,7 +14,9 @@ use mcvar::experiment::{Progress, Recipe, run_study};
 
 /// min(trials, max(P/N, 100)), worked out by hand for the full recipes:
 /// 2^24/65536 = 256, 2^24/49152 = 341.33 → 341, 2^24/16384 = 1024 → 1000;
-/// the optimizing samplers' 2^18/1024 = 256, 2^18/4096 = 64 → 100.
+/// the optimizing samplers' 2^17/256 = 512, 2^17/1024 = 128,
+/// 2^17/4096 = 32 → 100 on T², 2^17/192 = 682.67 → 682, 2^17/768 = 170.67
+/// → 170, 2^17/3072 → 100 on S², and their 50 spectrum realizations.
 #[test]
 fn the_full_recipes_trials_per_n_are_the_budget_s() {
     let t = full_recipe();
@@ -25,11 +27,13 @@ fn the_full_recipes_trials_per_n_are_the_budget_s() {
     assert_eq!(at, vec![1000, 1000, 1000, 1000, 1000, 1000, 341]);
     let slow = t.for_sampler(true);
     let at: Vec<usize> = slow.n.iter().map(|&n| slow.trials_at(n)).collect();
-    assert_eq!(at, vec![1000, 1000, 1000, 256, 100]);
+    assert_eq!(at, vec![1000, 1000, 512, 128, 100]);
+    assert_eq!(slow.spectrum_realizations, 50);
     let slow = s.for_sampler(true);
     let at: Vec<usize> = slow.n.iter().map(|&n| slow.trials_at(n)).collect();
-    assert_eq!(at, vec![1000, 1000, 1000, 341, 100]);
-    assert_eq!((FULL_MAX_POINTS, FULL_SLOW_MAX_POINTS), (1 << 24, 1 << 18));
+    assert_eq!(at, vec![1000, 1000, 682, 170, 100]);
+    assert_eq!(slow.spectrum_realizations, 50);
+    assert_eq!((FULL_MAX_POINTS, FULL_SLOW_MAX_POINTS), (1 << 24, 1 << 17));
     // The floor never raises trials above the recipe's own.
     let few = Recipe {
         trials: 40,
