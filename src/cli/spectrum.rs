@@ -158,8 +158,8 @@ pub struct Args {
     /// (whichever a measured cost model predicts faster) [default: auto].
     /// On the sphere and hemisphere: direct, addition, fast (NUFFT on the
     /// doubled sphere, to --tolerance) or auto (the cheaper exact one; fast
-    /// at 1e-12 where the exact sums would cost over 1e7 terms and twice
-    /// its own count, from N = 3072 at L = 4⌈√N⌉ + 16).
+    /// at 1e-12 where the exact sums would cost over 1e7 terms and over
+    /// half its own count, from N = 3072 at L = 4⌈√N⌉ + 16).
     #[arg(long, value_name = "exact|nufft|auto")]
     estimator: Option<String>,
     /// The NUFFT's tolerance EPS from 1e-12 to 1e-3: its Fourier sums are

@@ -304,10 +304,11 @@ fn cli_refuses_bad_sphere_estimators() {
     }
 }
 
-/// `auto` keeps the exact sums wherever they are cheap (every spectrum of the
-/// quick recipes: N ≤ 768 with L = 4⌈√N⌉ + 16 or 8⌈√N⌉ + 16) and takes the
-/// fast estimator at the full recipe's N = 12288 and beyond; there its
-/// result lies within the fast estimator's own bound of the direct sum.
+/// `auto` keeps the exact sums wherever they are cheap (at most 10^7 terms:
+/// N ≤ 768 with L = 4⌈√N⌉ + 16, N ≤ 192 with 8⌈√N⌉ + 16) and where the fast
+/// estimator's grid is the dear part, and takes the fast one from N = 3072
+/// (768 with 8⌈√N⌉ + 16); at N = 12288 its result lies within the fast
+/// estimator's own bound of the direct sum.
 #[test]
 fn auto_takes_the_fast_estimator_only_where_the_exact_sum_is_dear() {
     use mcvar::spectrum::angular::choose;
