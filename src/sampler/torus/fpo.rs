@@ -27,7 +27,9 @@
 //! first is an error naming the δ̄_X reached; N is always exact.
 
 use crate::domain::PointSet;
-use crate::domain::power_diagram::{Cell, SELF_EDGE, Scratch, SiteGrid, power_cell_with};
+use crate::domain::power_diagram::{
+    Cell, SELF_EDGE, Scratch, SiteGrid, power_cell_with, power_diagram,
+};
 use crate::domain::torus::wrap;
 use crate::error::{Error, Param, Result};
 use crate::rng::{Stream, uniform};
@@ -230,22 +232,16 @@ impl Fpo {
             };
             return Ok((PointSet::from_points(sites), report));
         }
-        let grid = SiteGrid::new(&sites);
-        let mut scratch = Scratch::default();
-        let cells = (0..n)
-            .map(|i| {
-                let mut cell = Cell::default();
-                power_cell_with(&mut scratch, i, &sites, None, 0.0, &grid, &mut cell);
-                cell
-            })
-            .collect();
+        // The starting cells are the Voronoi diagram's (the same cells the
+        // moves recompute one by one: the same grid, the same function).
+        let cells = power_diagram(&sites, None);
         let mut st = State {
+            grid: SiteGrid::new(&sites),
             sites,
-            grid,
             cells,
             version: vec![0; n],
             heap: BinaryHeap::new(),
-            scratch,
+            scratch: Scratch::default(),
         };
         st.rebuild_heap();
         let mut last = st.distances().1;
