@@ -1,8 +1,0 @@
-//! No build step: the script exists so that Cargo.toml's [build-dependencies]
-//! can ask for the syn features pyo3's macros ask for, which makes `cargo
-//! test` and the Python extension compile the same proc-macros, and so share
-//! every artifact (see Cargo.toml and python/Cargo.toml).
-
-fn main() {
-    println!("cargo::rerun-if-changed=build.rs");
-}
