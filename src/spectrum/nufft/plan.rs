@@ -314,7 +314,8 @@ impl Nufft {
     /// the Fourier sums of the points together with their images
     /// (−x₀, x₁ + ½), which is what the doubled sphere needs
     /// ([`angular_fast`](crate::spectrum::angular_fast)). Calls `f(a, b, re, im)`
-    /// row by row (a slowest), in a fixed order; nothing for an empty set.
+    /// in a fixed order: by blocks of 2·BATCH columns b, each block row by row
+    /// (a slowest within it); nothing for an empty set.
     /// |H̃ − H| ≤ 2εN (two sums of the guarantee above).
     ///
     /// The fold is taken on the fine grid after the last axis's FFT: a
@@ -335,26 +336,16 @@ impl Nufft {
             return;
         }
         self.spread_and_last_axis(points, false);
-        self.fft_first_axis_folded();
-        let keep = self.k + 1;
-        let corr = &self.kernel.corr;
-        for a in 0..keep {
-            let c = corr[a];
-            let row = &self.stage2[a * keep..(a + 1) * keep];
-            for (b, (&h, &co)) in row.iter().zip(corr).enumerate() {
-                let s = h * (c * co);
-                f(a, b, s.re, s.im);
-            }
-        }
+        self.fft_first_axis_folded(&mut f);
     }
 
     /// Axis 0 of [`Nufft::for_each_folded_sum`]: `self.stage` ([n] × [K+1])
-    /// to H/c in `self.stage2` ([K+1] × [K+1]), column pairs (b, b + 1) of
-    /// even b, BATCH pairs per batched FFT.
+    /// to H, column pairs (b, b + 1) of even b, BATCH pairs per batched FFT,
+    /// each batch's H(a, b) = c(a)c(b)·(transform) passed to `f` as it is
+    /// taken from the batch (a, then b, within the batch's columns).
     #[inline(never)]
-    fn fft_first_axis_folded(&mut self) {
+    fn fft_first_axis_folded(&mut self, f: &mut impl FnMut(usize, usize, f64, f64)) {
         let (n, keep) = (self.kernel.n, self.k + 1);
-        self.stage2.resize(keep * keep, Complex64::default());
         let zero = Complex64::default();
         // The rows of quiet pairs were not written ([`Nufft::fft_last_axis`]):
         // they read as this row of zeros, the values the stage would hold.
@@ -386,14 +377,18 @@ impl Nufft {
             }
             self.fft
                 .process_with_scratch(&mut self.batch[..pairs * n], &mut self.scratch);
+            let corr = &self.kernel.corr;
             for a in 0..keep {
-                let dst = &mut self.stage2[a * keep + b0..][..cols];
+                let c = corr[a];
                 for p in 0..pairs {
                     let z = &self.batch[p * n..(p + 1) * n];
                     let (zp, zm) = (z[a], z[(n - a) % n]);
-                    dst[2 * p] = (zp + zm) * 0.5;
+                    let b = b0 + 2 * p;
+                    let s = (zp + zm) * 0.5 * (c * corr[b]);
+                    f(a, b, s.re, s.im);
                     if 2 * p + 1 < cols {
-                        dst[2 * p + 1] = (zp - zm) * 0.5;
+                        let s = (zp - zm) * 0.5 * (c * corr[b + 1]);
+                        f(a, b + 1, s.re, s.im);
                     }
                 }
             }
