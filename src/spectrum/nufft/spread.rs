@@ -40,10 +40,6 @@ pub(super) struct Spreader {
     /// The crowd count and its sliding sums ([`crowd`]).
     crowd: Vec<u32>,
     crowd_next: Vec<u32>,
-    /// The points by crowd cell ([`crowd_within`]): where each cell's start
-    /// in `crowd_members`, and the point indices.
-    crowd_start: Vec<u32>,
-    crowd_members: Vec<u32>,
 }
 
 /// Step 1 for width W: adds every point's stencil (N2) to `fine`, in point
@@ -224,7 +220,13 @@ pub(super) fn crowd(points: &PointSet, n: usize, w: usize, sp: &mut Spreader) ->
                 let mut s: u32 = (0..win).map(|j| line[j % len]).sum();
                 for (j, out) in next[o * len..(o + 1) * len].iter_mut().enumerate() {
                     *out = s;
-                    s = s + line[(j + win) % len] - line[j];
+                    // (j + win) mod len, with win ≤ len (no division in the loop).
+                    let ahead = if j + win < len {
+                        j + win
+                    } else {
+                        j + win - len
+                    };
+                    s = s + line[ahead] - line[j];
                 }
                 continue;
             }
@@ -262,8 +264,9 @@ fn crowd_window(w: usize, len: usize, extra: usize) -> usize {
 /// most `limit` (or `limit` is 0, or d ≠ 2); otherwise each box of the bound
 /// that counts more than `limit` is refined to the exact counts of the
 /// CROWD_CELL² cells it stands for (every point of the box and one more
-/// crowd cell around it tested against the cells with its own stencil,
-/// [`stencil`]), and the result is the first exact count above `limit`, or
+/// crowd cell around it, taken from the bins of [`bin_order`] that cover
+/// them, tested against the cells with its own stencil, [`stencil`]), and
+/// the result is the first exact count above `limit`, or
 /// else the largest of the exact counts and the other boxes' bounds. So the
 /// result is at most `limit` exactly when no cell receives more than `limit`
 /// points, and then it bounds every cell's count. Past `budget` refined boxes
@@ -283,34 +286,22 @@ pub(super) fn crowd_within(
         return coarse;
     }
     let len = n.div_ceil(CROWD_CELL);
-    let total = len * len;
     // One crowd cell more than crowd's window, so that a point whose stencil
     // reaches a cell is in its refined box wherever the last, partial crowd
     // cell of an axis falls.
     let win = crowd_window(w, len, 1);
     let r = w / 2 + 1;
-    let cell_of = |x: f64| ((unit(x) * n as f64) as usize).min(n - 1) / CROWD_CELL;
-    // The points by crowd cell (a counting sort; `crowd_next` is the cursor).
-    let start = &mut sp.crowd_start;
-    start.clear();
-    start.resize(total + 1, 0);
-    for p in points.points() {
-        start[cell_of(p[0]) * len + cell_of(p[1]) + 1] += 1;
-    }
-    for b in 0..total {
-        start[b + 1] += start[b];
-    }
-    let cursor = &mut sp.crowd_next;
-    cursor.clear();
-    cursor.extend_from_slice(&start[..total]);
-    let members = &mut sp.crowd_members;
-    members.clear();
-    members.resize(points.len(), 0);
-    for (j, p) in points.points().enumerate() {
-        let b = cell_of(p[0]) * len + cell_of(p[1]);
-        members[cursor[b] as usize] = j as u32;
-        cursor[b] += 1;
-    }
+    // The box's points are taken from `bin_order`'s bins (after it,
+    // counts[k] ends bin k): a bin row is a crowd row (BIN_LEAD =
+    // CROWD_CELL), a bin column four crowd columns, so the bins that cover
+    // the box hold its points and a few more, which the stencil test below
+    // leaves out, as it does every point whose stencil misses the cell.
+    const { assert!(BIN_LEAD == CROWD_CELL && BIN_LAST.is_multiple_of(CROWD_CELL)) };
+    let (order, ends) = (&sp.order, &sp.counts);
+    let bin_cols = n.div_ceil(BIN_LAST);
+    let per = BIN_LAST / CROWD_CELL;
+    let bin = |k: usize| &order[if k == 0 { 0 } else { ends[k - 1] as usize }..ends[k] as usize];
+    let mut cols = Vec::with_capacity(win);
     let mut best = 0u64;
     let mut refined = 0;
     for (bx, &s) in sp.crowd.iter().enumerate() {
@@ -331,11 +322,15 @@ pub(super) fn crowd_within(
             (lo..(lo + CROWD_CELL).min(n)).map(move |c| (c + r) % n)
         };
         let mut count = [[0u64; CROWD_CELL]; CROWD_CELL];
+        // The bin columns of the box's crowd columns, each once.
+        cols.clear();
+        cols.extend((0..win).map(|a1| ((b1 + len - 1 + a1) % len) / per));
+        cols.sort_unstable();
+        cols.dedup();
         for a0 in 0..win {
-            for a1 in 0..win {
-                let blk = ((b0 + len - 1 + a0) % len) * len + (b1 + len - 1 + a1) % len;
-                let (from, to) = (start[blk] as usize, start[blk + 1] as usize);
-                for &j in &members[from..to] {
+            let row = (b0 + len - 1 + a0) % len;
+            for &c in &cols {
+                for &j in bin(row * bin_cols + c) {
                     let p = &points.coords[2 * j as usize..2 * j as usize + 2];
                     let s0 = stencil(n, w, unit(p[0])).0;
                     let s1 = stencil(n, w, unit(p[1])).0;
