@@ -1,7 +1,7 @@
 //! The fast angular spectrum on S²: the harmonic sums S_lm = Σ_k P̄_l^m(cos θ_k) e^{−imφ_k}
 //! (convention of [`legendre`](crate::special::legendre)) by a 2-D type-1 NUFFT
 //! of the points on the doubled sphere, then an exact conversion from Fourier
-//! to Legendre coefficients by Wigner d-matrices at π/2. Cost O(N·w² + L² log L + L³/3),
+//! to Legendre coefficients by Wigner d-matrices at π/2. Cost O(N·w² + L² log L + L³/6),
 //! against O(N·L²/2) for the direct sum.
 //!
 //! ## Method
@@ -35,18 +35,24 @@
 //! Δ^l_{0l} = −√((2l−1)/(2l)) Δ^{l−1}_{0,l−1},
 //! Δ^l_{ml} = √(l(2l−1)/(2(l+m)(l+m−1))) Δ^{l−1}_{m−1,l−1}, then each row down
 //! in n: Δ^l_{m,n−1} = 2m/√((l−n+1)(l+n)) Δ^l_{mn} − √((l−n)(l+n+1)/((l−n+1)(l+n))) Δ^l_{m,n+1}.
-//! Only the edge column is carried from degree to degree; each row is run
-//! once and consumed at once by the sum of F2, 32 rows (orders m) at a
-//! time so that the compiler vectorizes it, with fused multiply-adds
-//! (`f64::mul_add`: the same bits on every CPU). Δ^l_{ll} = 2^{−l} underflows past
-//! l ≈ 1020, so the edge column is carried with an extended exponent
-//! (powers of 2^{−256}) and the rows that start below 2^{−1000} run scaled until
-//! they grow into range. The rows step two values of n at a time, over the
-//! n ≡ l (mod 2) that F2 sums, by a two-step form of the recurrence scaled
-//! so that a step is two fused multiply-adds (see [`Tables`]), and the rows
-//! of up to 16 degrees of one parity run together, tile by tile of n, so
-//! that they share their reads of T (see [`convert`]). Cost per degree: the
-//! (l+1)·l/2 two-steps of the rows.
+//! Only the edge column is carried from degree to degree. F2 needs, for
+//! each m, the n ≡ l (mod 2), so the conversion runs the columns n of
+//! Δ^l instead of its rows: by the symmetry Δ^l_{nm} = (−1)^{m−n} Δ^l_{mn},
+//! the row step read down a column is Δ^l_{m−1,n} = −2n/√((l−m+1)(l+m)) Δ^l_{mn}
+//! − √((l−m)(l+m+1)/((l−m+1)(l+m))) Δ^l_{m+1,n}, from the edge Δ^l_{ln} = Δ^l_{nl}.
+//! Scaled so that a step is a multiply and a fused multiply-add, with the
+//! sum's weight ε_n Δ^l_{0n} (constant down a column) in the starting value,
+//! each term of F2 is then two fused multiply-adds (see [`Tables`]): four
+//! operations per term, where the rows, whose weight changes along them,
+//! took five. Each column is run once and consumed at once by the sums of
+//! F2, 16 columns at a time in four AVX2 vectors (portable code elsewhere,
+//! the same operations: `f64::mul_add`, the same bits on every CPU), and
+//! the columns of up to 16 degrees of one parity run together, tile by
+//! tile of m, so that they share their reads of T (see [`convert`]).
+//! Δ^l_{ll} = 2^{−l} underflows past l ≈ 1020, so the edge column is
+//! carried with an extended exponent (powers of 2^{−256}) and the columns
+//! that start below 2^{−1000} run scaled until they grow into range. Cost
+//! per degree: the (l+1)·(⌊l/2⌋+1) steps of its columns.
 //!
 //! The plan is σ = 2's, or where ε allows one (ε above about 1e-11: not the
 //! default 1e-12) a plan at σ = 1.5 with a wider kernel, on (1.5/2)² of the
@@ -66,8 +72,9 @@
 //!
 //! r_l = 16(l + 2)·u (u = 2^−53) allowing for the rounding of the recurrences
 //! and of the sum: the whole error |S̃_lm − S_lm|, NUFFT included, measured at
-//! most 4.1·λ_l·N·(l+2)·u over L = 512, 1024, 2048 at ε = 1e-12
-//! (`cargo run --release --example fastsh_rounding -- L`), so r_l has a
+//! most 4.05, 2.03 and 1.52·λ_l·N·(l+2)·u at L = 512, 1024 and 2048, ε = 1e-12
+//! (`cargo run --release --example fastsh_rounding -- L`; 4.1 with the rows
+//! of the two-step recurrence that the columns replaced), so r_l has a
 //! margin of 4. (A model bound, not a proof: the recurrences' rounding is
 //! measured, the NUFFT's is guaranteed.)
 //! For P_S(l) = (4π/(N(2l+1))) Σ_{m=−l}^{l} |S_lm|², from ||S̃|² − |S|²| ≤ e(2|S̃| + e),
@@ -101,20 +108,10 @@ use std::f64::consts::{PI, TAU};
 
 /// The default tolerance of the fast estimator: the NUFFT's finest.
 pub const FAST_TOLERANCE: f64 = 1e-12;
-/// Rows of Δ^l (orders m) per block of the T layout and of the kernel: 32,
-/// four AVX-512 vectors, so that four independent recurrences hide each
-/// other's latency (AVX2 runs a block as four runs of [`HALF`]).
-const LANES: usize = 32;
-/// Rows per run of the AVX2 and portable kernels: two 4-lane vectors (with
-/// their states and sums they fill AVX2's 16 registers; four spilled).
-const HALF: usize = LANES / 4;
-/// The pitch of T's rows (n) in a block: LANES plus a cache line, so that
-/// rows two apart do not fall in the same few sets of L1.
-const PITCH: usize = LANES + 8;
 /// The extended exponent's step: values are carried as mantissa · 2^{−256k}.
 const STEP: i32 = 256;
 /// An edge value is rescaled when its mantissa falls below 2^{−1000}
-/// (so up to l = 1000 every row runs unscaled, in the vectorized kernel).
+/// (so up to l = 1000 every column runs unscaled, in the vectorized kernel).
 const RESCALE_BELOW: f64 = f64::from_bits((1023 - 1000) << 52);
 
 /// The rounding allowance r_l of F4 per unit of (l + 2).
@@ -176,7 +173,8 @@ pub fn check_fast(lmax: usize, tolerance: f64) -> Result<()> {
 /// fine grid and its compensation (2n² doubles, and (1.5/2)² of that again
 /// for the σ = 1.5 plan a thread may keep beside it) and the crowd count's
 /// (n²/2 bytes), its two FFT stages
-/// (2n(L+1) complex), its (2L+1)² sums, the T arrays (2(L+1)(L+33)·PITCH/LANES doubles),
+/// (2n(L+1) complex), its (2L+1)² sums, the T arrays (at most 2(L+1)(L+1+2·CHUNK)
+/// doubles) and a group's sums (2·GROUP·(L+1) doubles),
 /// the 2-D points and the spreader's buffers (per point 16 + 8 + 16w bytes),
 /// and the conversion's tables ([`Tables::bytes`]).
 pub fn workspace_bytes(n: usize, lmax: usize, tolerance: f64) -> f64 {
@@ -189,7 +187,8 @@ pub fn workspace_bytes(n: usize, lmax: usize, tolerance: f64) -> f64 {
         + 0.5 * fine * fine * (1.0 + low)
         + 32.0 * fine * l1
         + 16.0 * (2.0 * l1 - 1.0).powi(2)
-        + 16.0 * l1 * (l1 + LANES as f64) * (PITCH as f64 / LANES as f64)
+        + 16.0 * l1 * (l1 + 2.0 * CHUNK as f64)
+        + 16.0 * (GROUP as f64) * l1
         + n as f64 * (24.0 + 16.0 * w)
         + 64.0 * l1
         + Tables::bytes(lmax)
@@ -350,39 +349,47 @@ fn for_each_sum(
     })
 }
 
-/// T_m(n) of F2, laid out by lane block of orders: [m / LANES][n][m % LANES]
-/// with rows n [`PITCH`] apart, so that a block's rows of Δ read their T in
-/// one sweep (a [n][m] layout strides by a whole row per step and is
-/// memory-bound).
+/// T_m(n) of F2, laid out for the conversion's columns: by parity of n, then
+/// chunk of [`CHUNK`] values of n of that parity, then m, then lane:
+/// [n mod 2][⌊n/2⌋ / CHUNK][m][⌊n/2⌋ mod CHUNK], so that a chunk's columns
+/// read one contiguous row of T per m (a tile of [`TILE`] rows is 16 kB).
 struct TSums {
-    /// (L + 1)·PITCH: the length of one block.
-    stride: usize,
+    lmax: usize,
+    /// Chunks per parity: ⌈(⌊L/2⌋ + 1)/CHUNK⌉.
+    chunks: usize,
     re: Vec<f64>,
     im: Vec<f64>,
 }
 
 impl TSums {
     fn with_degree(lmax: usize) -> Self {
-        let blocks = (lmax + 1).div_ceil(LANES);
-        let stride = (lmax + 1) * PITCH;
+        let chunks = (lmax / 2 + 1).div_ceil(CHUNK);
+        let len = 2 * chunks * (lmax + 1) * CHUNK;
         TSums {
-            stride,
-            re: vec![0.0; blocks * stride],
-            im: vec![0.0; blocks * stride],
+            lmax,
+            chunks,
+            re: vec![0.0; len],
+            im: vec![0.0; len],
         }
+    }
+
+    /// Where chunk c of parity p starts: its rows m = 0..=L follow, CHUNK apart.
+    fn chunk_start(&self, parity: usize, c: usize) -> usize {
+        (parity * self.chunks + c) * (self.lmax + 1) * CHUNK
     }
 
     /// T_m(n) from the NUFFT's folded sums H(n, m) = G(n, m) + (−1)^m G(−n, m)
     /// ([`Nufft::for_each_folded_sum`]): T_m(n) = H/2 for even m and
     /// i·H/2 for odd m (F2), in one pass over its output; every T_m(n) of
-    /// m ≤ L is written (H(0, m) = 0 for odd m), the padding lanes m > L
-    /// stay 0 from the allocation.
+    /// n, m ≤ L is written (H(0, m) = 0 for odd m), the padding lanes
+    /// n > L stay 0 from the allocation.
     fn fill(&mut self, nufft: &mut Nufft, torus: &PointSet) {
         debug_assert!(!torus.is_empty(), "every T is written by a nonempty set");
-        let stride = self.stride;
+        let (rows, chunks) = (self.lmax + 1, self.chunks);
         let (re, im) = (&mut self.re, &mut self.im);
         nufft.for_each_folded_sum(torus, |n, m, hr, hi| {
-            let i = (m / LANES) * stride + n * PITCH + m % LANES;
+            let j = n / 2;
+            let i = (((n % 2) * chunks + j / CHUNK) * rows + m) * CHUNK + j % CHUNK;
             if m.is_multiple_of(2) {
                 re[i] = 0.5 * hr;
                 im[i] = 0.5 * hi;
@@ -396,250 +403,509 @@ impl TSums {
 
 /// What the conversion F1–F3 needs at degree L that does not depend on the
 /// points, made once per (thread, L) and kept in its [`Workspace`]: per
-/// degree l the two-step recurrence's coefficients α_n, β_n and weights
-/// v_n t_n (below) and λ_l; per block of orders and degree the edge column
-/// Δ^l_{ml} (mantissa and extended exponent).
+/// degree l the column recurrence's coefficients κ_m, the output factors
+/// σ_lm λ_l s_m, and the columns' starting values (mantissa and extended
+/// exponent).
 ///
-/// **The two-step recurrence.** F3's row step (row m of Δ^l) is
-/// Δ_{n−1} = m·A_n·Δ_n − b_n·Δ_{n+1} with A_n = 2/√((l−n+1)(l+n)) and
-/// b_n = √((l−n)(l+n+1)/((l−n+1)(l+n))), b_l = 0. F2's sum needs only the
-/// n ≡ l (mod 2). Two steps, with m·Δ_{n+1} = (Δ_n + b_{n+1}Δ_{n+2})/A_{n+1}
-/// (the step at n + 1 solved for its middle term, at every m, 0 included), give
+/// **The column recurrence.** F2 sums, for each m, over the n ≡ l (mod 2)
+/// of Δ^l_{mn}, so the conversion runs the columns n of Δ^l, each from its
+/// edge m = l down to m = 0, [`CHUNK`] columns side by side. With the
+/// symmetry Δ^l_{nm} = (−1)^{m−n} Δ^l_{mn}, F3's row step read along a
+/// column is
 ///
-///   Δ_{n−2} = (m²·P_n − Q_n)·Δ_n − R_n·Δ_{n+2},
-///   P_n = A_{n−1}A_n,  Q_n = b_{n−1} + A_{n−1}b_n/A_{n+1},  R_n = A_{n−1}b_n b_{n+1}/A_{n+1},
+///   Δ_{m−1,n} = n·a_m·Δ_{mn} − b_m·Δ_{m+1,n},  a_m = −2/√((l−m+1)(l+m)),
+///   b_m = √((l−m)(l+m+1)/((l−m+1)(l+m))),
 ///
-/// for 2 ≤ n ≤ l − 2, and at n = l, where b_l = 0 and Δ_{l+1} = 0,
-/// Q_l = b_{l−1} and R_l = 0. In w_n = Δ_n/t_n with t_l = t_{l−2} = 1 and
-/// t_{n−2} = R_n·t_{n+2} it becomes
+/// starting from Δ_{ln} = Δ^l_{nl} (the edge column; n ≡ l) and Δ_{l+1,n} = 0.
+/// In y_m = v_n·Δ_{mn}/s_m, with v_n = ε_n Δ^l_{0n} the sum's weight of the
+/// column (constant along it, so it rides in the starting value) and scales
+/// s_l = s_{l−1} = 1 (b_l = 0 meets the zero Δ_{l+1,n}, so s_{l−1} is free),
+/// s_{m−1} = b_m s_{m+1} below, it becomes
 ///
-///   w_{n−2} = (m²·α_n − β_n)·w_n − w_{n+2},  α_n = P_n t_n/t_{n−2},  β_n = Q_n t_n/t_{n−2}:
+///   y_{m−1} = (n·κ_m)·y_m − y_{m+1},  κ_m = a_m s_m/s_{m−1},
 ///
-/// two fused multiply-adds per two degrees of n, where the one-step form
-/// took two multiplies and two fused multiply-subtracts, and F2's sum takes
-/// the weights v_n t_n with v_n = ε_n Δ^l_{0n}. The t_n telescope (the b's
-/// pair up into products over every n, the A's into a ratio), so they stay
-/// within a factor l^{±1} of 1: no range to lose. `tests` check the rows
-/// against the one-step recurrence and against orthonormality.
+/// a multiply and a fused multiply-add per step, and F2's sum is
+/// S_lm = σ_lm λ_l s_m Σ_n y_m(n) T_m(n): two fused multiply-adds per term,
+/// against the rows' five operations per term of two-step recurrence, weight
+/// and sum. The b's pair up into a ratio of products over every m (b_m² =
+/// f(m)/f(m−1) with f(m) = (l−m)(l+m+1)), so s stays within a factor l^{±1/4}
+/// of 1: no range to lose. `tests` check the columns against the rows of
+/// the one-step row recurrence, and the kernels against each other bit for bit.
 struct Tables {
     lmax: usize,
-    /// Where degree l's entries start in `alpha`, `beta` and `weight`:
-    /// l/2 + 1 entries, entry j for n = l − 2j.
+    /// Where degree l's κ and factors start: l + 1 entries, entry m.
     start: Vec<usize>,
-    /// α_n, β_n of the step from n = l − 2j to n − 2 (entry j < l/2).
-    alpha: Vec<f64>,
-    beta: Vec<f64>,
-    /// v_n t_n at n = l − 2j.
-    weight: Vec<f64>,
-    lambda: Vec<f64>,
-    /// Edge mantissas and exponents of block k at degree l at
-    /// [(k·(L + 1) + l)·LANES..][..LANES].
-    edge_mant: Vec<f64>,
-    edge_k: Vec<u32>,
+    /// κ_m (entry 0 unused).
+    kappa: Vec<f64>,
+    /// σ_lm λ_l s_m.
+    factor: Vec<f64>,
+    /// Where degree l's starting values start: its ⌊l/2⌋ + 1 columns
+    /// n = (l mod 2) + 2j by lane j, padded with zeros to whole chunks.
+    init_start: Vec<usize>,
+    /// y_l(n) = v_n Δ^l_{nl} as mantissa · 2^{−256k}.
+    init_mant: Vec<f64>,
+    init_k: Vec<u32>,
 }
 
-/// Degree l's coefficients α, β and weights v·t by entry j, n = l − 2j (see [`Tables`]).
+/// Degree l's tables ([`Tables`]).
 #[derive(Clone, Copy)]
 struct Degree<'a> {
     l: usize,
-    alpha: &'a [f64],
-    beta: &'a [f64],
-    weight: &'a [f64],
+    kappa: &'a [f64],
+    init_mant: &'a [f64],
+    init_k: &'a [u32],
 }
 
 impl Tables {
-    /// The bytes of the tables at degree L (in [`workspace_bytes`]): three
-    /// arrays of Σ_l (l/2 + 1) ≤ (L + 1)(L + 4)/4 doubles, the starts and λ, and the edges.
+    /// The bytes of the tables at degree L (in [`workspace_bytes`]): κ and
+    /// the factors, Σ_l (l + 1) doubles each, the starting values, at most
+    /// Σ_l (l/2 + CHUNK) mantissas and exponents, and the starts.
     fn bytes(lmax: usize) -> f64 {
         let l1 = lmax as f64 + 1.0;
-        let blocks = (lmax + 1).div_ceil(LANES) as f64;
-        3.0 * 8.0 * l1 * (l1 + 3.0) / 4.0 + 16.0 * (l1 + 1.0) + 12.0 * blocks * l1 * LANES as f64
+        16.0 * l1 * (l1 + 1.0) / 2.0 + 12.0 * l1 * (l1 / 4.0 + CHUNK as f64) + 16.0 * (l1 + 1.0)
     }
 
     fn new(lmax: usize) -> Self {
-        let blocks = (lmax + 1).div_ceil(LANES);
         let mut start = Vec::with_capacity(lmax + 2);
+        let mut init_start = Vec::with_capacity(lmax + 2);
         start.push(0);
+        init_start.push(0);
         for l in 0..=lmax {
-            start.push(start[l] + l / 2 + 1);
+            start.push(start[l] + l + 1);
+            init_start.push(init_start[l] + (l / 2 + 1).div_ceil(CHUNK) * CHUNK);
         }
-        let len = start[lmax + 1];
-        let (mut alpha, mut beta, mut weight) = (vec![0.0; len], vec![0.0; len], vec![0.0; len]);
-        // A_n, b_n and t_n of the degree at hand.
-        let (mut a, mut b, mut t) = (
+        let mut kappa = vec![0.0; start[lmax + 1]];
+        let mut factor = vec![0.0; start[lmax + 1]];
+        let mut init_mant = vec![0.0; init_start[lmax + 1]];
+        let mut init_k = vec![0u32; init_start[lmax + 1]];
+        // b_m, a_m and s_m of the degree at hand.
+        let (mut a, mut b, mut s) = (
             vec![0.0; lmax + 2],
             vec![0.0; lmax + 2],
             vec![0.0; lmax + 2],
         );
-        let mut lambda = vec![0.0; lmax + 1];
-        let mut edge_mant = vec![0.0; blocks * (lmax + 1) * LANES];
-        let mut edge_k = vec![0u32; blocks * (lmax + 1) * LANES];
         let mut edge = EdgeColumn::new(lmax);
         for l in 0..=lmax {
             if l > 0 {
                 edge.advance(l);
             }
-            let o = start[l];
             let lf = l as f64;
-            for nn in 1..=l {
-                let nf = nn as f64;
-                let d = (lf - nf + 1.0) * (lf + nf);
-                a[nn] = 2.0 / d.sqrt();
-                b[nn] = ((lf - nf) * (lf + nf + 1.0) / d).sqrt();
+            for m in 1..=l {
+                let mf = m as f64;
+                let d = (lf - mf + 1.0) * (lf + mf);
+                a[m] = -2.0 / d.sqrt();
+                b[m] = ((lf - mf) * (lf + mf + 1.0) / d).sqrt();
             }
-            // The scales t_l = t_{l−2} = 1, t_{n−2} = R_n t_{n+2}, and the steps' α, β.
-            t[l] = 1.0;
-            let mut nn = l;
-            let mut j = 0;
-            while nn >= 2 {
-                let (p, q) = if nn == l {
-                    t[l - 2] = 1.0;
-                    (a[l - 1] * a[l], b[l - 1])
-                } else {
-                    t[nn - 2] = a[nn - 1] * b[nn] * b[nn + 1] / a[nn + 1] * t[nn + 2];
-                    (a[nn - 1] * a[nn], b[nn - 1] + a[nn - 1] * b[nn] / a[nn + 1])
-                };
-                let ratio = t[nn] / t[nn - 2];
-                alpha[o + j] = p * ratio;
-                beta[o + j] = q * ratio;
-                nn -= 2;
-                j += 1;
+            s[l] = 1.0;
+            if l > 0 {
+                s[l - 1] = 1.0;
             }
-            // Row 0: Δ^l_{0,n−2} = −b_{n−1} Δ^l_{0,n}; the weight ε_n Δ^l_{0n} t_n.
+            for m in (2..=l).rev() {
+                s[m - 2] = b[m - 1] * s[m];
+            }
+            let o = start[l];
+            let lambda = ((2 * l + 1) as f64 / (4.0 * PI)).sqrt();
+            for m in 0..=l {
+                if m > 0 {
+                    kappa[o + m] = a[m] * s[m] / s[m - 1];
+                }
+                factor[o + m] = sign(l, m) * lambda * s[m];
+            }
+            // Row 0: Δ^l_{0,n−2} = −b_{n−1} Δ^l_{0n} (b of the row step, the
+            // same formula), from the edge Δ^l_{0l}; the weight v_n = ε_n Δ^l_{0n}.
+            let p = l % 2;
             let mut d0 = edge.mant[0];
-            let mut nn = l;
-            let mut j = 0;
+            let mut n = l;
             loop {
-                weight[o + j] = if nn == 0 { d0 } else { 2.0 * d0 } * t[nn];
-                if nn < 2 {
+                let v = if n == 0 { d0 } else { 2.0 * d0 };
+                let at = init_start[l] + (n - p) / 2;
+                init_mant[at] = v * edge.mant[n];
+                init_k[at] = edge.k[n];
+                if n < 2 {
                     break;
                 }
-                d0 *= -b[nn - 1];
-                nn -= 2;
-                j += 1;
-            }
-            lambda[l] = ((2 * l + 1) as f64 / (4.0 * PI)).sqrt();
-            for k in 0..blocks {
-                let m0 = k * LANES;
-                if m0 > l {
-                    break;
-                }
-                let at = (k * (lmax + 1) + l) * LANES;
-                edge_mant[at..at + LANES].copy_from_slice(&edge.mant[m0..m0 + LANES]);
-                edge_k[at..at + LANES].copy_from_slice(&edge.k[m0..m0 + LANES]);
+                d0 *= -b[n - 1];
+                n -= 2;
             }
         }
         Tables {
             lmax,
             start,
-            alpha,
-            beta,
-            weight,
-            lambda,
-            edge_mant,
-            edge_k,
+            kappa,
+            factor,
+            init_start,
+            init_mant,
+            init_k,
         }
     }
 
-    /// α, β and v·t of degree l.
+    /// Degree l's tables.
     fn degree(&self, l: usize) -> Degree<'_> {
-        let r = self.start[l]..self.start[l + 1];
+        let r = self.init_start[l]..self.init_start[l + 1];
         Degree {
             l,
-            alpha: &self.alpha[r.clone()],
-            beta: &self.beta[r.clone()],
-            weight: &self.weight[r],
+            kappa: &self.kappa[self.start[l]..self.start[l + 1]],
+            init_mant: &self.init_mant[r.clone()],
+            init_k: &self.init_k[r],
         }
     }
 
-    /// The edge column of block k at degree l.
-    fn edge(&self, k: usize, l: usize) -> (&[f64], &[u32]) {
-        let at = (k * (self.lmax + 1) + l) * LANES;
-        (
-            &self.edge_mant[at..at + LANES],
-            &self.edge_k[at..at + LANES],
-        )
+    /// σ_lm λ_l s_m of degree l, m = 0..=l.
+    fn factors(&self, l: usize) -> &[f64] {
+        &self.factor[self.start[l]..self.start[l + 1]]
     }
 }
 
-/// F1–F3: S_lm = σ_lm λ_l Σ_{n ≡ l (2)} ε_n Δ^l_{mn} Δ^l_{0n} T_m(n), block
-/// of orders by block, and in each block its degrees l ≥ m0 in groups of
-/// up to [`GROUP`] of one parity, which read the same rows of T: the group's
-/// rows run over n together, a tile of [`TILE`] values of n at a time, so
-/// that each tile of T (a few kB) is read from memory once per group and
-/// from L1 by each of its rows (degree by degree, each degree read half of
-/// the block's T, 0.46 MB at L = 904, from L2: 45% of the conversion's time
-/// went to waiting for it). Each row runs its own operations in its own
-/// order, so the grouping changes no bit.
+/// Lanes (columns n of one parity) per chunk of the conversion: four AVX2
+/// vectors, whose two states fill eight of its sixteen registers.
+const CHUNK: usize = 16;
+/// Degrees per group of [`convert`].
+const GROUP: usize = 16;
+/// Values of m per tile of [`convert`]: a chunk's 16 kB of T.
+const TILE: usize = 64;
+
+/// F1–F3: S_lm = σ_lm λ_l s_m Σ_n y_m(n) T_m(n) (see [`Tables`]), by parity
+/// p, group of up to [`GROUP`] degrees l ≡ p, and chunk of [`CHUNK`]
+/// columns n ≡ p: the group's degrees run the chunk's columns from their
+/// edges down to m = 0 together, a tile of [`TILE`] values of m at a time,
+/// so that each tile of T is read from memory once per group and from L1 by
+/// each degree. Per m, a chunk's terms are summed in a fixed tree (lane
+/// slots of four, then pairs) and added to S_lm chunk by chunk in ascending
+/// n, so the result depends on the points alone. Calls `emit(l, m, Re, Im)`
+/// degree by degree (even degrees first), each in ascending m.
 fn convert(tab: &Tables, t: &TSums, lmax: usize, mut emit: impl FnMut(usize, usize, f64, f64)) {
     debug_assert_eq!(tab.lmax, lmax);
-    let mut out = GroupSums::default();
-    let mut group = [0usize; GROUP];
-    for k in 0..(lmax + 1).div_ceil(LANES) {
-        let m0 = k * LANES;
-        for parity in 0..2 {
-            let mut l = m0 + (m0 + parity) % 2;
-            while l <= lmax {
-                // The group: the next same-parity degrees whose rows run
-                // unscaled; a row with an extended exponent runs alone.
-                let mut g = 0;
-                while g < GROUP && l <= lmax {
-                    let (mant, ks) = tab.edge(k, l);
-                    let rows = LANES.min(l + 1 - m0);
-                    if ks[..rows].iter().any(|&e| e > 0) {
-                        let (ar, ai) = rows_scaled(mant, ks, m0, tab.degree(l), t);
-                        emit_block(tab, l, m0, &ar, &ai, &mut emit);
-                    } else {
-                        group[g] = l;
-                        g += 1;
-                    }
-                    l += 2;
+    debug_assert_eq!(t.lmax, lmax);
+    let rows = lmax + 1;
+    // The group's sums S_lm/(σ λ s), [degree][m][re, im].
+    let mut acc = vec![0.0; GROUP * rows * 2];
+    for parity in 0..2 {
+        let mut l0 = parity;
+        while l0 <= lmax {
+            let group: Vec<usize> = (l0..=lmax).step_by(2).take(GROUP).collect();
+            l0 += 2 * GROUP;
+            acc.fill(0.0);
+            let top = *group.last().expect("a nonempty group");
+            for c in 0..t.chunks {
+                let n0 = parity + 2 * CHUNK * c;
+                if n0 > top {
+                    break;
                 }
-                if g > 0 {
-                    rows_block(tab, k, &group[..g], t, &mut out);
-                    for (d, &l) in group[..g].iter().enumerate() {
-                        emit_block(tab, l, m0, &out.re[d], &out.im[d], &mut emit);
-                    }
+                let tc = t.chunk_start(parity, c);
+                let span = tc..tc + rows * CHUNK;
+                let (tr, ti) = (&t.re[span.clone()], &t.im[span]);
+                columns_chunk(tab, &group, n0, c, tr, ti, &mut acc);
+            }
+            for (d, &l) in group.iter().enumerate() {
+                let f = tab.factors(l);
+                let a = &acc[d * rows * 2..];
+                for m in 0..=l {
+                    emit(l, m, f[m] * a[2 * m], f[m] * a[2 * m + 1]);
                 }
             }
         }
     }
 }
 
-/// Emits the block's rows m0.. of degree l (those with m ≤ l), signed and scaled by σ_lm λ_l.
-fn emit_block(
+/// A column chunk's state between tiles: y_m (`y1`) and y_{m+1} (`y2`) by
+/// lane, and m.
+#[derive(Clone, Copy)]
+struct Columns {
+    y1: [f64; CHUNK],
+    y2: [f64; CHUNK],
+    m: usize,
+}
+
+/// One chunk c (columns n0 + 2j) of the group's degrees (those with l ≥ n0),
+/// their terms added to `acc` ([`convert`]). A degree whose chunk starts
+/// with an extended exponent runs in [`columns_scaled`] instead, alone.
+fn columns_chunk(
     tab: &Tables,
-    l: usize,
-    m0: usize,
-    ar: &[f64; LANES],
-    ai: &[f64; LANES],
-    emit: &mut impl FnMut(usize, usize, f64, f64),
+    group: &[usize],
+    n0: usize,
+    c: usize,
+    tr: &[f64],
+    ti: &[f64],
+    acc: &mut [f64],
 ) {
-    for j in 0..LANES.min(l + 1 - m0) {
-        let m = m0 + j;
-        let f = sign(l, m) * tab.lambda[l];
-        emit(l, m, f * ar[j], f * ai[j]);
+    let rows = tab.lmax + 1;
+    let mut nl = [0.0; CHUNK];
+    for (j, x) in nl.iter_mut().enumerate() {
+        *x = (n0 + 2 * j) as f64;
+    }
+    let zero = Columns {
+        y1: [0.0; CHUNK],
+        y2: [0.0; CHUNK],
+        m: 0,
+    };
+    let mut state = [zero; GROUP];
+    let mut live = [false; GROUP];
+    for (d, &l) in group.iter().enumerate() {
+        if l < n0 {
+            continue;
+        }
+        let deg = tab.degree(l);
+        let lanes = c * CHUNK..(c + 1) * CHUNK;
+        let a = &mut acc[d * rows * 2..(d + 1) * rows * 2];
+        if deg.init_k[lanes.clone()].iter().any(|&k| k > 0) {
+            columns_scaled(&nl, deg, c, tr, ti, a);
+            continue;
+        }
+        let st = &mut state[d];
+        st.y1.copy_from_slice(&deg.init_mant[lanes]);
+        st.m = l;
+        let (sr, si) = dot(&st.y1, &tr[l * CHUNK..][..CHUNK], &ti[l * CHUNK..][..CHUNK]);
+        a[2 * l] += sr;
+        a[2 * l + 1] += si;
+        live[d] = true;
+    }
+    let top = *group.last().expect("a nonempty group");
+    let mut lo = top;
+    while lo > 0 {
+        lo = lo.saturating_sub(TILE);
+        for (d, &l) in group.iter().enumerate() {
+            if !live[d] || state[d].m <= lo {
+                continue;
+            }
+            let kappa = tab.degree(l).kappa;
+            let a = &mut acc[d * rows * 2..(d + 1) * rows * 2];
+            columns_run(&nl, kappa, tr, ti, a, &mut state[d], lo);
+        }
     }
 }
 
-/// Degrees per group of [`convert`].
-const GROUP: usize = 16;
-/// Values of n per tile of [`convert`]: TILE/2 rows of T of one parity,
-/// 8 kB of T per 8 lanes, 32 kB per block.
-const TILE: usize = 128;
-
-/// The sums of a group's rows, by degree of the group and lane.
-struct GroupSums {
-    re: [[f64; LANES]; GROUP],
-    im: [[f64; LANES]; GROUP],
+/// The fixed-tree sum of a chunk's terms y(n)·T(n): lane slots j = 0..4
+/// (fused multiply-adds over the four vectors in turn, the first a
+/// multiply), then (s0 + s1) + (s2 + s3); the AVX2 kernel's order.
+#[inline(always)]
+fn dot(y: &[f64], tr: &[f64], ti: &[f64]) -> (f64, f64) {
+    let (mut pr, mut pi) = ([0.0; 4], [0.0; 4]);
+    for j in 0..4 {
+        pr[j] = y[j] * tr[j];
+        pi[j] = y[j] * ti[j];
+    }
+    for v in 1..CHUNK / 4 {
+        for j in 0..4 {
+            let q = 4 * v + j;
+            pr[j] = y[q].mul_add(tr[q], pr[j]);
+            pi[j] = y[q].mul_add(ti[q], pi[j]);
+        }
+    }
+    (
+        (pr[0] + pr[1]) + (pr[2] + pr[3]),
+        (pi[0] + pi[1]) + (pi[2] + pi[3]),
+    )
 }
 
-impl Default for GroupSums {
-    fn default() -> Self {
-        GroupSums {
-            re: [[0.0; LANES]; GROUP],
-            im: [[0.0; LANES]; GROUP],
+/// The chunk's columns of one degree from y_{st.m} down to y_lo, each
+/// consumed by its sum, on the widest kernel the CPU has. Both kernels run
+/// the same operations in the same order, f64::mul_add included (fused
+/// where the CPU has FMA, libm's correctly rounded fma elsewhere), so the
+/// bits do not depend on the CPU.
+fn columns_run(
+    nl: &[f64; CHUNK],
+    kappa: &[f64],
+    tr: &[f64],
+    ti: &[f64],
+    acc: &mut [f64],
+    st: &mut Columns,
+    lo: usize,
+) {
+    // Every index the kernels touch: κ_m, rows m of T and S for lo ≤ m ≤ st.m.
+    assert!(lo < st.m && st.m < kappa.len());
+    assert!(tr.len() >= (st.m + 1) * CHUNK && ti.len() >= (st.m + 1) * CHUNK);
+    assert!(acc.len() >= 2 * (st.m + 1));
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::is_x86_feature_detected as has;
+        if has!("avx2") && has!("fma") {
+            // SAFETY: the CPU has AVX2 and FMA (checked just above), and the
+            // indices are within the lengths asserted.
+            return unsafe { columns_avx2(nl, kappa, tr, ti, acc, st, lo) };
         }
+    }
+    columns_portable(nl, kappa, tr, ti, acc, st, lo)
+}
+
+/// [`columns_run`] in portable code.
+fn columns_portable(
+    nl: &[f64; CHUNK],
+    kappa: &[f64],
+    tr: &[f64],
+    ti: &[f64],
+    acc: &mut [f64],
+    st: &mut Columns,
+    lo: usize,
+) {
+    let Columns {
+        mut y1, mut y2, m, ..
+    } = *st;
+    for m in (lo + 1..=m).rev() {
+        for q in 0..CHUNK {
+            y2[q] = (nl[q] * kappa[m]).mul_add(y1[q], -y2[q]);
+        }
+        std::mem::swap(&mut y1, &mut y2);
+        let (sr, si) = dot(
+            &y1,
+            &tr[(m - 1) * CHUNK..][..CHUNK],
+            &ti[(m - 1) * CHUNK..][..CHUNK],
+        );
+        acc[2 * (m - 1)] += sr;
+        acc[2 * (m - 1) + 1] += si;
+    }
+    *st = Columns { y1, y2, m: lo };
+}
+
+/// [`columns_run`] on AVX2 and FMA: the four vectors' states in registers,
+/// two steps per pass with the roles of the states swapped in between (no
+/// copies), the horizontal sum by `hadd`.
+///
+/// # Safety
+/// The CPU has AVX2 and FMA, lo < st.m < kappa.len(), T holds rows
+/// 0..=st.m and `acc` entries 0..2(st.m + 1) ([`columns_run`] asserts them).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn columns_avx2(
+    nl: &[f64; CHUNK],
+    kappa: &[f64],
+    tr: &[f64],
+    ti: &[f64],
+    acc: &mut [f64],
+    st: &mut Columns,
+    lo: usize,
+) {
+    use std::arch::x86_64::*;
+    const V: usize = CHUNK / 4;
+    let load = |p: &[f64; CHUNK]| -> [__m256d; V] {
+        // SAFETY: 4v + 4 ≤ CHUNK.
+        std::array::from_fn(|v| unsafe { _mm256_loadu_pd(p.as_ptr().add(4 * v)) })
+    };
+    let n = load(nl);
+    let (mut y1, mut y2) = (load(&st.y1), load(&st.y2));
+    let (k, r, i, s) = (kappa.as_ptr(), tr.as_ptr(), ti.as_ptr(), acc.as_mut_ptr());
+    // y_{m−1} into `new` (which held y_{m+1}), from `cur` = y_m; its terms into S_{m−1}.
+    #[inline(always)]
+    unsafe fn step(
+        new: &mut [__m256d; V],
+        cur: &[__m256d; V],
+        n: &[__m256d; V],
+        k: f64,
+        tr: *const f64,
+        ti: *const f64,
+        s: *mut f64,
+    ) {
+        // SAFETY (the caller's): tr, ti hold CHUNK values and s two.
+        unsafe {
+            let kb = _mm256_set1_pd(k);
+            for v in 0..V {
+                new[v] = _mm256_fmsub_pd(_mm256_mul_pd(n[v], kb), cur[v], new[v]);
+            }
+            let mut pr = _mm256_mul_pd(new[0], _mm256_loadu_pd(tr));
+            let mut pi = _mm256_mul_pd(new[0], _mm256_loadu_pd(ti));
+            for v in 1..V {
+                pr = _mm256_fmadd_pd(new[v], _mm256_loadu_pd(tr.add(4 * v)), pr);
+                pi = _mm256_fmadd_pd(new[v], _mm256_loadu_pd(ti.add(4 * v)), pi);
+            }
+            // [pr0 + pr1, pi0 + pi1, pr2 + pr3, pi2 + pi3], then the halves' sum.
+            let h = _mm256_hadd_pd(pr, pi);
+            let sum = _mm_add_pd(_mm256_castpd256_pd128(h), _mm256_extractf128_pd(h, 1));
+            _mm_storeu_pd(s, _mm_add_pd(_mm_loadu_pd(s), sum));
+        }
+    }
+    let mut m = st.m;
+    // SAFETY: every m below satisfies lo < m ≤ st.m, within the lengths asserted.
+    unsafe {
+        while m >= lo + 2 {
+            let (a, b) = (m - 1, m - 2);
+            step(
+                &mut y2,
+                &y1,
+                &n,
+                *k.add(m),
+                r.add(a * CHUNK),
+                i.add(a * CHUNK),
+                s.add(2 * a),
+            );
+            step(
+                &mut y1,
+                &y2,
+                &n,
+                *k.add(a),
+                r.add(b * CHUNK),
+                i.add(b * CHUNK),
+                s.add(2 * b),
+            );
+            m -= 2;
+        }
+        if m > lo {
+            let a = m - 1;
+            step(
+                &mut y2,
+                &y1,
+                &n,
+                *k.add(m),
+                r.add(a * CHUNK),
+                i.add(a * CHUNK),
+                s.add(2 * a),
+            );
+            std::mem::swap(&mut y1, &mut y2);
+        }
+        for v in 0..V {
+            _mm256_storeu_pd(st.y1.as_mut_ptr().add(4 * v), y1[v]);
+            _mm256_storeu_pd(st.y2.as_mut_ptr().add(4 * v), y2[v]);
+        }
+    }
+    st.m = lo;
+}
+
+/// One degree's chunk c with the extended exponent, lane by lane: a column
+/// starting at mantissa·2^{−256k} runs on the mantissa, and each time it
+/// exceeds 2^{256} the two running values are scaled down and k drops by
+/// one; a term's value is mantissa·2^{−256k} (0 below 2^{−768}, far below
+/// any term that counts). The steps are [`columns_portable`]'s and the sums
+/// [`dot`]'s, over m = l down to 0.
+fn columns_scaled(
+    nl: &[f64; CHUNK],
+    deg: Degree,
+    c: usize,
+    tr: &[f64],
+    ti: &[f64],
+    acc: &mut [f64],
+) {
+    let Degree {
+        l,
+        kappa,
+        init_mant,
+        init_k,
+    } = deg;
+    let big = 2f64.powi(STEP);
+    let small = 2f64.powi(-STEP);
+    let unscale = [1.0, small, small * small];
+    let value = |x: f64, k: u32| unscale.get(k as usize).map_or(0.0, |u| x * u);
+    let lanes = c * CHUNK..(c + 1) * CHUNK;
+    let mut y1: [f64; CHUNK] = init_mant[lanes.clone()].try_into().expect("a chunk");
+    let mut ks: [u32; CHUNK] = init_k[lanes].try_into().expect("a chunk");
+    let mut y2 = [0.0; CHUNK];
+    let mut terms = [0.0; CHUNK];
+    for m in (0..=l).rev() {
+        if m < l {
+            for q in 0..CHUNK {
+                let mut y0 = (nl[q] * kappa[m + 1]).mul_add(y1[q], -y2[q]);
+                if ks[q] > 0 && y0.abs() > big {
+                    y0 *= small;
+                    y1[q] *= small;
+                    ks[q] -= 1;
+                }
+                y2[q] = y1[q];
+                y1[q] = y0;
+            }
+        }
+        for q in 0..CHUNK {
+            terms[q] = value(y1[q], ks[q]);
+        }
+        let (sr, si) = dot(&terms, &tr[m * CHUNK..][..CHUNK], &ti[m * CHUNK..][..CHUNK]);
+        acc[2 * m] += sr;
+        acc[2 * m + 1] += si;
     }
 }
 
@@ -651,8 +917,7 @@ struct EdgeColumn {
 
 impl EdgeColumn {
     fn new(lmax: usize) -> Self {
-        // Padded to whole lane blocks; lanes past l hold 0.
-        let len = (lmax + 1).div_ceil(LANES) * LANES + LANES;
+        let len = lmax + 2;
         let mut mant = vec![0.0; len];
         mant[0] = 1.0;
         EdgeColumn {
@@ -677,257 +942,6 @@ impl EdgeColumn {
         }
         self.mant[0] *= -((2.0 * lf - 1.0) / (2.0 * lf)).sqrt();
     }
-}
-
-/// The block k's rows of the group's degrees (ascending, one parity, every
-/// row unscaled), each consumed by its sum of F2, on the widest vector unit
-/// the CPU has: AVX-512 runs the block's 32 rows at once (four 8-lane
-/// vectors), AVX2 as four runs of [`HALF`] (two 4-lane vectors each, which
-/// with their states and sums fill its 16 registers), others as those runs
-/// in portable code. Every row runs the same operations in the same order,
-/// f64::mul_add included (fused where the CPU has FMA, libm's correctly
-/// rounded fma elsewhere, only slower), so the bits do not depend on the CPU
-/// or on the run's width.
-fn rows_block(tab: &Tables, k: usize, group: &[usize], t: &TSums, out: &mut GroupSums) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        use std::arch::is_x86_feature_detected as has;
-        if has!("avx512f") && has!("fma") {
-            // SAFETY: the CPU has AVX-512F and FMA (checked just above),
-            // the only requirements of `rows_block_avx512`.
-            return unsafe { rows_block_avx512(tab, k, group, t, out) };
-        }
-        if has!("avx2") && has!("fma") {
-            // SAFETY: as above, for AVX2 and FMA.
-            return unsafe { rows_block_avx2(tab, k, group, t, out) };
-        }
-    }
-    rows_halves(tab, k, group, t, out)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,fma")]
-unsafe fn rows_block_avx512(
-    tab: &Tables,
-    k: usize,
-    group: &[usize],
-    t: &TSums,
-    out: &mut GroupSums,
-) {
-    rows_run::<LANES>(tab, k, 0, group, t, out)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-unsafe fn rows_block_avx2(tab: &Tables, k: usize, group: &[usize], t: &TSums, out: &mut GroupSums) {
-    rows_halves(tab, k, group, t, out)
-}
-
-/// The block as runs of HALF rows.
-#[inline(always)]
-fn rows_halves(tab: &Tables, k: usize, group: &[usize], t: &TSums, out: &mut GroupSums) {
-    for h in (0..LANES).step_by(HALF) {
-        rows_run::<HALF>(tab, k, h, group, t, out);
-    }
-}
-
-/// The state of one row of [`rows_run`] between tiles: the last two values
-/// w (x1 the latest), the sums, and the next step.
-#[derive(Clone, Copy)]
-struct Row<const B: usize> {
-    x1: [f64; B],
-    x2: [f64; B],
-    ar: [f64; B],
-    ai: [f64; B],
-    next: usize,
-}
-
-/// B rows m0 + lane0.. (m0 = k·LANES) of Δ^l for each degree l of the
-/// group, each consumed by its sum of F2, written to `out` at lanes
-/// lane0..: the two-step w_{n−2} = (m²α_n − β_n)·w_n − w_{n+2} of
-/// [`Tables`] as fma(fma(m², α, −β), w_n, −w_{n+2}), and the sum's terms as
-/// fma(w_n·v_n t_n, T, acc) ([`rows_scaled`] runs the same). The rows run
-/// tile by tile of n (see [`convert`]), each row's state kept in a [`Row`]
-/// between tiles.
-#[inline(always)]
-fn rows_run<const B: usize>(
-    tab: &Tables,
-    k: usize,
-    lane0: usize,
-    group: &[usize],
-    t: &TSums,
-    out: &mut GroupSums,
-) {
-    let m0 = k * LANES;
-    let mut m2 = [0.0; B];
-    for j in 0..B {
-        let m = (m0 + lane0 + j) as f64;
-        m2[j] = m * m;
-    }
-    let blk = k * t.stride + lane0;
-    let zero = Row {
-        x1: [0.0; B],
-        x2: [0.0; B],
-        ar: [0.0; B],
-        ai: [0.0; B],
-        next: 0,
-    };
-    let mut rows = [zero; GROUP];
-    for (row, &l) in rows.iter_mut().zip(group) {
-        row.x1.copy_from_slice(&tab.edge(k, l).0[lane0..lane0 + B]);
-        let at = blk + l * PITCH;
-        let w = tab.degree(l).weight[0];
-        let (tr, ti) = (&t.re[at..at + B], &t.im[at..at + B]);
-        let (tr, ti) = (tr.try_into().expect("B"), ti.try_into().expect("B"));
-        accumulate(&row.x1, w, tr, ti, &mut row.ar, &mut row.ai);
-    }
-    let top = *group.last().expect("a nonempty group");
-    let mut lo = top;
-    while lo > 0 {
-        lo = lo.saturating_sub(TILE);
-        for (row, &l) in rows.iter_mut().zip(group) {
-            let Degree {
-                l,
-                alpha,
-                beta,
-                weight,
-            } = tab.degree(l);
-            // Steps j produce n = l − 2(j + 1); this tile's are those with n ≥ lo.
-            let stop = (l.saturating_sub(lo) / 2).min(l / 2);
-            let Row {
-                mut x1,
-                mut x2,
-                mut ar,
-                mut ai,
-                next: mut j,
-            } = *row;
-            if j < stop {
-                // Every T row this tile reads, n = l − 2(j + 1) down to l − 2·stop ≥ 0,
-                // lies within blk + l·LANES + B.
-                assert!(blk + l * PITCH + B <= t.re.len().min(t.im.len()));
-                let (re, im) = (t.re.as_ptr(), t.im.as_ptr());
-                let mut i = blk + (l - 2 * (j + 1)) * PITCH;
-                // SAFETY (every `row_at` below): i indexes a row n ≥ 0 above,
-                // so i + B ≤ the length asserted.
-                let row_at = |p: *const f64, i: usize| unsafe { &*(p.add(i) as *const [f64; B]) };
-                let (al, be, we) = (&alpha[j..stop], &beta[j..stop], &weight[j + 1..=stop]);
-                // Two steps per pass with the roles of x1 and x2 swapped in
-                // between, so that no value is copied (the copies spill to the
-                // stack and stall).
-                let (a2, b2, w2) = (al.chunks_exact(2), be.chunks_exact(2), we.chunks_exact(2));
-                for ((a, b), w) in a2.zip(b2).zip(w2) {
-                    // w_{n−2} into x2 (x2 held w_{n+2}), then w_{n−4} into x1 (x1 held w_n).
-                    step(&mut x2, &x1, &m2, a[0], b[0]);
-                    accumulate(&x2, w[0], row_at(re, i), row_at(im, i), &mut ar, &mut ai);
-                    step(&mut x1, &x2, &m2, a[1], b[1]);
-                    let i2 = i - 2 * PITCH;
-                    accumulate(&x1, w[1], row_at(re, i2), row_at(im, i2), &mut ar, &mut ai);
-                    i = i2.saturating_sub(2 * PITCH);
-                }
-                if al.len() % 2 == 1 {
-                    let q = al.len() - 1;
-                    step(&mut x2, &x1, &m2, al[q], be[q]);
-                    accumulate(&x2, we[q], row_at(re, i), row_at(im, i), &mut ar, &mut ai);
-                    std::mem::swap(&mut x1, &mut x2);
-                }
-                j = stop;
-            }
-            *row = Row {
-                x1,
-                x2,
-                ar,
-                ai,
-                next: j,
-            };
-        }
-    }
-    for (d, row) in rows.iter().take(group.len()).enumerate() {
-        out.re[d][lane0..lane0 + B].copy_from_slice(&row.ar);
-        out.im[d][lane0..lane0 + B].copy_from_slice(&row.ai);
-    }
-}
-
-/// One step of [`rows_run`]: prev ← (m²α − β)·cur − prev, lane by lane.
-#[inline(always)]
-fn step<const B: usize>(prev: &mut [f64; B], cur: &[f64; B], m2: &[f64; B], a: f64, b: f64) {
-    for q in 0..B {
-        prev[q] = m2[q].mul_add(a, -b).mul_add(cur[q], -prev[q]);
-    }
-}
-
-/// One term of F2's sums in [`rows_run`]: acc += (x·wv)·T, lane by lane.
-#[inline(always)]
-fn accumulate<const B: usize>(
-    x: &[f64; B],
-    wv: f64,
-    tr: &[f64; B],
-    ti: &[f64; B],
-    ar: &mut [f64; B],
-    ai: &mut [f64; B],
-) {
-    for q in 0..B {
-        let p = x[q] * wv;
-        ar[q] = p.mul_add(tr[q], ar[q]);
-        ai[q] = p.mul_add(ti[q], ai[q]);
-    }
-}
-
-/// The rows m0..m0+LANES of Δ^l one at a time with the extended exponent: a row
-/// starting at mantissa·2^{−256k} runs on the mantissa, and each time it
-/// exceeds 2^{256} the two running values are scaled down and k drops by one;
-/// a value is mantissa·2^{−256k} (0 below 2^{−768}, far below any term that counts).
-fn rows_scaled(
-    mant: &[f64],
-    ks: &[u32],
-    m0: usize,
-    deg: Degree,
-    t: &TSums,
-) -> ([f64; LANES], [f64; LANES]) {
-    let Degree {
-        l,
-        alpha,
-        beta,
-        weight,
-    } = deg;
-    let big = 2f64.powi(STEP);
-    let small = 2f64.powi(-STEP);
-    let unscale = [1.0, small, small * small, 0.0];
-    let (mut ar, mut ai) = ([0.0; LANES], [0.0; LANES]);
-    let stride = t.stride;
-    for q in 0..LANES.min(l + 1 - m0) {
-        let m = m0 + q;
-        let m2 = (m * m) as f64;
-        let mut x1 = mant[q];
-        let mut k = ks[q] as usize;
-        let mut x2 = 0.0;
-        let value = |x: f64, k: usize| {
-            if k < unscale.len() {
-                x * unscale[k]
-            } else {
-                0.0
-            }
-        };
-        let mut add = |j: usize, d: f64| {
-            let p = d * weight[j];
-            let i = (m / LANES) * stride + (l - 2 * j) * PITCH + m % LANES;
-            ar[q] = p.mul_add(t.re[i], ar[q]);
-            ai[q] = p.mul_add(t.im[i], ai[q]);
-        };
-        add(0, value(x1, k));
-        for j in 0..l / 2 {
-            // The operations of `rows_run`, so that an unscaled row gives its bits.
-            let mut x0 = m2.mul_add(alpha[j], -beta[j]).mul_add(x1, -x2);
-            if k > 0 && x0.abs() > big {
-                x0 *= small;
-                x1 *= small;
-                k -= 1;
-            }
-            x2 = x1;
-            x1 = x0;
-            add(j + 1, value(x0, k));
-        }
-    }
-    (ar, ai)
 }
 
 #[cfg(test)]
@@ -988,38 +1002,34 @@ mod tests {
         out
     }
 
-    // The two-step recurrence of `Tables` against the one-step recurrence
-    // (`delta`, unscaled, every n): each term's coefficient w_n·(v_n t_n)
-    // must be ε_n Δ^l_{mn} Δ^l_{0n}, relative to the largest |ε_n Δ_{0n}|,
-    // over every n ≡ l of rows that start unscaled (l ≤ 1000 for every m).
+    // The column recurrence of `Tables` against the rows of the one-step row
+    // recurrence (`delta`, an independent direction through Δ^l): each
+    // column's y_m(n)·s_m must be ε_n Δ^l_{0n} Δ^l_{mn}, relative to the
+    // largest |ε_n Δ_{0n}|, at every m of columns that start unscaled
+    // (l ≤ 1000 for every n).
     #[test]
-    fn two_step_rows_equal_the_one_step_recurrence() {
+    fn columns_equal_the_row_recurrence() {
         let lmax = 1000;
         let tab = Tables::new(lmax);
-        for l in [2usize, 3, 4, 17, 128, 301, 1000] {
+        for l in [0usize, 1, 2, 3, 4, 17, 128, 301, 1000] {
             let d = delta(l);
-            let Degree {
-                alpha,
-                beta,
-                weight,
-                ..
-            } = tab.degree(l);
+            let deg = tab.degree(l);
+            let f = tab.factors(l);
+            let lam = ((2 * l + 1) as f64 / (4.0 * PI)).sqrt();
             let scale = (0..=l).map(|n| 2.0 * d[0][n].abs()).fold(0.0, f64::max);
-            for m in [0, 1, 2, l / 3, l / 2 + 1, l - 1, l] {
-                let (mant, ks) = tab.edge(m / LANES, l);
-                assert_eq!(ks[m % LANES], 0, "l {l} m {m} starts unscaled");
-                let m2 = (m * m) as f64;
-                let (mut x1, mut x2) = (mant[m % LANES], 0.0);
-                for j in 0..=l / 2 {
-                    if j > 0 {
-                        let x0 = m2.mul_add(alpha[j - 1], -beta[j - 1]).mul_add(x1, -x2);
-                        x2 = x1;
-                        x1 = x0;
+            for j in 0..=l / 2 {
+                let n = l % 2 + 2 * j;
+                assert_eq!(deg.init_k[j], 0, "l {l} n {n} starts unscaled");
+                let (mut y1, mut y2) = (deg.init_mant[j], 0.0);
+                for m in (0..=l).rev() {
+                    if m < l {
+                        let y0 = (n as f64 * deg.kappa[m + 1]).mul_add(y1, -y2);
+                        y2 = y1;
+                        y1 = y0;
                     }
-                    let n = l - 2 * j;
                     let e = if n == 0 { 1.0 } else { 2.0 };
                     let want = e * d[m][n] * d[0][n];
-                    let got = x1 * weight[j];
+                    let got = y1 * f[m] / (sign(l, m) * lam);
                     assert!(
                         (got - want).abs() <= 1e-12 * scale,
                         "l {l} m {m} n {n}: {got} vs {want}"
@@ -1029,33 +1039,79 @@ mod tests {
         }
     }
 
-    // Grouping degrees and tiling n (`convert`) change no bit: a group's
-    // sums equal each degree's run alone, with group and tile boundaries
-    // crossed (L = 600, blocks 0 and 2, groups of up to 16 over 250 values of n).
-    #[test]
-    fn grouped_rows_give_the_bits_of_single_rows() {
-        let lmax = 600;
-        let tab = Tables::new(lmax);
+    /// T filled with a fixed pattern.
+    fn patterned(lmax: usize) -> TSums {
         let mut t = TSums::with_degree(lmax);
         for (i, (r, im)) in t.re.iter_mut().zip(t.im.iter_mut()).enumerate() {
             *r = ((i as f64) * 0.618).sin();
             *im = ((i as f64) * 0.414).cos();
         }
-        for k in [0usize, 2] {
-            let m0 = k * LANES;
-            for first in [m0, m0 + 1, 300, 581] {
-                let group: Vec<usize> = (first..=lmax).step_by(2).take(GROUP).collect();
-                let mut together = GroupSums::default();
-                rows_block(&tab, k, &group, &t, &mut together);
-                for (d, &l) in group.iter().enumerate() {
-                    let mut alone = GroupSums::default();
-                    rows_block(&tab, k, &[l], &t, &mut alone);
-                    for j in 0..LANES.min(l + 1 - m0) {
-                        assert_eq!(together.re[d][j].to_bits(), alone.re[0][j].to_bits());
-                        assert_eq!(together.im[d][j].to_bits(), alone.im[0][j].to_bits());
+        t
+    }
+
+    // Grouping degrees and tiling m (`convert`) change no bit: a group's
+    // sums equal each degree's run alone, with group, chunk and tile
+    // boundaries crossed (L = 600: chunks 0, 1 and 9 of both parities,
+    // groups of up to 16 from four first degrees).
+    #[test]
+    fn grouped_columns_give_the_bits_of_single_columns() {
+        let lmax = 600;
+        let rows = lmax + 1;
+        let tab = Tables::new(lmax);
+        let t = patterned(lmax);
+        for c in [0usize, 1, 9] {
+            for parity in 0..2 {
+                let n0 = parity + 2 * CHUNK * c;
+                let span = t.chunk_start(parity, c)..t.chunk_start(parity, c) + rows * CHUNK;
+                let (tr, ti) = (&t.re[span.clone()], &t.im[span]);
+                for first in [parity, n0 + 2 * 3, 301 - parity, 571 + parity] {
+                    let group: Vec<usize> = (first..=lmax).step_by(2).take(GROUP).collect();
+                    let mut together = vec![0.0; GROUP * rows * 2];
+                    columns_chunk(&tab, &group, n0, c, tr, ti, &mut together);
+                    for (d, &l) in group.iter().enumerate() {
+                        let mut alone = vec![0.0; GROUP * rows * 2];
+                        columns_chunk(&tab, &[l], n0, c, tr, ti, &mut alone);
+                        let (a, b) = (&together[d * rows * 2..][..rows * 2], &alone[..rows * 2]);
+                        for (x, y) in a.iter().zip(b) {
+                            assert_eq!(x.to_bits(), y.to_bits(), "c {c} l {l}");
+                        }
                     }
                 }
             }
+        }
+    }
+
+    // The AVX2 kernel and the portable one give the same bits (on a CPU
+    // that has AVX2 and FMA; elsewhere both calls run the portable kernel),
+    // over runs of even and odd lengths.
+    #[test]
+    fn the_kernels_agree_bit_for_bit() {
+        let lmax = 300;
+        let tab = Tables::new(lmax);
+        let t = patterned(lmax);
+        let span = t.chunk_start(1, 2)..t.chunk_start(1, 2) + (lmax + 1) * CHUNK;
+        let (tr, ti) = (&t.re[span.clone()], &t.im[span]);
+        let mut nl = [0.0; CHUNK];
+        for (j, x) in nl.iter_mut().enumerate() {
+            *x = (65 + 2 * j) as f64;
+        }
+        let l = 299;
+        let deg = tab.degree(l);
+        let start = Columns {
+            y1: deg.init_mant[2 * CHUNK..3 * CHUNK].try_into().unwrap(),
+            y2: [0.0; CHUNK],
+            m: l,
+        };
+        for lo in [0usize, 1, 150, 297, 298] {
+            let (mut s1, mut s2) = (start, start);
+            let (mut a1, mut a2) = (vec![0.0; 2 * (l + 1)], vec![0.0; 2 * (l + 1)]);
+            columns_run(&nl, deg.kappa, tr, ti, &mut a1, &mut s1, lo);
+            columns_portable(&nl, deg.kappa, tr, ti, &mut a2, &mut s2, lo);
+            assert_eq!(s1.m, s2.m);
+            for (x, y) in a1.iter().zip(&a2).chain(s1.y1.iter().zip(&s2.y1)) {
+                assert_eq!(x.to_bits(), y.to_bits(), "lo {lo}");
+            }
+            assert!(a1.iter().any(|&x| x != 0.0));
         }
     }
 
