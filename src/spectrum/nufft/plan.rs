@@ -26,6 +26,9 @@ pub const MAX_TOLERANCE: f64 = 1e-3;
 pub const MAX_FINE_GRID: usize = 1 << 27;
 /// Lines per batched FFT call.
 const BATCH: usize = 16;
+/// Columns per batch of the folded axis-0 pass (column pairs, BATCH of
+/// them), and per block of the stage it reads ([`Nufft::fft_last_axis`]).
+const FOLD_COLS: usize = 2 * BATCH;
 /// The share of ε the sampled aliasing error may take (N5); the rest is for
 /// floating-point rounding.
 const ALIASING_SHARE: f64 = 0.9;
@@ -314,8 +317,9 @@ impl Nufft {
     /// the Fourier sums of the points together with their images
     /// (−x₀, x₁ + ½), which is what the doubled sphere needs
     /// ([`angular_fast`](crate::spectrum::angular_fast)). Calls `f(a, b, re, im)`
-    /// in a fixed order: by blocks of 2·BATCH columns b, each block row by row
-    /// (a slowest within it); nothing for an empty set.
+    /// in a fixed order: by blocks of 2·BATCH columns b, within a block by
+    /// pairs of columns (b, b + 1) of even b, each pair by rows a (the pair's
+    /// two values of a together); nothing for an empty set.
     /// |H̃ − H| ≤ 2εN (two sums of the guarantee above).
     ///
     /// The fold is taken on the fine grid after the last axis's FFT: a
@@ -335,24 +339,24 @@ impl Nufft {
         if points.is_empty() {
             return;
         }
-        self.spread_and_last_axis(points, false);
+        self.spread_and_last_axis(points, true);
         self.fft_first_axis_folded(&mut f);
     }
 
-    /// Axis 0 of [`Nufft::for_each_folded_sum`]: `self.stage` ([n] × [K+1])
-    /// to H, column pairs (b, b + 1) of even b, BATCH pairs per batched FFT,
+    /// Axis 0 of [`Nufft::for_each_folded_sum`]: `self.stage` ([n] × [K+1],
+    /// by blocks of FOLD_COLS columns: [`Nufft::fft_last_axis`]) to H, column pairs (b, b + 1) of even b, BATCH pairs per batched FFT,
     /// each batch's H(a, b) = c(a)c(b)·(transform) passed to `f` as it is
-    /// taken from the batch (a, then b, within the batch's columns).
+    /// taken from the batch (pair by pair, a by a).
     #[inline(never)]
     fn fft_first_axis_folded(&mut self, f: &mut impl FnMut(usize, usize, f64, f64)) {
         let (n, keep) = (self.kernel.n, self.k + 1);
         let zero = Complex64::default();
         // The rows of quiet pairs were not written ([`Nufft::fft_last_axis`]):
         // they read as this row of zeros, the values the stage would hold.
-        let zeros = [zero; 2 * BATCH];
+        let zeros = [zero; FOLD_COLS];
         let quiet: Vec<bool> = (0..n).map(|t| self.quiet_row(t)).collect();
-        for b0 in (0..keep).step_by(2 * BATCH) {
-            let cols = (2 * BATCH).min(keep - b0);
+        for b0 in (0..keep).step_by(FOLD_COLS) {
+            let cols = FOLD_COLS.min(keep - b0);
             let pairs = cols.div_ceil(2);
             for t in 0..=n / 2 {
                 let t2 = (n - t) % n;
@@ -360,7 +364,7 @@ impl Nufft {
                     if quiet[t] {
                         &zeros[..cols]
                     } else {
-                        &self.stage[t * keep + b0..][..cols]
+                        &self.stage[((b0 / FOLD_COLS) * n + t) * FOLD_COLS..][..cols]
                     }
                 };
                 let (r1, r2) = (row(t), row(t2));
@@ -377,13 +381,13 @@ impl Nufft {
             }
             self.fft
                 .process_with_scratch(&mut self.batch[..pairs * n], &mut self.scratch);
+            // Pair by pair, each read in one sweep up and one down.
             let corr = &self.kernel.corr;
-            for a in 0..keep {
-                let c = corr[a];
-                for p in 0..pairs {
-                    let z = &self.batch[p * n..(p + 1) * n];
+            for p in 0..pairs {
+                let z = &self.batch[p * n..(p + 1) * n];
+                let b = b0 + 2 * p;
+                for (a, &c) in corr.iter().enumerate().take(keep) {
                     let (zp, zm) = (z[a], z[(n - a) % n]);
-                    let b = b0 + 2 * p;
                     let s = (zp + zm) * 0.5 * (c * corr[b]);
                     f(a, b, s.re, s.im);
                     if 2 * p + 1 < cols {
@@ -398,7 +402,7 @@ impl Nufft {
     /// Steps 1–2: spread, then the pruned FFT into `self.stage`, laid out as
     /// [2K+1]^{d−1} × [K+1] (ω_i + K on the first axes, ω_d on the last).
     fn transform(&mut self, points: &PointSet) {
-        self.spread_and_last_axis(points, true);
+        self.spread_and_last_axis(points, false);
         let n = self.kernel.n;
         let (d, k) = (self.dim, self.k);
         let m = 2 * k + 1;
@@ -432,14 +436,15 @@ impl Nufft {
     }
 
     /// Step 1, compensated where [`Nufft::spread_points`] says so, then the
-    /// last axis of step 2: what every transform starts with.
-    fn spread_and_last_axis(&mut self, points: &PointSet, write_quiet: bool) {
+    /// last axis of step 2 (`folded`: see [`Nufft::fft_last_axis`]): what
+    /// every transform starts with.
+    fn spread_and_last_axis(&mut self, points: &PointSet, folded: bool) {
         if self.spread_points(points) {
             self.spread::<true>(points);
         } else {
             self.spread::<false>(points);
         }
-        self.fft_last_axis(write_quiet);
+        self.fft_last_axis(folded);
     }
 
     /// Whether row r of `self.stage` after [`Nufft::fft_last_axis`] is zero
@@ -496,23 +501,29 @@ impl Nufft {
 
     /// Step 2 on the last axis: real rows two to a complex FFT, keeping
     /// ω_d = 0..=K, into `self.stage` ([n]^{d−1} × [K+1]). The rows of a
-    /// pair in clean slabs have a zero transform, written as zeros where
-    /// `write_quiet` (else left for the caller to read as zero,
-    /// [`Nufft::quiet_row`]). Every row read is zeroed after it is read (it
-    /// is in cache then), which leaves `fine` and `comp` zero.
+    /// pair in clean slabs have a zero transform, written as zeros, unless
+    /// `folded`. `folded` (for [`Nufft::for_each_folded_sum`]) leaves them
+    /// for the caller to read as zero ([`Nufft::quiet_row`]) and lays the
+    /// stage out by blocks of [`FOLD_COLS`] columns, [block][row][column],
+    /// so that the folded axis-0 pass reads each of its batches in one
+    /// sweep. Every row read is zeroed after it is read (it is in cache
+    /// then), which leaves `fine` and `comp` zero.
     #[inline(never)]
-    fn fft_last_axis(&mut self, write_quiet: bool) {
+    fn fft_last_axis(&mut self, folded: bool) {
         let (d, n, k) = (self.dim, self.kernel.n, self.k);
         let rows = n.pow(d as u32 - 1);
         let keep = k + 1;
-        self.stage.resize(rows * keep, Complex64::default());
+        // Row r's columns blk·width.. lie at (blk·rows + r)·width.
+        let width = if folded { FOLD_COLS } else { keep };
+        self.stage
+            .resize(rows * keep.div_ceil(width) * width, Complex64::default());
         // A row pair whose slabs are clean has a zero transform (written as
         // zeros, not computed).
         let pairs: Vec<usize> = (0..rows.div_ceil(2))
             .filter(|&p| {
                 let r = 2 * p;
                 let quiet = self.quiet_row(r);
-                if quiet && write_quiet {
+                if quiet && !folded {
                     let end = (r + 2).min(rows);
                     self.stage[r * keep..end * keep].fill(Complex64::default());
                 }
@@ -562,20 +573,26 @@ impl Nufft {
             for b in 0..nb {
                 let r = 2 * pairs[p0 + b];
                 let z = &self.batch[b * n..(b + 1) * n];
-                if r + 1 < rows {
-                    // Z = A + iB with A, B the transforms of the two real rows:
-                    // A(ω) = (Z(ω) + conj Z(−ω))/2, B(ω) = (Z(ω) − conj Z(−ω))/(2i).
-                    for om in 0..keep {
-                        let zp = z[om];
-                        let zm = z[(n - om) % n].conj();
-                        let sum = zp + zm;
-                        let diff = zp - zm;
-                        self.stage[r * keep + om] = Complex64::new(0.5 * sum.re, 0.5 * sum.im);
-                        self.stage[(r + 1) * keep + om] =
-                            Complex64::new(0.5 * diff.im, -0.5 * diff.re);
+                for om0 in (0..keep).step_by(width) {
+                    let cols = width.min(keep - om0);
+                    let at = ((om0 / width) * rows + r) * width;
+                    if r + 1 < rows {
+                        // Z = A + iB with A, B the transforms of the two real rows:
+                        // A(ω) = (Z(ω) + conj Z(−ω))/2, B(ω) = (Z(ω) − conj Z(−ω))/(2i).
+                        // Row r + 1 follows row r at `width`.
+                        for o in 0..cols {
+                            let om = om0 + o;
+                            let zp = z[om];
+                            let zm = z[(n - om) % n].conj();
+                            let sum = zp + zm;
+                            let diff = zp - zm;
+                            self.stage[at + o] = Complex64::new(0.5 * sum.re, 0.5 * sum.im);
+                            self.stage[at + width + o] =
+                                Complex64::new(0.5 * diff.im, -0.5 * diff.re);
+                        }
+                    } else {
+                        self.stage[at..at + cols].copy_from_slice(&z[om0..om0 + cols]);
                     }
-                } else {
-                    self.stage[r * keep..(r + 1) * keep].copy_from_slice(&z[..keep]);
                 }
             }
         }
