@@ -669,7 +669,13 @@ fn columns_chunk(
             }
             let kappa = tab.degree(l).kappa;
             let a = &mut acc[d * rows * 2..(d + 1) * rows * 2];
-            columns_run(&nl, kappa, tr, ti, a, &mut state[d], lo);
+            let run = Run {
+                nl: &nl,
+                kappa,
+                tr,
+                ti,
+            };
+            columns_run(run, a, &mut state[d], lo);
         }
     }
 }
@@ -697,20 +703,23 @@ fn dot(y: &[f64], tr: &[f64], ti: &[f64]) -> (f64, f64) {
     )
 }
 
+/// What one degree's run down a chunk's columns reads: the columns' n, the
+/// degree's κ, and the chunk's rows of T.
+#[derive(Clone, Copy)]
+struct Run<'a> {
+    nl: &'a [f64; CHUNK],
+    kappa: &'a [f64],
+    tr: &'a [f64],
+    ti: &'a [f64],
+}
+
 /// The chunk's columns of one degree from y_{st.m} down to y_lo, each
 /// consumed by its sum, on the widest kernel the CPU has. Both kernels run
 /// the same operations in the same order, f64::mul_add included (fused
 /// where the CPU has FMA, libm's correctly rounded fma elsewhere), so the
 /// bits do not depend on the CPU.
-fn columns_run(
-    nl: &[f64; CHUNK],
-    kappa: &[f64],
-    tr: &[f64],
-    ti: &[f64],
-    acc: &mut [f64],
-    st: &mut Columns,
-    lo: usize,
-) {
+fn columns_run(run: Run, acc: &mut [f64], st: &mut Columns, lo: usize) {
+    let Run { kappa, tr, ti, .. } = run;
     // Every index the kernels touch: κ_m, rows m of T and S for lo ≤ m ≤ st.m.
     assert!(lo < st.m && st.m < kappa.len());
     assert!(tr.len() >= (st.m + 1) * CHUNK && ti.len() >= (st.m + 1) * CHUNK);
@@ -721,22 +730,15 @@ fn columns_run(
         if has!("avx2") && has!("fma") {
             // SAFETY: the CPU has AVX2 and FMA (checked just above), and the
             // indices are within the lengths asserted.
-            return unsafe { columns_avx2(nl, kappa, tr, ti, acc, st, lo) };
+            return unsafe { columns_avx2(run, acc, st, lo) };
         }
     }
-    columns_portable(nl, kappa, tr, ti, acc, st, lo)
+    columns_portable(run, acc, st, lo)
 }
 
 /// [`columns_run`] in portable code.
-fn columns_portable(
-    nl: &[f64; CHUNK],
-    kappa: &[f64],
-    tr: &[f64],
-    ti: &[f64],
-    acc: &mut [f64],
-    st: &mut Columns,
-    lo: usize,
-) {
+fn columns_portable(run: Run, acc: &mut [f64], st: &mut Columns, lo: usize) {
+    let Run { nl, kappa, tr, ti } = run;
     let Columns {
         mut y1, mut y2, m, ..
     } = *st;
@@ -765,38 +767,38 @@ fn columns_portable(
 /// 0..=st.m and `acc` entries 0..2(st.m + 1) ([`columns_run`] asserts them).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn columns_avx2(
-    nl: &[f64; CHUNK],
-    kappa: &[f64],
-    tr: &[f64],
-    ti: &[f64],
-    acc: &mut [f64],
-    st: &mut Columns,
-    lo: usize,
-) {
+unsafe fn columns_avx2(run: Run, acc: &mut [f64], st: &mut Columns, lo: usize) {
     use std::arch::x86_64::*;
     const V: usize = CHUNK / 4;
+    let Run { nl, kappa, tr, ti } = run;
     let load = |p: &[f64; CHUNK]| -> [__m256d; V] {
         // SAFETY: 4v + 4 ≤ CHUNK.
         std::array::from_fn(|v| unsafe { _mm256_loadu_pd(p.as_ptr().add(4 * v)) })
     };
     let n = load(nl);
     let (mut y1, mut y2) = (load(&st.y1), load(&st.y2));
-    let (k, r, i, s) = (kappa.as_ptr(), tr.as_ptr(), ti.as_ptr(), acc.as_mut_ptr());
+    /// κ, T's two parts and the sums, as raw pointers.
+    #[derive(Clone, Copy)]
+    struct At {
+        k: *const f64,
+        r: *const f64,
+        i: *const f64,
+        s: *mut f64,
+    }
+    let at = At {
+        k: kappa.as_ptr(),
+        r: tr.as_ptr(),
+        i: ti.as_ptr(),
+        s: acc.as_mut_ptr(),
+    };
     // y_{m−1} into `new` (which held y_{m+1}), from `cur` = y_m; its terms into S_{m−1}.
     #[inline(always)]
-    unsafe fn step(
-        new: &mut [__m256d; V],
-        cur: &[__m256d; V],
-        n: &[__m256d; V],
-        k: f64,
-        tr: *const f64,
-        ti: *const f64,
-        s: *mut f64,
-    ) {
-        // SAFETY (the caller's): tr, ti hold CHUNK values and s two.
+    unsafe fn step(new: &mut [__m256d; V], cur: &[__m256d; V], n: &[__m256d; V], at: At, m: usize) {
+        // SAFETY (the caller's): κ_m, rows m − 1 of T and S are within the lengths asserted.
         unsafe {
-            let kb = _mm256_set1_pd(k);
+            let a = m - 1;
+            let (tr, ti, s) = (at.r.add(a * CHUNK), at.i.add(a * CHUNK), at.s.add(2 * a));
+            let kb = _mm256_set1_pd(*at.k.add(m));
             for v in 0..V {
                 new[v] = _mm256_fmsub_pd(_mm256_mul_pd(n[v], kb), cur[v], new[v]);
             }
@@ -816,38 +818,12 @@ unsafe fn columns_avx2(
     // SAFETY: every m below satisfies lo < m ≤ st.m, within the lengths asserted.
     unsafe {
         while m >= lo + 2 {
-            let (a, b) = (m - 1, m - 2);
-            step(
-                &mut y2,
-                &y1,
-                &n,
-                *k.add(m),
-                r.add(a * CHUNK),
-                i.add(a * CHUNK),
-                s.add(2 * a),
-            );
-            step(
-                &mut y1,
-                &y2,
-                &n,
-                *k.add(a),
-                r.add(b * CHUNK),
-                i.add(b * CHUNK),
-                s.add(2 * b),
-            );
+            step(&mut y2, &y1, &n, at, m);
+            step(&mut y1, &y2, &n, at, m - 1);
             m -= 2;
         }
         if m > lo {
-            let a = m - 1;
-            step(
-                &mut y2,
-                &y1,
-                &n,
-                *k.add(m),
-                r.add(a * CHUNK),
-                i.add(a * CHUNK),
-                s.add(2 * a),
-            );
+            step(&mut y2, &y1, &n, at, m);
             std::mem::swap(&mut y1, &mut y2);
         }
         for v in 0..V {
@@ -1105,8 +1081,14 @@ mod tests {
         for lo in [0usize, 1, 150, 297, 298] {
             let (mut s1, mut s2) = (start, start);
             let (mut a1, mut a2) = (vec![0.0; 2 * (l + 1)], vec![0.0; 2 * (l + 1)]);
-            columns_run(&nl, deg.kappa, tr, ti, &mut a1, &mut s1, lo);
-            columns_portable(&nl, deg.kappa, tr, ti, &mut a2, &mut s2, lo);
+            let run = Run {
+                nl: &nl,
+                kappa: deg.kappa,
+                tr,
+                ti,
+            };
+            columns_run(run, &mut a1, &mut s1, lo);
+            columns_portable(run, &mut a2, &mut s2, lo);
             assert_eq!(s1.m, s2.m);
             for (x, y) in a1.iter().zip(&a2).chain(s1.y1.iter().zip(&s2.y1)) {
                 assert_eq!(x.to_bits(), y.to_bits(), "lo {lo}");
