@@ -301,8 +301,8 @@ fn sums_bound(n: usize, lmax: usize, tolerance: f64) -> Vec<f64> {
 }
 
 /// F1–F3 on the points: calls `emit(l, m, Re S̃_lm, Im S̃_lm)` for every
-/// 0 ≤ m ≤ l ≤ L, block of orders by block, the block's degrees in turn
-/// ([`convert`]), so for each l in ascending m; nothing for an empty set.
+/// 0 ≤ m ≤ l ≤ L, degree by degree (even degrees first) and for each l in
+/// ascending m ([`convert`]); nothing for an empty set.
 /// Checks (L, ε) first.
 fn for_each_sum(
     points: &PointSet,
