@@ -375,7 +375,7 @@ impl TSums {
 
     /// Where chunk c of parity p starts: its rows m = 0..=L follow, CHUNK apart.
     fn chunk_start(&self, parity: usize, c: usize) -> usize {
-        (parity * self.chunks + c) * (self.lmax + 1) * CHUNK
+        chunk_start(self.lmax, self.chunks, parity, c)
     }
 
     /// T_m(n) from the NUFFT's folded sums H(n, m) = G(n, m) + (−1)^m G(−n, m)
@@ -385,11 +385,11 @@ impl TSums {
     /// n > L stay 0 from the allocation.
     fn fill(&mut self, nufft: &mut Nufft, torus: &PointSet) {
         debug_assert!(!torus.is_empty(), "every T is written by a nonempty set");
-        let (rows, chunks) = (self.lmax + 1, self.chunks);
+        let (lmax, chunks) = (self.lmax, self.chunks);
         let (re, im) = (&mut self.re, &mut self.im);
         nufft.for_each_folded_sum(torus, |n, m, hr, hi| {
             let j = n / 2;
-            let i = (((n % 2) * chunks + j / CHUNK) * rows + m) * CHUNK + j % CHUNK;
+            let i = chunk_start(lmax, chunks, n % 2, j / CHUNK) + m * CHUNK + j % CHUNK;
             if m.is_multiple_of(2) {
                 re[i] = 0.5 * hr;
                 im[i] = 0.5 * hi;
@@ -399,6 +399,12 @@ impl TSums {
             }
         });
     }
+}
+
+/// [`TSums::chunk_start`] for degree L with `chunks` chunks per parity.
+#[inline(always)]
+fn chunk_start(lmax: usize, chunks: usize, parity: usize, c: usize) -> usize {
+    (parity * chunks + c) * (lmax + 1) * CHUNK
 }
 
 /// What the conversion F1–F3 needs at degree L that does not depend on the
@@ -638,8 +644,8 @@ fn columns_chunk(
         y2: [0.0; CHUNK],
         m: 0,
     };
+    // A degree that does not run here (l < n0, or scaled) keeps m = 0.
     let mut state = [zero; GROUP];
-    let mut live = [false; GROUP];
     for (d, &l) in group.iter().enumerate() {
         if l < n0 {
             continue;
@@ -657,14 +663,13 @@ fn columns_chunk(
         let (sr, si) = dot(&st.y1, &tr[l * CHUNK..][..CHUNK], &ti[l * CHUNK..][..CHUNK]);
         a[2 * l] += sr;
         a[2 * l + 1] += si;
-        live[d] = true;
     }
     let top = *group.last().expect("a nonempty group");
     let mut lo = top;
     while lo > 0 {
         lo = lo.saturating_sub(TILE);
         for (d, &l) in group.iter().enumerate() {
-            if !live[d] || state[d].m <= lo {
+            if state[d].m <= lo {
                 continue;
             }
             let kappa = tab.degree(l).kappa;

@@ -29,6 +29,14 @@ const BATCH: usize = 16;
 /// Columns per batch of the folded axis-0 pass (column pairs, BATCH of
 /// them), and per block of the stage it reads ([`Nufft::fft_last_axis`]).
 const FOLD_COLS: usize = 2 * BATCH;
+
+/// Where row `row`'s columns from `col0` (a multiple of `width`) start in a
+/// stage laid out by blocks of `width` columns, [block][row][column], of
+/// `rows` rows ([`Nufft::fft_last_axis`]; width K + 1 is the row layout).
+#[inline(always)]
+fn block_at(col0: usize, row: usize, rows: usize, width: usize) -> usize {
+    ((col0 / width) * rows + row) * width
+}
 /// The share of ε the sampled aliasing error may take (N5); the rest is for
 /// floating-point rounding.
 const ALIASING_SHARE: f64 = 0.9;
@@ -344,9 +352,10 @@ impl Nufft {
     }
 
     /// Axis 0 of [`Nufft::for_each_folded_sum`]: `self.stage` ([n] × [K+1],
-    /// by blocks of FOLD_COLS columns: [`Nufft::fft_last_axis`]) to H, column pairs (b, b + 1) of even b, BATCH pairs per batched FFT,
-    /// each batch's H(a, b) = c(a)c(b)·(transform) passed to `f` as it is
-    /// taken from the batch (pair by pair, a by a).
+    /// by blocks of FOLD_COLS columns: [`Nufft::fft_last_axis`]) to H,
+    /// column pairs (b, b + 1) of even b, BATCH pairs per batched FFT, each
+    /// batch's H(a, b) = c(a)c(b)·(transform) passed to `f` as it is taken
+    /// from the batch (pair by pair, a by a).
     #[inline(never)]
     fn fft_first_axis_folded(&mut self, f: &mut impl FnMut(usize, usize, f64, f64)) {
         let (n, keep) = (self.kernel.n, self.k + 1);
@@ -364,7 +373,7 @@ impl Nufft {
                     if quiet[t] {
                         &zeros[..cols]
                     } else {
-                        &self.stage[((b0 / FOLD_COLS) * n + t) * FOLD_COLS..][..cols]
+                        &self.stage[block_at(b0, t, n, FOLD_COLS)..][..cols]
                     }
                 };
                 let (r1, r2) = (row(t), row(t2));
@@ -386,12 +395,13 @@ impl Nufft {
             for p in 0..pairs {
                 let z = &self.batch[p * n..(p + 1) * n];
                 let b = b0 + 2 * p;
+                let (cb, odd) = (corr[b], (2 * p + 1 < cols).then(|| corr[b + 1]));
                 for (a, &c) in corr.iter().enumerate().take(keep) {
                     let (zp, zm) = (z[a], z[(n - a) % n]);
-                    let s = (zp + zm) * 0.5 * (c * corr[b]);
+                    let s = (zp + zm) * 0.5 * (c * cb);
                     f(a, b, s.re, s.im);
-                    if 2 * p + 1 < cols {
-                        let s = (zp - zm) * 0.5 * (c * corr[b + 1]);
+                    if let Some(cb1) = odd {
+                        let s = (zp - zm) * 0.5 * (c * cb1);
                         f(a, b + 1, s.re, s.im);
                     }
                 }
@@ -513,7 +523,7 @@ impl Nufft {
         let (d, n, k) = (self.dim, self.kernel.n, self.k);
         let rows = n.pow(d as u32 - 1);
         let keep = k + 1;
-        // Row r's columns blk·width.. lie at (blk·rows + r)·width.
+        // Rows whole ([`block_at`] with width K + 1), or in blocks.
         let width = if folded { FOLD_COLS } else { keep };
         self.stage
             .resize(rows * keep.div_ceil(width) * width, Complex64::default());
@@ -575,7 +585,7 @@ impl Nufft {
                 let z = &self.batch[b * n..(b + 1) * n];
                 for om0 in (0..keep).step_by(width) {
                     let cols = width.min(keep - om0);
-                    let at = ((om0 / width) * rows + r) * width;
+                    let at = block_at(om0, r, rows, width);
                     if r + 1 < rows {
                         // Z = A + iB with A, B the transforms of the two real rows:
                         // A(ω) = (Z(ω) + conj Z(−ω))/2, B(ω) = (Z(ω) − conj Z(−ω))/(2i).
