@@ -59,16 +59,20 @@
 //! (N5) 1.05·((1 + η)^d − 1) ≤ 0.9·ε,
 //!
 //! the factor 1.05 covering η between the sampled offsets (its x-dependence
-//! has about 1.25 periods per cell) and 0.1·ε left for rounding. The
-//! rounding of summing m stencil values into one fine cell grows like m·u
-//! (u = 2^-53), and m reaches N when points coincide: when m·u times the
-//! deconvolution's gain (max_ω c(ω)Σ_t φ_t)^d could exceed 0.05·ε, the
-//! spreading switches to Kahan-compensated sums. m is bounded per set by a
+//! has about 1.25 periods per cell) and at least 0.1·ε left for rounding:
+//! 0.05·ε for the FFT and the deconvolution, the rest for the spreading,
+//! which also takes what the integer width leaves unused of N5's 0.9·ε
+//! (from 0.05·ε when N5 is met with no room, to 0.76·ε at L = 528, ε = 1e-10
+//! on the sphere's σ = 1.5 grid). The rounding of summing m stencil values
+//! into one fine cell grows like m·u (u = 2^-53), and m reaches N when
+//! points coincide: when m·u times the deconvolution's gain
+//! (max_ω c(ω)Σ_t φ_t)^d could exceed the spreading's share, the spreading
+//! switches to Kahan-compensated sums. m is bounded per set by a
 //! count of the points on blocks of 4×4 fine cells (the most points in any
 //! box of blocks that holds a cell's possible contributors): N for
 //! coincident points, 20–30 for white noise at the densities of the
 //! sphere's fast estimator. For m = N (the worst case) the switch comes, at
-//! K = 128 in 2-D, from N ≈ 16 at ε = 1e-12, 5·10^4 at 1e-9, 10^8 at 1e-6. The paper's width gives η of about
+//! K = 128 in 2-D, from N ≈ 210 at ε = 1e-12, 6·10^4 at 1e-9, 2·10^8 at 1e-6. The paper's width gives η of about
 //! 3·ε, so the plan's w is the paper's plus 1 or 2 (w = 5, 8, 11, 15 for
 //! ε = 1e-3, 1e-6, 1e-9, 1e-12 in 2-D). N coincident points realize the
 //! worst case (their errors add coherently); tests/it/nufft.rs checks it.

@@ -43,9 +43,10 @@ const ALIASING_SHARE: f64 = 0.9;
 /// Headroom for η between the sampled offsets (its x-dependence has about
 /// 1.25 periods per cell, so 64 samples find its maximum to 0.2%).
 const SAMPLING_MARGIN: f64 = 1.05;
-/// Spreading is compensated (Kahan) when plain summation's worst case
-/// N·u·amplification exceeds this share of ε.
-const ROUNDING_SHARE: f64 = 0.05;
+/// The share of ε kept for the rounding of the FFT and the deconvolution.
+/// The spreading's rounding takes what the aliasing leaves
+/// (see [`Nufft::compensated`]), at least 5% of ε by N5.
+const OTHER_ROUNDING_SHARE: f64 = 0.05;
 
 /// Checks ε ∈ [1e-12, 1e-3].
 pub fn check_tolerance(tolerance: f64) -> Result<()> {
@@ -74,6 +75,9 @@ pub struct Nufft {
     /// (max_ω c(ω)·Σ_t φ_t)^d: the growth of a relative rounding error of the
     /// fine grid into S̃/N.
     amp: f64,
+    /// The spreading's share of ε: 1 − 1.05·bound/ε − 0.05, what N5's
+    /// aliasing and the other rounding leave (at least 0.05).
+    spread_share: f64,
     fft: Arc<dyn Fft<f64>>,
     scratch: Vec<Complex64>,
     fine: Vec<f64>,
@@ -155,6 +159,7 @@ impl Nufft {
             tolerance,
             bound,
             amp,
+            spread_share: 1.0 - SAMPLING_MARGIN * bound / tolerance - OTHER_ROUNDING_SHARE,
             fft,
             scratch,
             fine: Vec::new(),
@@ -213,18 +218,22 @@ impl Nufft {
 
     /// Whether spreading in which a fine cell receives up to `n` points is
     /// Kahan-compensated: when plain summation's worst case,
-    /// n·u·(max_ω c(ω)Σ_tφ_t)^d relative to N, could exceed 5% of ε. A set is
-    /// spread compensated when this holds for its bound on the points near
-    /// any one cell (N when all coincide; far fewer for spread-out points),
-    /// so `compensated(N)` is whether a set of N points may be.
+    /// n·u·(max_ω c(ω)Σ_tφ_t)^d relative to N, could exceed the spreading's
+    /// share of ε, what the aliasing (1.05 times the measured per-point bound
+    /// of N5) and 5% of ε for the other rounding leave: at least 5% of ε,
+    /// and 76% at L = 528, ε = 1e-10 on the sphere's σ = 1.5 grid, where the
+    /// width that N5 needs overshoots it. A set is spread compensated when
+    /// this holds for its bound on the points near any one cell (N when all
+    /// coincide; far fewer for spread-out points), so `compensated(N)` is
+    /// whether a set of N points may be.
     pub fn compensated(&self, n: usize) -> bool {
-        n as f64 * f64::EPSILON * 0.5 * self.amp > ROUNDING_SHARE * self.tolerance
+        n as f64 * f64::EPSILON * 0.5 * self.amp > self.spread_share * self.tolerance
     }
 
     /// The most points a fine cell may receive and still be spread plainly:
     /// the largest m for which [`Nufft::compensated`] is false.
     fn plain_limit(&self) -> u64 {
-        let x = ROUNDING_SHARE * self.tolerance / (f64::EPSILON * 0.5 * self.amp);
+        let x = self.spread_share * self.tolerance / (f64::EPSILON * 0.5 * self.amp);
         let mut m = x.floor().clamp(0.0, 1e15) as u64;
         while m > 0 && self.compensated(m as usize) {
             m -= 1;
@@ -245,7 +254,7 @@ impl Nufft {
         self.kernel.n
     }
 
-    /// The measured per-point error (1 + η)^d − 1 ≤ ε/2 (N5): the sums' error
+    /// The measured per-point error (1 + η)^d − 1 ≤ 0.9ε/1.05 (N5): the sums' error
     /// is at most this times N, plus rounding.
     pub fn per_point_bound(&self) -> f64 {
         self.bound
@@ -473,9 +482,10 @@ impl Nufft {
     /// any one fine cell receives, as recursive summation errs by m·u at most
     /// for m terms in a cell. The count is [`crowd`]'s bound from the bins (N
     /// when points coincide), made exact by [`crowd_within`] where it would
-    /// compensate (in 2-D; refining at most N/16 boxes): for white noise at
-    /// N = 49152, L = 904, ε = 1e-10 the bound is 32 against a limit of 31,
-    /// and the exact count is below it.
+    /// compensate (in 2-D; refining at most N/16 boxes). For white noise on
+    /// the sphere's σ = 1.5 grids at ε = 1e-10 the bound is far below the
+    /// limit (32 against 365 at N = 49152, L = 904; the limit is 119 at
+    /// L = 528): the refinement is for clusters and tight tolerances.
     fn spread_points(&mut self, points: &PointSet) -> bool {
         let n = self.kernel.n;
         bin_order(points, n, &mut self.spreader);
@@ -661,6 +671,53 @@ fn touched_slabs(points: &PointSet, n: usize, w: usize) -> Vec<bool> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// m coincident points put m terms in every cell of their stencil: at
+    /// the plain limit they are spread plainly, one more compensated, and
+    /// either way the sums meet ε·m against S(ω) = m·e^{−2πiω·x} (the phase
+    /// reduced mod 1 exactly before the sine). The plans are those where the
+    /// limit is largest against the old 5% share (σ = 1.5, L = 528,
+    /// ε = 1e-10: 119, from 7) and a torus plan at the 1e-12 floor.
+    #[test]
+    fn coincident_points_at_the_plain_limit_stay_within_tolerance() {
+        for (k, tol, sigma) in [
+            (528u64, 1e-10, crate::spectrum::nufft::LOW_SIGMA),
+            (64, 1e-12, SIGMA),
+        ] {
+            let mut plan = Nufft::with_upsampling(2, k, tol, sigma).unwrap();
+            let limit = plan.plain_limit();
+            // What the aliasing leaves, more than the 5% it had before.
+            assert!(plan.spread_share > 0.05, "share {}", plan.spread_share);
+            let x = [0.123456789, 0.654321987];
+            for (m, comp) in [(limit as usize, false), (limit as usize + 1, true)] {
+                let pts = PointSet {
+                    dim: 2,
+                    coords: x.repeat(m),
+                };
+                assert_eq!(plan.spread_points(&pts), comp, "m = {m}");
+                let sums = plan.fourier_sums(&pts);
+                let kk = k as i64;
+                let mut worst = 0.0f64;
+                for (i, s) in sums.iter().enumerate() {
+                    let (w0, w1) = (i as i64 / (2 * kk + 1) - kk, i as i64 % (2 * kk + 1) - kk);
+                    // ω_i·x_i mod 1 exactly: the product's rounding error by FMA.
+                    let frac = |w: i64, x: f64| {
+                        let p = w as f64 * x;
+                        (p - p.round()) + (w as f64).mul_add(x, -p)
+                    };
+                    let t = frac(w0, x[0]) + frac(w1, x[1]);
+                    let (sn, cs) = (std::f64::consts::TAU * t).sin_cos();
+                    let e = (s[0] - m as f64 * cs).hypot(s[1] + m as f64 * sn);
+                    worst = worst.max(e);
+                }
+                assert!(
+                    worst <= tol * m as f64,
+                    "m = {m}: {worst:e} > {:e}",
+                    tol * m as f64
+                );
+            }
+        }
+    }
 
     #[test]
     fn compensation_switches_on_where_plain_sums_could_cost_tolerance() {
