@@ -3,7 +3,7 @@
 //! (R, N, d)), in-process, and writes the spectra for the peers' accuracy.
 //!
 //! - `sphere POINTS.npy L OUTDIR`: the direct SH sum (exact to rounding) and the
-//!   fast estimator (ε = 1e-12, 1e-10, 1e-9, 1e-8), writing OUTDIR/direct.npy and
+//!   fast estimator (ε = 1e-12, 1e-10, 3e-10, 1e-9, 3e-9, 1e-8), writing OUTDIR/direct.npy and
 //!   OUTDIR/fast.npy (P_S(l), l = 0..L);
 //! - `torus POINTS.npy K OUTDIR`: the exact periodogram kernel and the NUFFT
 //!   (ε = 1e-9, plan reused), writing OUTDIR/exact.npy and OUTDIR/nufft.npy
@@ -74,7 +74,7 @@ fn main() {
             let td = t.elapsed().as_secs_f64();
             write(&out.join("direct.npy"), &exact);
             println!("mcvar-direct {td:.6} 0");
-            for tol in [1e-12, 1e-10, 1e-9, 1e-8] {
+            for tol in [1e-12, 1e-10, 3e-10, 1e-9, 3e-9, 1e-8] {
                 let (tf, f) = best_of(3, || fast(&pts, size, tol).unwrap());
                 if tol == 1e-12 {
                     write(&out.join("fast.npy"), &f.power);

@@ -50,7 +50,7 @@ def sphere(points, lmax, outdir):
         s = np.bincount(l_of, weights=w * np.abs(alm) ** 2, minlength=lmax + 1)
         return 4 * np.pi * s / (n * (2 * np.arange(lmax + 1) + 1))
 
-    for eps in (1e-12, 1e-10, 1e-9, 1e-8):
+    for eps in (1e-12, 1e-10, 3e-10, 1e-9, 3e-9, 1e-8):
         t, ps = best_of(3, lambda: spectrum(eps))
         print(f"ducc0-{eps:.0e} {t:.6f} {max_rel(ps, exact):.3e}")
 
