@@ -3,8 +3,10 @@
 //! (R, N, d)), in-process, and writes the spectra for the peers' accuracy.
 //!
 //! - `sphere POINTS.npy L OUTDIR`: the direct SH sum (exact to rounding) and the
-//!   fast estimator (ε = 1e-12, 1e-10, 3e-10, 1e-9, 3e-9, 1e-8), writing OUTDIR/direct.npy and
-//!   OUTDIR/fast.npy (P_S(l), l = 0..L);
+//!   fast estimator (ε = 1e-12, 1e-10, 3e-10, 1e-9, 3e-9, 1e-8), writing OUTDIR/direct.npy
+//!   (with its time in OUTDIR/direct.secs: a later call on the same OUTDIR
+//!   reads both back instead of summing again) and OUTDIR/fast.npy
+//!   (P_S(l), l = 0..L);
 //! - `torus POINTS.npy K OUTDIR`: the exact periodogram kernel and the NUFFT
 //!   (ε = 1e-9, plan reused), writing OUTDIR/exact.npy and OUTDIR/nufft.npy
 //!   ((2K+1)² grids).
@@ -48,6 +50,12 @@ fn write(path: &std::path::Path, v: &[f64]) {
     std::fs::write(path, bytes).expect("write");
 }
 
+fn read(path: &std::path::Path) -> Vec<f64> {
+    let file = std::fs::File::open(path).expect("open");
+    let npy = npyz::NpyFile::new(std::io::BufReader::new(file)).expect("npy header");
+    npy.into_vec().expect("npy data")
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     if args.len() != 5 {
@@ -68,11 +76,20 @@ fn main() {
     std::fs::create_dir_all(out).expect("outdir");
     match args[1].as_str() {
         "sphere" => {
-            // The direct sum is slow at large N: once, timed.
-            let t = Instant::now();
-            let exact = direct(&pts, size);
-            let td = t.elapsed().as_secs_f64();
-            write(&out.join("direct.npy"), &exact);
+            // The direct sum is slow at large N: once, timed, and read back
+            // (with its time) by later rounds on the same OUTDIR.
+            let (dpath, tpath) = (out.join("direct.npy"), out.join("direct.secs"));
+            let (exact, td) = match std::fs::read_to_string(&tpath) {
+                Ok(secs) => (read(&dpath), secs.trim().parse().expect("direct.secs")),
+                Err(_) => {
+                    let t = Instant::now();
+                    let exact = direct(&pts, size);
+                    let td: f64 = t.elapsed().as_secs_f64();
+                    write(&dpath, &exact);
+                    std::fs::write(&tpath, format!("{td:.6}\n")).expect("write");
+                    (exact, td)
+                }
+            };
             println!("mcvar-direct {td:.6} 0");
             for tol in [1e-12, 1e-10, 3e-10, 1e-9, 3e-9, 1e-8] {
                 let (tf, f) = best_of(3, || fast(&pts, size, tol).unwrap());
