@@ -50,10 +50,12 @@ fn write(path: &std::path::Path, v: &[f64]) {
     std::fs::write(path, bytes).expect("write");
 }
 
-fn read(path: &std::path::Path) -> Vec<f64> {
+/// An NPY file's shape and values.
+fn read(path: &std::path::Path) -> (Vec<u64>, Vec<f64>) {
     let file = std::fs::File::open(path).expect("open");
     let npy = npyz::NpyFile::new(std::io::BufReader::new(file)).expect("npy header");
-    npy.into_vec().expect("npy data")
+    let shape = npy.shape().to_vec();
+    (shape, npy.into_vec().expect("npy data"))
 }
 
 fn main() {
@@ -62,10 +64,7 @@ fn main() {
         eprintln!("usage: peer_times sphere|torus POINTS.npy L|K OUTDIR");
         std::process::exit(2);
     }
-    let file = std::fs::File::open(&args[2]).expect("open points");
-    let npy = npyz::NpyFile::new(std::io::BufReader::new(file)).expect("npy header");
-    let shape = npy.shape().to_vec();
-    let values: Vec<f64> = npy.into_vec().expect("npy data");
+    let (shape, values) = read(std::path::Path::new(&args[2]));
     let (n, d) = (shape[1] as usize, shape[2] as usize);
     let pts = PointSet {
         dim: d,
@@ -80,7 +79,7 @@ fn main() {
             // (with its time) by later rounds on the same OUTDIR.
             let (dpath, tpath) = (out.join("direct.npy"), out.join("direct.secs"));
             let (exact, td) = match std::fs::read_to_string(&tpath) {
-                Ok(secs) => (read(&dpath), secs.trim().parse().expect("direct.secs")),
+                Ok(secs) => (read(&dpath).1, secs.trim().parse().expect("direct.secs")),
                 Err(_) => {
                     let t = Instant::now();
                     let exact = direct(&pts, size);

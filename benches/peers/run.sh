@@ -36,8 +36,9 @@ for n in 4096 16384 49152; do
     root=$(python3 -c "import math; print(math.isqrt($n - 1) + 1)")
     "$MCVAR" sample --domain sphere --sampler white --n "$n" --realizations 1 --seed 2015 --format npy \
         > "$WORK/s$n.npy" 2>/dev/null
-    "$MCVAR" sample --domain sphere --sampler white --n "$n" --realizations 4 --seed 2015 --format npy \
-        > "$WORK/m$n.npy" 2>/dev/null
+    # The two-thread rows (N ≥ 16384 only): 4 realizations.
+    [ "$n" -lt 16384 ] || "$MCVAR" sample --domain sphere --sampler white --n "$n" --realizations 4 \
+        --seed 2015 --format npy > "$WORK/m$n.npy" 2>/dev/null
     echo "$n $((4 * root + 16))" >> "$WORK/sizes"
 done
 "$MCVAR" sample --sampler white --n 16384 --dim 2 --realizations 1 --seed 2015 --format npy > "$WORK/t16384.npy" 2>/dev/null

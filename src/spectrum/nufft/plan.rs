@@ -75,9 +75,6 @@ pub struct Nufft {
     /// (max_ω c(ω)·Σ_t φ_t)^d: the growth of a relative rounding error of the
     /// fine grid into S̃/N.
     amp: f64,
-    /// The spreading's share of ε: 1 − 1.05·bound/ε − 0.05, what N5's
-    /// aliasing and the other rounding leave (at least 0.05).
-    spread_share: f64,
     fft: Arc<dyn Fft<f64>>,
     scratch: Vec<Complex64>,
     fine: Vec<f64>,
@@ -159,7 +156,6 @@ impl Nufft {
             tolerance,
             bound,
             amp,
-            spread_share: 1.0 - SAMPLING_MARGIN * bound / tolerance - OTHER_ROUNDING_SHARE,
             fft,
             scratch,
             fine: Vec::new(),
@@ -227,13 +223,19 @@ impl Nufft {
     /// coincide; far fewer for spread-out points), so `compensated(N)` is
     /// whether a set of N points may be.
     pub fn compensated(&self, n: usize) -> bool {
-        n as f64 * f64::EPSILON * 0.5 * self.amp > self.spread_share * self.tolerance
+        n as f64 * f64::EPSILON * 0.5 * self.amp > self.spread_share() * self.tolerance
+    }
+
+    /// The spreading's share of ε: 1 − 1.05·bound/ε − 0.05, what N5's
+    /// aliasing and the other rounding leave (at least 0.05 by N5).
+    fn spread_share(&self) -> f64 {
+        1.0 - SAMPLING_MARGIN * self.bound / self.tolerance - OTHER_ROUNDING_SHARE
     }
 
     /// The most points a fine cell may receive and still be spread plainly:
     /// the largest m for which [`Nufft::compensated`] is false.
     fn plain_limit(&self) -> u64 {
-        let x = self.spread_share * self.tolerance / (f64::EPSILON * 0.5 * self.amp);
+        let x = self.spread_share() * self.tolerance / (f64::EPSILON * 0.5 * self.amp);
         let mut m = x.floor().clamp(0.0, 1e15) as u64;
         while m > 0 && self.compensated(m as usize) {
             m -= 1;
@@ -671,11 +673,13 @@ fn touched_slabs(points: &PointSet, n: usize, w: usize) -> Vec<bool> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::spectrum::periodogram::frac_product;
 
     /// m coincident points put m terms in every cell of their stencil: at
     /// the plain limit they are spread plainly, one more compensated, and
-    /// either way the sums meet ε·m against S(ω) = m·e^{−2πiω·x} (the phase
-    /// reduced mod 1 exactly before the sine). The plans are those where the
+    /// either way the sums meet ε·m against S(ω) = m·e^{−2πiω·x} (each
+    /// phase reduced mod 1 from its exact product, `frac_product`, before
+    /// the sine). The plans are those where the
     /// limit is largest against the old 5% share (σ = 1.5, L = 528,
     /// ε = 1e-10: 119, from 7) and a torus plan at the 1e-12 floor.
     #[test]
@@ -687,7 +691,7 @@ mod tests {
             let mut plan = Nufft::with_upsampling(2, k, tol, sigma).unwrap();
             let limit = plan.plain_limit();
             // What the aliasing leaves, more than the 5% it had before.
-            assert!(plan.spread_share > 0.05, "share {}", plan.spread_share);
+            assert!(plan.spread_share() > 0.05, "share {}", plan.spread_share());
             let x = [0.123456789, 0.654321987];
             for (m, comp) in [(limit as usize, false), (limit as usize + 1, true)] {
                 let pts = PointSet {
@@ -700,12 +704,7 @@ mod tests {
                 let mut worst = 0.0f64;
                 for (i, s) in sums.iter().enumerate() {
                     let (w0, w1) = (i as i64 / (2 * kk + 1) - kk, i as i64 % (2 * kk + 1) - kk);
-                    // ω_i·x_i mod 1 exactly: the product's rounding error by FMA.
-                    let frac = |w: i64, x: f64| {
-                        let p = w as f64 * x;
-                        (p - p.round()) + (w as f64).mul_add(x, -p)
-                    };
-                    let t = frac(w0, x[0]) + frac(w1, x[1]);
+                    let t = frac_product(w0 as f64, x[0]) + frac_product(w1 as f64, x[1]);
                     let (sn, cs) = (std::f64::consts::TAU * t).sin_cos();
                     let e = (s[0] - m as f64 * cs).hypot(s[1] + m as f64 * sn);
                     worst = worst.max(e);
